@@ -1,0 +1,3 @@
+add_executable(accuracy_bench accuracy_bench.cc)
+target_compile_options(accuracy_bench PRIVATE ${UAFUSION_WARNINGS})
+target_link_libraries(accuracy_bench PRIVATE uafusion_core CLI11::CLI11)

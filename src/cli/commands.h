@@ -1,0 +1,18 @@
+// Each subcommand adds itself to the app; its callback stores the exit code in *exit_code.
+// Data-dependent failures throw CommandError: main prints its one line and exits non-zero.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <stdexcept>
+
+namespace uafusion::cli {
+
+struct CommandError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+void AddGeometricCommand(CLI::App& app, int* exit_code);
+void AddEvalCommand(CLI::App& app, int* exit_code);
+void AddSynthCommand(CLI::App& app, int* exit_code);
+
+}  // namespace uafusion::cli

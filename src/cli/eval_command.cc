@@ -1,0 +1,177 @@
+// uafusion eval --pairs FILE [--method geometric[,opencv]] [--out results.jsonl] [--summary s.json]
+#include <fmt/format.h>
+
+#include <Eigen/SVD>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "commands.h"
+#include "pipeline_flags.h"
+#include "progress_bar.h"
+#include "uafusion/eval/pose_metrics.h"
+#include "uafusion/features/image_loading.h"
+#include "uafusion/io/pairs_file.h"
+#include "uafusion/io/result_json.h"
+
+namespace uafusion::cli {
+
+namespace {
+
+struct EvalArgs {
+  std::string pairs, method = "geometric", out, summary;
+  int max_pairs = 0;
+  bool quiet = false;
+  ImagePairOptions options;
+  PipelineFlags flags;
+};
+
+// The baseline the issue compares against: OpenCV's own defaults for findEssentialMat
+// (RANSAC, 1 px, confidence 0.999, 1000 iterations) and recoverPose, on the same matches.
+EssentialRansacOptions OpenCvDefaults() {
+  EssentialRansacOptions o;
+  o.method = RansacMethod::kRansac;
+  o.threshold_px = 1.0;
+  o.confidence = 0.999;
+  o.max_iterations = 1000;
+  return o;
+}
+
+Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& R) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
+}
+
+std::vector<std::string> SplitMethods(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string m; std::getline(ss, m, ',');) {
+    if (m != "geometric" && m != "opencv")
+      throw CommandError("unknown --method '" + m + "' (this build has: geometric, opencv)");
+    out.push_back(m);
+  }
+  if (out.empty()) throw CommandError("--method is empty");
+  return out;
+}
+
+void PrintSummary(const std::string& method, const ErrorSummary& s) {
+  std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>7.2f} {:>7.2f} {:>7.2f}\n", method,
+                           s.pairs, s.failures, s.rot_err_mean, s.rot_err_median, s.trans_err_mean,
+                           s.trans_err_median, s.auc5, s.auc10, s.auc20);
+}
+
+int Run(EvalArgs& a) {
+  ResolvePipelineFlags(a.flags, &a.options);
+  const std::vector<std::string> methods = SplitMethods(a.method);
+  std::string err;
+  auto pairs = ReadPairsFile(a.pairs, &err);
+  if (!pairs) throw CommandError(err);
+  for (const PairRecord& p : *pairs)
+    if (!p.has_intrinsics || !p.has_ground_truth)
+      throw CommandError(fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", a.pairs, p.line));
+  if (pairs->empty()) throw CommandError(a.pairs + ": no pairs");
+  if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
+
+  std::ofstream out;
+  if (!a.out.empty()) {
+    out.open(a.out);
+    if (!out) throw CommandError("cannot write " + a.out);
+  }
+  std::map<std::string, std::vector<PoseErrors>> errors;
+  std::map<std::string, int> failures;
+  ProgressBar bar(pairs->size(), "eval", !a.quiet);
+  for (const PairRecord& p : *pairs) {
+    std::map<std::string, nlohmann::json> lines;
+    for (const auto& m : methods) lines[m] = {{"img0", p.image0}, {"img1", p.image1}, {"method", m}, {"line", p.line}};
+    const RelativePose gt_raw = RotatePoseInplane(p.T_0to1, p.rot0, p.rot1);
+    RelativePose gt{Orthonormalize(gt_raw.R), gt_raw.t};
+    auto img0 = ReadImage(p.image0, &err);
+    std::optional<cv::Mat> img1;
+    if (img0) img1 = ReadImage(p.image1, &err);
+    std::map<std::string, std::optional<RelativePose>> est;
+    if (!img0 || !img1) {
+      for (const auto& m : methods) lines[m].update({{"status", "image_error"}, {"message", err}});
+    } else {
+      const ImagePairResult r = SolveImagePair(*img0, *img1, p.camera0, p.camera1, a.options, nullptr, p.rot0, p.rot1);
+      for (const auto& m : methods) {
+        nlohmann::json& j = lines[m];
+        j["keypoints"] = {r.num_keypoints0, r.num_keypoints1};
+        if (m == "geometric") {
+          j.update(GeometricResultToJson(r.geometric));
+          j["timings_ms"]["match"] = r.match_ms;
+          j["time_ms"] = j["time_ms"].get<double>() + r.match_ms;
+          if (r.geometric.ok()) est[m] = r.geometric.pose;
+        } else {
+          const auto t0 = std::chrono::steady_clock::now();
+          const EssentialRansacResult cv = EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaults());
+          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          j["status"] = cv.success ? "success" : "ransac_failed";
+          if (!cv.success) j["message"] = cv.message;
+          j["matches"] = r.matches.size();
+          j["inliers"] = cv.num_inliers;
+          j["time_ms"] = ms + r.match_ms;
+          if (cv.success) {
+            est[m] = cv.pose;
+            j["theta"] = {};
+            const PoseVector th = ThetaFromPose(cv.pose);
+            for (int i = 0; i < kNumPoseParams; ++i) j["theta"].push_back(th[i]);
+          }
+        }
+      }
+    }
+    std::string status;
+    for (const auto& m : methods) {
+      PoseErrors e;  // 180 / 180: a failure
+      if (est[m]) e = ComputePoseErrors(*est[m], gt);
+      else ++failures[m];
+      errors[m].push_back(e);
+      lines[m]["err_R"] = JsonNumber(e.rot_deg);
+      lines[m]["err_t"] = JsonNumber(e.trans_deg);
+      if (out) out << lines[m].dump() << "\n";
+      if (status.empty()) status = fmt::format("err_R {:.2f} err_t {:.2f}", e.rot_deg, e.trans_deg);
+    }
+    out.flush();
+    bar.Advance(status);
+  }
+  bar.Finish();
+
+  std::cout << fmt::format("{}: {} pairs\n", a.pairs, pairs->size());
+  std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7}\n", "method", "pairs",
+                           "fail", "R_mean", "R_median", "t_mean", "t_median", "AUC@5", "AUC@10", "AUC@20");
+  nlohmann::json summary;
+  for (const auto& m : methods) {
+    const ErrorSummary s = SummarizeErrors(errors[m], failures[m]);
+    PrintSummary(m, s);
+    summary["methods"][m] = ErrorSummaryToJson(s);
+  }
+  std::cout << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
+  if (!a.summary.empty()) {
+    // The first method's keys at the top level, every method under "methods".
+    nlohmann::json top = summary["methods"][methods.front()];
+    top["method"] = methods.front();
+    top["pairs_file"] = a.pairs;
+    top["methods"] = summary["methods"];
+    std::ofstream s(a.summary);
+    if (!s) throw CommandError("cannot write " + a.summary);
+    s << top.dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* sub = app.add_subcommand("eval", "Evaluate on a SuperGlue-format pairs file with ground truth");
+  sub->add_option("--pairs", args->pairs, "img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] per line")->required();
+  sub->add_option("--method", args->method, "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose)")
+      ->capture_default_str();
+  sub->add_option("--out", args->out, "Write one JSON line per pair and method");
+  sub->add_option("--summary", args->summary, "Write the summary as JSON");
+  sub->add_option("--max-pairs", args->max_pairs, "Evaluate at most this many pairs (0: all)");
+  sub->add_flag("--quiet", args->quiet, "No progress bar");
+  AddPipelineFlags(sub, &args->options, &args->flags);
+  sub->callback([args, exit_code] { *exit_code = Run(*args); });
+}
+
+}  // namespace uafusion::cli

@@ -1,0 +1,29 @@
+#include <cstdio>
+#include <opencv2/core/utility.hpp>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"uafusion: relative camera pose from geometry and learning, each with its uncertainty"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "uafusion 0.1.0");
+  int exit_code = 0;
+  uafusion::cli::AddGeometricCommand(app, &exit_code);
+  uafusion::cli::AddEvalCommand(app, &exit_code);
+  uafusion::cli::AddSynthCommand(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const uafusion::cli::CommandError& e) {
+    std::fprintf(stderr, "uafusion: error: %s\n", e.what());
+    return 1;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "uafusion: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uafusion: internal error: %s\n", e.what());
+    return 3;
+  }
+  return exit_code;
+}

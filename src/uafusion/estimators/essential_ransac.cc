@@ -1,0 +1,125 @@
+#include "uafusion/estimators/essential_ransac.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <stdexcept>
+
+namespace uafusion {
+
+std::optional<RansacMethod> RansacMethodFromString(const std::string& name) {
+  if (name == "ransac") return RansacMethod::kRansac;
+  if (name == "lmeds") return RansacMethod::kLmeds;
+  if (name == "usac") return RansacMethod::kUsacDefault;
+  if (name == "magsac") return RansacMethod::kUsacMagsac;
+  if (name == "usac-accurate") return RansacMethod::kUsacAccurate;
+  return std::nullopt;
+}
+
+std::string ToString(RansacMethod method) {
+  switch (method) {
+    case RansacMethod::kRansac: return "ransac";
+    case RansacMethod::kLmeds: return "lmeds";
+    case RansacMethod::kUsacDefault: return "usac";
+    case RansacMethod::kUsacMagsac: return "magsac";
+    case RansacMethod::kUsacAccurate: return "usac-accurate";
+  }
+  return "?";
+}
+
+void EssentialRansacOptions::Check() const {
+  if (!(threshold_px > 0.0)) throw std::invalid_argument("EssentialRansacOptions: threshold_px <= 0");
+  if (!(confidence > 0.0 && confidence < 1.0))
+    throw std::invalid_argument("EssentialRansacOptions: confidence must be in (0, 1)");
+  if (max_iterations < 1) throw std::invalid_argument("EssentialRansacOptions: max_iterations < 1");
+}
+
+namespace {
+
+int OpenCvMethod(RansacMethod m) {
+  switch (m) {
+    case RansacMethod::kRansac: return cv::RANSAC;
+    case RansacMethod::kLmeds: return cv::LMEDS;
+    case RansacMethod::kUsacDefault: return cv::USAC_DEFAULT;
+    case RansacMethod::kUsacMagsac: return cv::USAC_MAGSAC;
+    case RansacMethod::kUsacAccurate: return cv::USAC_ACCURATE;
+  }
+  return cv::RANSAC;
+}
+
+}  // namespace
+
+EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, const Camera& camera0,
+                                              const Camera& camera1,
+                                              const EssentialRansacOptions& options) {
+  options.Check();
+  camera0.Check();
+  camera1.Check();
+  EssentialRansacResult result;
+  const size_t n = matches.size();
+  if (n < 5) {
+    result.message = "fewer than 5 matches (" + std::to_string(n) + ")";
+    return result;
+  }
+  std::vector<cv::Point2d> p0(n), p1(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d a = camera0.Normalize(matches.x0[i]);
+    const Eigen::Vector2d b = camera1.Normalize(matches.x1[i]);
+    p0[i] = {a.x(), a.y()};
+    p1[i] = {b.x(), b.y()};
+  }
+  const double focal = 0.5 * (camera0.MeanFocal() + camera1.MeanFocal());
+  const double threshold = options.threshold_px / focal;
+  cv::Mat mask;
+  cv::Mat E;
+  try {
+    E = cv::findEssentialMat(p0, p1, cv::Mat::eye(3, 3, CV_64F), OpenCvMethod(options.method),
+                             options.confidence, threshold, options.max_iterations, mask);
+  } catch (const cv::Exception& e) {
+    result.message = std::string("findEssentialMat failed: ") + e.what();
+    return result;
+  }
+  if (E.empty() || E.rows < 3 || mask.empty()) {
+    result.message = "RANSAC found no essential matrix (every hypothesis was rejected)";
+    return result;
+  }
+  // findEssentialMat may stack several solutions; recoverPose takes the first 3x3.
+  E = E.rowRange(0, 3).clone();
+  result.num_ransac_inliers = cv::countNonZero(mask);
+  cv::Mat R, t;
+  const int good = cv::recoverPose(E, p0, p1, cv::Mat::eye(3, 3, CV_64F), R, t, mask);
+  if (good < 5) {
+    result.message = "too few RANSAC inliers in front of both cameras (" + std::to_string(good) + ")";
+    return result;
+  }
+  cv::cv2eigen(R, result.pose.R);
+  Eigen::Vector3d te;
+  cv::cv2eigen(t, te);
+  result.pose.t = te.normalized();
+  result.inlier_mask.assign(n, false);
+  for (size_t i = 0; i < n; ++i) result.inlier_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
+  result.num_inliers = good;
+  result.success = true;
+  return result;
+}
+
+std::vector<double> SampsonDistancesPx(const Correspondences& matches, const Camera& camera0,
+                                       const Camera& camera1, const RelativePose& pose) {
+  Eigen::Matrix3d tx;
+  tx << 0, -pose.t.z(), pose.t.y(), pose.t.z(), 0, -pose.t.x(), -pose.t.y(), pose.t.x(), 0;
+  const Eigen::Matrix3d E = tx * pose.R;
+  const Eigen::Matrix3d F = camera1.K().inverse().transpose() * E * camera0.K().inverse();
+  std::vector<double> d(matches.size());
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const Eigen::Vector3d a = matches.x0[i].homogeneous();
+    const Eigen::Vector3d b = matches.x1[i].homogeneous();
+    const Eigen::Vector3d Fa = F * a, Ftb = F.transpose() * b;
+    const double num = b.dot(Fa);
+    const double den = Fa.head<2>().squaredNorm() + Ftb.head<2>().squaredNorm();
+    d[i] = den > 0 ? std::abs(num) / std::sqrt(den) : std::numeric_limits<double>::infinity();
+  }
+  return d;
+}
+
+}  // namespace uafusion

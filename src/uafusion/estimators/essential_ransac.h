@@ -1,0 +1,48 @@
+// 5-point RANSAC for the essential matrix (OpenCV findEssentialMat, Nister's solver) followed by
+// recoverPose's cheirality test. Pixels are normalized with each camera's own K first, so the two
+// images may have different intrinsics; the threshold stays in pixels.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uafusion/features/correspondences.h"
+#include "uafusion/geometry/camera.h"
+#include "uafusion/geometry/pose_parameterization.h"
+
+namespace uafusion {
+
+enum class RansacMethod { kRansac, kLmeds, kUsacDefault, kUsacMagsac, kUsacAccurate };
+std::optional<RansacMethod> RansacMethodFromString(const std::string& name);
+std::string ToString(RansacMethod method);
+
+struct EssentialRansacOptions {
+  RansacMethod method = RansacMethod::kUsacMagsac;  // chosen by bench/accuracy_bench
+  double threshold_px = 3.0;   // inlier threshold, pixels (converted with the mean focal length);
+                               // loose on purpose: the pipeline re-selects from the residuals
+  double confidence = 0.9999;  // RANSAC confidence
+  int max_iterations = 10000;  // RANSAC iteration cap
+
+  void Check() const;
+};
+
+struct EssentialRansacResult {
+  bool success = false;           // false: no model was found or every hypothesis was rejected
+  std::string message;            // why it failed, for the user
+  RelativePose pose;              // cam1_from_cam0 with unit t
+  std::vector<bool> inlier_mask;  // RANSAC inliers that also pass recoverPose's cheirality test
+  int num_ransac_inliers = 0;     // inliers of findEssentialMat
+  int num_inliers = 0;            // of those, in front of both cameras
+};
+
+EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, const Camera& camera0,
+                                              const Camera& camera1,
+                                              const EssentialRansacOptions& options);
+
+// First-order geometric (Sampson) distance of each match to the epipolar geometry of
+// cam1_from_cam0, in pixels (the distance in the joint 4D space of both images).
+std::vector<double> SampsonDistancesPx(const Correspondences& matches, const Camera& camera0,
+                                       const Camera& camera1, const RelativePose& pose);
+
+}  // namespace uafusion

@@ -1,0 +1,118 @@
+#include "uafusion/features/npz_reader.h"
+
+#include <zip.h>
+
+#include <cstring>
+#include <memory>
+#include <regex>
+
+namespace uafusion {
+
+size_t NpyArray::NumElements() const {
+  size_t n = 1;
+  for (size_t s : shape) n *= s;
+  return n;
+}
+
+namespace {
+
+template <typename T>
+void Convert(const char* src, size_t n, std::vector<double>* out) {
+  out->resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    T v;
+    std::memcpy(&v, src + i * sizeof(T), sizeof(T));
+    (*out)[i] = static_cast<double>(v);
+  }
+}
+
+}  // namespace
+
+std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
+  auto fail = [&](const std::string& why) -> std::optional<NpyArray> {
+    if (error) *error = why;
+    return std::nullopt;
+  };
+  if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0) return fail("not a .npy array");
+  const int major = static_cast<unsigned char>(bytes[6]);
+  size_t header_len = 0, offset = 0;
+  if (major == 1) {
+    header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+    offset = 10;
+  } else if (major == 2 || major == 3) {
+    if (bytes.size() < 12) return fail("truncated .npy header");
+    for (int i = 0; i < 4; ++i) header_len |= size_t(static_cast<unsigned char>(bytes[8 + i])) << (8 * i);
+    offset = 12;
+  } else {
+    return fail("unsupported .npy version " + std::to_string(major));
+  }
+  if (bytes.size() < offset + header_len) return fail("truncated .npy header");
+  const std::string header = bytes.substr(offset, header_len);
+  std::smatch m;
+  NpyArray arr;
+  if (!std::regex_search(header, m, std::regex("'descr'\\s*:\\s*'([^']+)'")))
+    return fail("no descr in .npy header");
+  arr.dtype = m[1];
+  if (std::regex_search(header, m, std::regex("'fortran_order'\\s*:\\s*True")))
+    return fail("Fortran-order arrays are not supported");
+  if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(([^)]*)\\)")))
+    return fail("no shape in .npy header");
+  const std::string shape = m[1];
+  const std::regex digits("\\d+");
+  for (std::sregex_iterator it(shape.begin(), shape.end(), digits), end; it != end; ++it)
+    arr.shape.push_back(std::stoull(it->str()));
+  const size_t n = arr.NumElements();
+  const char* data = bytes.data() + offset + header_len;
+  const size_t avail = bytes.size() - offset - header_len;
+  const std::string& d = arr.dtype;
+  const bool little = d[0] == '<' || d[0] == '|' || d[0] == '=';
+  if (!little) return fail("big-endian dtype " + d + " is not supported");
+  const std::string kind = d.substr(1);
+  const size_t item = kind.size() >= 2 ? std::stoul(kind.substr(1)) : 0;
+  if (avail < n * item) return fail("truncated .npy data");
+  if (kind == "f4") Convert<float>(data, n, &arr.data);
+  else if (kind == "f8") Convert<double>(data, n, &arr.data);
+  else if (kind == "i4") Convert<int32_t>(data, n, &arr.data);
+  else if (kind == "i8") Convert<int64_t>(data, n, &arr.data);
+  else if (kind == "i2") Convert<int16_t>(data, n, &arr.data);
+  else if (kind == "u1" || kind == "b1") Convert<uint8_t>(data, n, &arr.data);
+  else return fail("unsupported dtype " + d);
+  return arr;
+}
+
+std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
+                                                       std::string* error) {
+  int zerr = 0;
+  std::unique_ptr<zip_t, decltype(&zip_close)> archive(zip_open(path.c_str(), ZIP_RDONLY, &zerr),
+                                                       &zip_close);
+  if (!archive) {
+    if (error) *error = "cannot open " + path + " as an .npz (zip) archive";
+    return std::nullopt;
+  }
+  std::map<std::string, NpyArray> out;
+  const zip_int64_t count = zip_get_num_entries(archive.get(), 0);
+  for (zip_int64_t i = 0; i < count; ++i) {
+    zip_stat_t st;
+    if (zip_stat_index(archive.get(), i, 0, &st) != 0) continue;
+    std::string name = st.name;
+    std::string bytes(st.size, '\0');
+    zip_file_t* f = zip_fopen_index(archive.get(), i, 0);
+    const zip_int64_t got = f ? zip_fread(f, bytes.data(), st.size) : -1;
+    if (f) zip_fclose(f);
+    if (got != static_cast<zip_int64_t>(st.size)) {
+      if (error) *error = path + ": cannot read entry " + name;
+      return std::nullopt;
+    }
+    std::string why;
+    auto arr = ParseNpy(bytes, &why);
+    if (!arr) {
+      if (error) *error = path + ": entry " + name + ": " + why;
+      return std::nullopt;
+    }
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0) name.resize(name.size() - 4);
+    out.emplace(name, std::move(*arr));
+  }
+  return out;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,68 @@
+#include "uafusion/features/sift_matcher.h"
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace uafusion {
+
+void SiftMatcherOptions::Check() const {
+  if (max_features < 0) throw std::invalid_argument("SiftMatcherOptions: max_features < 0");
+  if (!(ratio > 0.0 && ratio <= 1.0))
+    throw std::invalid_argument("SiftMatcherOptions: ratio must be in (0, 1]");
+  if (!(contrast_threshold > 0.0))
+    throw std::invalid_argument("SiftMatcherOptions: contrast_threshold must be > 0");
+}
+
+namespace {
+
+cv::Mat ToGray(const cv::Mat& image) {
+  if (image.channels() == 1) return image;
+  cv::Mat gray;
+  cv::cvtColor(image, gray, image.channels() == 4 ? cv::COLOR_BGRA2GRAY : cv::COLOR_BGR2GRAY);
+  return gray;
+}
+
+// For each query descriptor, the index of its ratio-test-passing match in train, or -1.
+std::vector<int> RatioMatches(const cv::BFMatcher& matcher, const cv::Mat& query,
+                              const cv::Mat& train, double ratio) {
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(query, train, knn, 2);
+  std::vector<int> best(query.rows, -1);
+  for (const auto& m : knn) {
+    if (m.empty()) continue;
+    if (m.size() == 1 || m[0].distance < ratio * m[1].distance) best[m[0].queryIdx] = m[0].trainIdx;
+  }
+  return best;
+}
+
+}  // namespace
+
+SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
+                          const SiftMatcherOptions& options) {
+  options.Check();
+  if (image0.empty() || image1.empty()) throw std::invalid_argument("MatchSift: empty image");
+  auto sift = cv::SIFT::create(options.max_features, 3, options.contrast_threshold);
+  std::vector<cv::KeyPoint> kp0, kp1;
+  cv::Mat d0, d1;
+  sift->detectAndCompute(ToGray(image0), cv::noArray(), kp0, d0);
+  sift->detectAndCompute(ToGray(image1), cv::noArray(), kp1, d1);
+  SiftMatchResult result;
+  result.num_keypoints0 = static_cast<int>(kp0.size());
+  result.num_keypoints1 = static_cast<int>(kp1.size());
+  if (kp0.size() < 2 || kp1.size() < 2) return result;
+
+  cv::BFMatcher matcher(cv::NORM_L2);
+  const std::vector<int> fwd = RatioMatches(matcher, d0, d1, options.ratio);
+  std::vector<int> bwd;
+  if (options.mutual_check) bwd = RatioMatches(matcher, d1, d0, 1.0);
+  for (size_t i = 0; i < fwd.size(); ++i) {
+    const int j = fwd[i];
+    if (j < 0) continue;
+    if (options.mutual_check && bwd[j] != static_cast<int>(i)) continue;
+    result.matches.Add({kp0[i].pt.x, kp0[i].pt.y}, {kp1[j].pt.x, kp1[j].pt.y}, 1.0);
+  }
+  return result;
+}
+
+}  // namespace uafusion

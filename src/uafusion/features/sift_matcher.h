@@ -1,0 +1,30 @@
+// OpenCV SIFT features matched with Lowe's ratio test and a mutual nearest-neighbour check.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "uafusion/features/correspondences.h"
+
+namespace uafusion {
+
+struct SiftMatcherOptions {
+  int max_features = 8000;      // keep at most this many SIFT keypoints per image (0: all)
+  double ratio = 0.8;           // Lowe's ratio: best / second-best descriptor distance below this
+  bool mutual_check = true;     // keep a match only if it is the best in both directions
+  double contrast_threshold = 0.04;  // OpenCV SIFT contrastThreshold (lower: more keypoints)
+
+  void Check() const;
+};
+
+struct SiftMatchResult {
+  Correspondences matches;  // in pixels of the (possibly resized) images given
+  int num_keypoints0 = 0;   // keypoints found in image 0
+  int num_keypoints1 = 0;   // keypoints found in image 1
+};
+
+// Images may be colour or grey, 8-bit.
+SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
+                          const SiftMatcherOptions& options);
+
+}  // namespace uafusion

@@ -1,0 +1,36 @@
+#include "uafusion/geometry/triangulation.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <cmath>
+
+namespace uafusion {
+
+std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& pose, const Eigen::Vector2d& n0,
+                                                  const Eigen::Vector2d& n1, double min_depth) {
+  Eigen::Matrix<double, 3, 4> P0 = Eigen::Matrix<double, 3, 4>::Zero();
+  P0.leftCols<3>().setIdentity();
+  Eigen::Matrix<double, 3, 4> P1;
+  P1.leftCols<3>() = pose.R;
+  P1.col(3) = pose.t;
+  Eigen::Matrix4d A;
+  A.row(0) = n0.x() * P0.row(2) - P0.row(0);
+  A.row(1) = n0.y() * P0.row(2) - P0.row(1);
+  A.row(2) = n1.x() * P1.row(2) - P1.row(0);
+  A.row(3) = n1.y() * P1.row(2) - P1.row(1);
+  const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+  const Eigen::Vector4d Xh = svd.matrixV().col(3);
+  if (!(std::abs(Xh[3]) > 1e-14 * Xh.head<3>().norm())) return std::nullopt;  // at infinity
+  const Eigen::Vector3d X = Xh.head<3>() / Xh[3];
+  const Eigen::Vector3d X1 = pose.R * X + pose.t;
+  if (!(X.z() > min_depth && X1.z() > min_depth) || !X.allFinite()) return std::nullopt;
+  // Ray from camera 0's centre (origin) and from camera 1's centre c1 = -R^T t.
+  const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
+  const Eigen::Vector3d r0 = X.normalized(), r1 = (X - c1).normalized();
+  TriangulatedPoint out;
+  out.X = X;
+  out.parallax_deg = std::atan2(r0.cross(r1).norm(), r0.dot(r1)) * 180.0 / M_PI;
+  return out;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,24 @@
+// Two-view triangulation for cam1_from_cam0 (see pose_parameterization.h), on normalized image
+// coordinates. Camera 0 is [I | 0].
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+#include "uafusion/geometry/pose_parameterization.h"
+
+namespace uafusion {
+
+struct TriangulatedPoint {
+  Eigen::Vector3d X;          // in camera 0's frame
+  double parallax_deg = 0.0;  // angle between the two viewing rays at X
+};
+
+// Linear (DLT) triangulation. nullopt when the point is not in front of both cameras
+// (depth <= min_depth in either, in units of |t|) or the rays are parallel.
+std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& cam1_from_cam0,
+                                                  const Eigen::Vector2d& n0,
+                                                  const Eigen::Vector2d& n1,
+                                                  double min_depth = 1e-6);
+
+}  // namespace uafusion

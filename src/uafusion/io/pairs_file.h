@@ -1,0 +1,30 @@
+// The SuperGlue / LoFTR pairs file: one pair a line,
+//   img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16]
+// row-major, image paths relative to the file, T_0to1 = cam1_from_cam0 (x1 = R x0 + t),
+// '#' lines are comments. The GT columns may be absent (a plain pairs list).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uafusion/geometry/camera.h"
+
+namespace uafusion {
+
+struct PairRecord {
+  int line = 0;            // line number in the file, from 1
+  std::string image0;      // path resolved against the pairs file's folder
+  std::string image1;
+  int rot0 = 0, rot1 = 0;  // counter-clockwise quarter turns to apply before matching
+  bool has_intrinsics = false;
+  Camera camera0, camera1;
+  bool has_ground_truth = false;
+  Eigen::Matrix4d T_0to1 = Eigen::Matrix4d::Identity();  // cam1_from_cam0
+};
+
+// nullopt with *error "FILE:LINE: why" on the first malformed line (never a partial list).
+std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, std::string* error);
+
+}  // namespace uafusion

@@ -1,0 +1,191 @@
+#include "uafusion/pipeline/geometric_pose.h"
+
+#include <algorithm>
+#include <chrono>
+#include <opencv2/calib3d.hpp>
+#include <stdexcept>
+
+#include "uafusion/geometry/triangulation.h"
+
+namespace uafusion {
+
+std::string ToString(GeometricStatus s) {
+  switch (s) {
+    case GeometricStatus::kSuccess: return "success";
+    case GeometricStatus::kTooFewMatches: return "too_few_matches";
+    case GeometricStatus::kRansacFailed: return "ransac_failed";
+    case GeometricStatus::kTooFewInliers: return "too_few_inliers";
+    case GeometricStatus::kBaNotConverged: return "ba_not_converged";
+  }
+  return "?";
+}
+
+std::string ToString(TwoViewConfiguration c) {
+  switch (c) {
+    case TwoViewConfiguration::kGeneral: return "general";
+    case TwoViewConfiguration::kPlanar: return "planar";
+    case TwoViewConfiguration::kLowParallax: return "low_parallax";
+    case TwoViewConfiguration::kUndefined: return "undefined";
+  }
+  return "?";
+}
+
+void GeometricPoseOptions::Check() const {
+  ransac.Check();
+  ba.Check();
+  uncertainty.Check();
+  if (reselect_iterations < 0) throw std::invalid_argument("GeometricPoseOptions: reselect_iterations < 0");
+  if (!(reselect_sigmas > 0.0)) throw std::invalid_argument("GeometricPoseOptions: reselect_sigmas <= 0");
+  if (!(min_reselect_threshold_px > 0.0 && max_reselect_threshold_px >= min_reselect_threshold_px))
+    throw std::invalid_argument("GeometricPoseOptions: bad re-selection threshold bounds");
+  if (min_inliers < 6) throw std::invalid_argument("GeometricPoseOptions: min_inliers < 6");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t k = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+// Triangulates the masked matches; clears the mask of those behind a camera.
+std::vector<Eigen::Vector3d> TriangulateMasked(const Correspondences& m, const Camera& c0,
+                                               const Camera& c1, const RelativePose& pose,
+                                               std::vector<bool>* mask,
+                                               std::vector<double>* parallax) {
+  std::vector<Eigen::Vector3d> pts;
+  if (parallax) parallax->clear();
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (!(*mask)[i]) continue;
+    const auto X = TriangulatePoint(pose, c0.Normalize(m.x0[i]), c1.Normalize(m.x1[i]));
+    if (!X) {
+      (*mask)[i] = false;
+      continue;
+    }
+    pts.push_back(X->X);
+    if (parallax) parallax->push_back(X->parallax_deg);
+  }
+  return pts;
+}
+
+double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& mask, double thr) {
+  std::vector<cv::Point2f> a, b;
+  for (size_t i = 0; i < m.size(); ++i)
+    if (mask[i]) {
+      a.emplace_back(m.x0[i].x(), m.x0[i].y());
+      b.emplace_back(m.x1[i].x(), m.x1[i].y());
+    }
+  if (a.size() < 4) return 0.0;
+  cv::Mat hmask;
+  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, thr, hmask, 2000, 0.999);
+  if (H.empty()) return 0.0;
+  return static_cast<double>(cv::countNonZero(hmask)) / a.size();
+}
+
+int Count(const std::vector<bool>& m) { return static_cast<int>(std::count(m.begin(), m.end(), true)); }
+
+}  // namespace
+
+GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const Camera& camera0,
+                                          const Camera& camera1,
+                                          const GeometricPoseOptions& options) {
+  options.Check();
+  camera0.Check();
+  camera1.Check();
+  GeometricPoseResult res;
+  res.num_matches = static_cast<int>(matches.size());
+  if (matches.size() < 5) {
+    res.status = GeometricStatus::kTooFewMatches;
+    res.message = "fewer than 5 matches (" + std::to_string(matches.size()) + ")";
+    return res;
+  }
+
+  auto t0 = Clock::now();
+  const EssentialRansacResult ransac = EstimateEssentialRansac(matches, camera0, camera1, options.ransac);
+  res.timings.ransac_ms = MsSince(t0);
+  if (!ransac.success) {
+    res.status = GeometricStatus::kRansacFailed;
+    res.message = ransac.message;
+    return res;
+  }
+  res.ransac_pose = ransac.pose;
+  res.num_ransac_inliers = ransac.num_inliers;
+
+  t0 = Clock::now();
+  std::vector<bool> mask = ransac.inlier_mask;
+  RelativePose pose = ransac.pose;
+  PoseVector theta = ThetaFromPose(pose);
+  TwoViewBAResult ba;
+  std::vector<double> parallax;
+  // RANSAC's fixed threshold both drops true inliers and keeps outliers; re-select with a
+  // threshold from the noise level the BA residuals show, and refine again.
+  for (int round = 0; round <= options.reselect_iterations; ++round) {
+    std::vector<Eigen::Vector3d> pts = TriangulateMasked(matches, camera0, camera1, pose, &mask, &parallax);
+    if (Count(mask) < options.min_inliers) break;
+    ba = RefineTwoView(matches.Select(mask), camera0, camera1, theta, pts, options.ba);
+    theta = ba.theta;
+    pose = PoseFromTheta(theta);
+    res.reselect_rounds = round;
+    if (round == options.reselect_iterations) break;
+    // Per-coordinate sigma: 4 residuals per point, 3 absorbed by the point, 5 by the pose.
+    const int n = Count(mask);
+    const double sigma = std::sqrt(2.0 * ba.report.final_cost / std::max(1, n - 5));
+    const double thr = std::clamp(options.reselect_sigmas * sigma, options.min_reselect_threshold_px,
+                                  options.max_reselect_threshold_px);
+    const std::vector<double> d = SampsonDistancesPx(matches, camera0, camera1, pose);
+    std::vector<bool> next(matches.size());
+    for (size_t i = 0; i < matches.size(); ++i) next[i] = d[i] < thr;
+    if (next == mask) break;
+    mask = next;
+  }
+  // The last BA ran on exactly the points of `mask` (the loop breaks before changing it after).
+  const int n_in = Count(mask);
+  if (n_in < options.min_inliers || ba.points.size() != static_cast<size_t>(n_in)) {
+    res.status = GeometricStatus::kTooFewInliers;
+    res.message = "too few inliers after RANSAC and cheirality (" + std::to_string(n_in) + ", need " +
+                  std::to_string(options.min_inliers) + ")";
+    res.timings.refine_ms = MsSince(t0);
+    return res;
+  }
+  res.timings.refine_ms = MsSince(t0);
+  res.ba_report = ba.report;
+  res.theta = theta;
+  res.pose = pose;
+  res.points = ba.points;
+  res.inlier_mask = mask;
+  res.num_inliers = n_in;
+  res.inlier_sigma_px = std::sqrt(2.0 * ba.report.final_cost / std::max(1, n_in - 5));
+  if (!ba.report.converged) {
+    res.status = GeometricStatus::kBaNotConverged;
+    res.message = "bundle adjustment did not converge (" + ba.report.termination + " after " +
+                  std::to_string(ba.report.iterations) + " iterations)";
+    return res;
+  }
+
+  t0 = Clock::now();
+  res.uncertainty = ComputePoseUncertainty(matches.Select(mask), camera0, camera1, theta, ba.points,
+                                           options.uncertainty);
+  res.timings.uncertainty_ms = MsSince(t0);
+
+  res.median_parallax_deg = Median(parallax);
+  // Transfer error x1 - H x0 carries the noise of both images: sqrt(2) sigma per coordinate.
+  const double h_threshold = std::max(options.min_reselect_threshold_px, options.reselect_sigmas * std::sqrt(2.0) * res.inlier_sigma_px);
+  res.h_ratio = HomographyInlierRatio(matches, mask, h_threshold);
+  if (res.median_parallax_deg < options.low_parallax_deg)
+    res.configuration = TwoViewConfiguration::kLowParallax;
+  else if (res.h_ratio >= options.planar_h_ratio)
+    res.configuration = TwoViewConfiguration::kPlanar;
+  else
+    res.configuration = TwoViewConfiguration::kGeneral;
+  res.status = GeometricStatus::kSuccess;
+  return res;
+}
+
+}  // namespace uafusion

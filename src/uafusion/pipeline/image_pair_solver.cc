@@ -1,0 +1,63 @@
+#include "uafusion/pipeline/image_pair_solver.h"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "uafusion/features/image_loading.h"
+
+namespace uafusion {
+
+void ImagePairOptions::Check() const {
+  if (max_side < 0) throw std::invalid_argument("ImagePairOptions: max_side < 0");
+  sift.Check();
+  geometric.Check();
+}
+
+namespace {
+
+// Maps a pixel of the original image through the rotation and resize of PrepareImage.
+Eigen::Vector2d MapPixel(const Eigen::Vector2d& p, int w, int h, int rot, double sx, double sy) {
+  Eigen::Vector2d q = p;
+  switch (((rot % 4) + 4) % 4) {
+    case 1: q = {p.y(), w - 1 - p.x()}; break;
+    case 2: q = {w - 1 - p.x(), h - 1 - p.y()}; break;
+    case 3: q = {h - 1 - p.y(), p.x()}; break;
+    default: break;
+  }
+  return {(q.x() + 0.5) * sx - 0.5, (q.y() + 0.5) * sy - 0.5};
+}
+
+}  // namespace
+
+ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, const Camera& camera0,
+                               const Camera& camera1, const ImagePairOptions& options,
+                               const Correspondences* imported, int rot0, int rot1) {
+  options.Check();
+  const auto t0 = std::chrono::steady_clock::now();
+  const PreparedImage p0 = PrepareImage(image0, camera0, rot0, options.max_side);
+  const PreparedImage p1 = PrepareImage(image1, camera1, rot1, options.max_side);
+  ImagePairResult out;
+  out.camera0 = p0.camera;
+  out.camera1 = p1.camera;
+  if (imported) {
+    const bool odd0 = rot0 % 2 != 0, odd1 = rot1 % 2 != 0;
+    const double sx0 = double(p0.image.cols) / (odd0 ? image0.rows : image0.cols);
+    const double sy0 = double(p0.image.rows) / (odd0 ? image0.cols : image0.rows);
+    const double sx1 = double(p1.image.cols) / (odd1 ? image1.rows : image1.cols);
+    const double sy1 = double(p1.image.rows) / (odd1 ? image1.cols : image1.rows);
+    for (size_t i = 0; i < imported->size(); ++i)
+      out.matches.Add(MapPixel(imported->x0[i], image0.cols, image0.rows, rot0, sx0, sy0),
+                      MapPixel(imported->x1[i], image1.cols, image1.rows, rot1, sx1, sy1),
+                      imported->score.empty() ? 1.0 : imported->score[i]);
+  } else {
+    const SiftMatchResult sift = MatchSift(p0.image, p1.image, options.sift);
+    out.matches = sift.matches;
+    out.num_keypoints0 = sift.num_keypoints0;
+    out.num_keypoints1 = sift.num_keypoints1;
+  }
+  out.match_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.geometric = EstimateGeometricPose(out.matches, out.camera0, out.camera1, options.geometric);
+  return out;
+}
+
+}  // namespace uafusion

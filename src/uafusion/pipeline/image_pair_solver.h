@@ -1,0 +1,38 @@
+// From two images (or imported matches) to the geometric pose: image preparation, SIFT matching
+// and EstimateGeometricPose, timed per stage.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "uafusion/features/correspondences.h"
+#include "uafusion/features/sift_matcher.h"
+#include "uafusion/pipeline/geometric_pose.h"
+
+namespace uafusion {
+
+struct ImagePairOptions {
+  int max_side = 1024;        // resize so the longer image side is at most this (0: never)
+  SiftMatcherOptions sift;    // used when no matches are given
+  GeometricPoseOptions geometric;  // RANSAC, BA and uncertainty
+
+  void Check() const;
+};
+
+struct ImagePairResult {
+  GeometricPoseResult geometric;  // pose, uncertainty and reports
+  Correspondences matches;        // in pixels of the prepared images
+  Camera camera0, camera1;        // intrinsics of the prepared images
+  int num_keypoints0 = 0, num_keypoints1 = 0;
+  double match_ms = 0.0;          // image preparation and SIFT (or import)
+};
+
+// rot0/rot1: counter-clockwise quarter turns applied to each image first. `imported`, when given,
+// holds matches in pixels of the original (unrotated, full-size) images.
+ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, const Camera& camera0,
+                               const Camera& camera1, const ImagePairOptions& options,
+                               const Correspondences* imported = nullptr, int rot0 = 0,
+                               int rot1 = 0);
+
+}  // namespace uafusion

@@ -1,0 +1,69 @@
+#include "uafusion/uncertainty/reprojection_jacobian.h"
+
+#include <cmath>
+
+namespace uafusion {
+
+namespace {
+
+Eigen::Matrix3d Rx(double a) {
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  return R;
+}
+Eigen::Matrix3d Ry(double a) {
+  Eigen::Matrix3d R;
+  R << std::cos(a), 0, std::sin(a), 0, 1, 0, -std::sin(a), 0, std::cos(a);
+  return R;
+}
+Eigen::Matrix3d Rz(double a) {
+  Eigen::Matrix3d R;
+  R << std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a), 0, 0, 0, 1;
+  return R;
+}
+// d Rk(a) / da = [e_k]x Rk(a).
+Eigen::Matrix3d Hat(const Eigen::Vector3d& w) {
+  Eigen::Matrix3d S;
+  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return S;
+}
+
+Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Camera& c, const Eigen::Vector3d& Y) {
+  const double iz = 1.0 / Y.z();
+  Eigen::Matrix<double, 2, 3> J;
+  J << c.fx * iz, 0, -c.fx * Y.x() * iz * iz, 0, c.fy * iz, -c.fy * Y.y() * iz * iz;
+  return J;
+}
+
+}  // namespace
+
+PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1,
+                                   const PoseVector& theta, const Eigen::Vector3d& X,
+                                   const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
+  const double a = theta[kAlpha], b = theta[kBeta];
+  const Eigen::Matrix3d ry = Ry(theta[kYaw]), rx = Rx(theta[kPitch]), rz = Rz(theta[kRoll]);
+  const Eigen::Matrix3d R = ry * rx * rz;
+  const Eigen::Vector3d t = UnitTranslationFromAngles<double>(a, b);
+  const Eigen::Vector3d Y = R * X + t;
+
+  PointJacobian J;
+  J.residual.head<2>() = camera0.Project(X) - x0;
+  J.residual.tail<2>() = camera1.Project(Y) - x1;
+
+  const Eigen::Matrix<double, 2, 3> P0 = ProjectionJacobian(camera0, X);
+  const Eigen::Matrix<double, 2, 3> P1 = ProjectionJacobian(camera1, Y);
+  Eigen::Matrix<double, 3, 5> dY;
+  dY.col(kAlpha) << -std::sin(a), std::cos(a) * std::cos(b), std::cos(a) * std::sin(b);
+  dY.col(kBeta) << 0.0, -std::sin(a) * std::sin(b), std::sin(a) * std::cos(b);
+  dY.col(kYaw) = Hat(Eigen::Vector3d::UnitY()) * R * X;
+  dY.col(kPitch) = ry * Hat(Eigen::Vector3d::UnitX()) * rx * rz * X;
+  dY.col(kRoll) = R * Hat(Eigen::Vector3d::UnitZ()) * X;
+
+  J.d_pose.topRows<2>().setZero();
+  J.d_pose.bottomRows<2>() = P1 * dY;
+  J.d_point.topRows<2>() = P0;
+  J.d_point.bottomRows<2>() = P1 * R;
+  return J;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,24 @@
+// Analytic Jacobian of TwoViewReprojectionCost (refine/reprojection_cost.h), for the uncertainty:
+// it is needed at one point only, where autodiff through Ceres would cost several times more.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "uafusion/geometry/camera.h"
+#include "uafusion/geometry/pose_parameterization.h"
+
+namespace uafusion {
+
+struct PointJacobian {
+  // d residuals (4: x0, y0, x1, y1 in pixels) / d theta (alpha, beta, yaw, pitch, roll).
+  // Rows 0-1 are zero: camera 0 is fixed.
+  Eigen::Matrix<double, 4, 5> d_pose;
+  Eigen::Matrix<double, 4, 3> d_point;  // d residuals / d X (camera 0 frame)
+  Eigen::Vector4d residual;             // the residuals themselves, pixels
+};
+
+PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1,
+                                   const PoseVector& theta, const Eigen::Vector3d& X,
+                                   const Eigen::Vector2d& x0, const Eigen::Vector2d& x1);
+
+}  // namespace uafusion

@@ -1,0 +1,57 @@
+#include "uafusion/features/image_loading.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+namespace uafusion {
+namespace {
+
+// The camera returned with a rotated image projects the rotated camera frame onto the pixel
+// where the content actually moved, for each quarter turn.
+TEST(ImageLoading, RotationKeepsCameraAndImageConsistent) {
+  const Camera cam{500, 480, 300.5, 220.25};
+  const int w = 640, h = 480;
+  const Eigen::Vector3d X(0.3, -0.2, 4.0);
+  const Eigen::Vector2d px = cam.Project(X);
+  cv::Mat img(h, w, CV_8UC1, cv::Scalar(0));
+  img.at<uchar>(static_cast<int>(std::lround(px.y())), static_cast<int>(std::lround(px.x()))) = 255;
+  for (int rot = 0; rot < 4; ++rot) {
+    const PreparedImage p = PrepareImage(img, cam, rot, 0);
+    cv::Point where;
+    cv::minMaxLoc(p.image, nullptr, nullptr, nullptr, &where);
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    const RelativePose rp = RotatePoseInplane(T, 0, rot);  // camera frame -> rotated camera frame
+    const Eigen::Vector2d q = p.camera.Project(rp.R * X);
+    EXPECT_NEAR(q.x(), where.x, 0.51) << "rot " << rot;
+    EXPECT_NEAR(q.y(), where.y, 0.51) << "rot " << rot;
+  }
+}
+
+TEST(ImageLoading, ResizeScalesIntrinsics) {
+  const Camera cam{500, 500, 319.5, 239.5};
+  const cv::Mat img(480, 640, CV_8UC3, cv::Scalar(1, 2, 3));
+  const PreparedImage p = PrepareImage(img, cam, 0, 320);
+  EXPECT_EQ(p.image.cols, 320);
+  EXPECT_EQ(p.image.rows, 240);
+  EXPECT_DOUBLE_EQ(p.camera.fx, 250);
+  EXPECT_DOUBLE_EQ(p.camera.cx, 159.5);
+  const PreparedImage same = PrepareImage(img, cam, 0, 1000);
+  EXPECT_EQ(same.image.cols, 640);
+}
+
+TEST(ImageLoading, MissingAndCorruptFilesAreErrors) {
+  std::string err;
+  EXPECT_FALSE(ReadImage("/nonexistent/x.png", &err).has_value());
+  EXPECT_NE(err.find("not found"), std::string::npos);
+  const auto path = std::filesystem::temp_directory_path() / "uafusion_corrupt.png";
+  std::ofstream(path) << "\x89PNG garbage";
+  EXPECT_FALSE(ReadImage(path.string(), &err).has_value());
+  EXPECT_NE(err.find("cannot decode"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace uafusion

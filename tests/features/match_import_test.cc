@@ -1,0 +1,118 @@
+#include "uafusion/features/match_import.h"
+
+#include <gtest/gtest.h>
+#include <zip.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "uafusion/features/npz_reader.h"
+
+namespace uafusion {
+namespace {
+
+std::filesystem::path Dir() {
+  const auto d = std::filesystem::temp_directory_path() / "uafusion_match_import_test";
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// An .npy file as numpy.save writes it (format 1.0, little-endian).
+std::string Npy(const std::string& descr, const std::string& shape, const void* data, size_t bytes) {
+  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+  while ((10 + header.size() + 1) % 64) header += ' ';
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += '\x01';
+  out += '\x00';
+  out += static_cast<char>(header.size() & 0xff);
+  out += static_cast<char>(header.size() >> 8);
+  out += header;
+  out.append(static_cast<const char*>(data), bytes);
+  return out;
+}
+
+void WriteNpz(const std::string& path, const std::vector<std::pair<std::string, std::string>>& entries, bool deflate) {
+  std::filesystem::remove(path);
+  int err = 0;
+  zip_t* z = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
+  ASSERT_NE(z, nullptr);
+  std::vector<std::string> keep;
+  for (const auto& [name, bytes] : entries) {
+    keep.push_back(bytes);
+    zip_source_t* s = zip_source_buffer(z, keep.back().data(), keep.back().size(), 0);
+    const zip_int64_t idx = zip_file_add(z, (name + ".npy").c_str(), s, ZIP_FL_OVERWRITE);
+    ASSERT_GE(idx, 0);
+    zip_set_file_compression(z, idx, deflate ? ZIP_CM_DEFLATE : ZIP_CM_STORE, 0);
+  }
+  ASSERT_EQ(zip_close(z), 0);
+}
+
+TEST(MatchImport, SuperGlueNpzStoredAndDeflated) {
+  const float k0[] = {10, 20, 30, 40, 50, 60};      // 3 keypoints
+  const float k1[] = {11, 21, 31, 41};              // 2 keypoints
+  const int64_t m[] = {1, -1, 0};                   // kp0[0] -> kp1[1], kp0[2] -> kp1[0]
+  const float conf[] = {0.9f, 0.0f, 0.5f};
+  for (bool deflate : {false, true}) {
+    const std::string path = (Dir() / (deflate ? "d.npz" : "s.npz")).string();
+    WriteNpz(path,
+             {{"keypoints0", Npy("<f4", "(3, 2)", k0, sizeof k0)},
+              {"keypoints1", Npy("<f4", "(2, 2)", k1, sizeof k1)},
+              {"matches", Npy("<i8", "(3,)", m, sizeof m)},
+              {"match_confidence", Npy("<f4", "(3,)", conf, sizeof conf)}},
+             deflate);
+    std::string err;
+    const auto c = ImportMatches(path, &err);
+    ASSERT_TRUE(c.has_value()) << err;
+    ASSERT_EQ(c->size(), 2u);
+    EXPECT_EQ(c->x0[0], Eigen::Vector2d(10, 20));
+    EXPECT_EQ(c->x1[0], Eigen::Vector2d(31, 41));
+    EXPECT_EQ(c->x0[1], Eigen::Vector2d(50, 60));
+    EXPECT_EQ(c->x1[1], Eigen::Vector2d(11, 21));
+    EXPECT_NEAR(c->score[0], 0.9, 1e-6);
+  }
+}
+
+TEST(MatchImport, NpzErrorsAreNamed) {
+  const float k0[] = {10, 20};
+  const int64_t bad[] = {5};
+  const std::string path = (Dir() / "bad.npz").string();
+  WriteNpz(path, {{"keypoints0", Npy("<f4", "(1, 2)", k0, sizeof k0)}, {"keypoints1", Npy("<f4", "(1, 2)", k0, sizeof k0)},
+                  {"matches", Npy("<i8", "(1,)", bad, sizeof bad)}}, false);
+  std::string err;
+  EXPECT_FALSE(ImportMatches(path, &err).has_value());
+  EXPECT_NE(err.find("out of range"), std::string::npos) << err;
+  WriteNpz(path, {{"keypoints0", Npy("<f4", "(1, 2)", k0, sizeof k0)}}, false);
+  EXPECT_FALSE(ImportMatches(path, &err).has_value());
+  EXPECT_NE(err.find("missing array 'keypoints1'"), std::string::npos) << err;
+  std::ofstream(Dir() / "junk.npz") << "not a zip";
+  EXPECT_FALSE(ImportMatches((Dir() / "junk.npz").string(), &err).has_value());
+  EXPECT_NE(err.find("junk.npz"), std::string::npos) << err;
+  // A truncated array inside a valid archive.
+  const std::string trunc = Npy("<f4", "(4, 2)", k0, sizeof k0);
+  WriteNpz(path, {{"keypoints0", trunc}}, false);
+  EXPECT_FALSE(ReadNpz(path, &err).has_value());
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
+}
+
+TEST(MatchImport, TextFile) {
+  const auto path = Dir() / "m.txt";
+  std::ofstream(path) << "# x0 y0 x1 y1 score\n1 2 3 4\n5 6 7 8 0.5  # trailing comment\n\n";
+  std::string err;
+  const auto c = ImportMatches(path.string(), &err);
+  ASSERT_TRUE(c.has_value()) << err;
+  ASSERT_EQ(c->size(), 2u);
+  EXPECT_EQ(c->x1[1], Eigen::Vector2d(7, 8));
+  EXPECT_DOUBLE_EQ(c->score[1], 0.5);
+  std::ofstream(path) << "1 2 3 4\n1 2 3\n";
+  EXPECT_FALSE(ImportMatches(path.string(), &err).has_value());
+  EXPECT_NE(err.find("m.txt:2:"), std::string::npos) << err;
+  std::ofstream(path) << "1 2 3 x\n";
+  EXPECT_FALSE(ImportMatches(path.string(), &err).has_value());
+  EXPECT_NE(err.find("m.txt:1:"), std::string::npos) << err;
+  EXPECT_FALSE(ImportMatches("/nonexistent.txt", &err).has_value());
+}
+
+}  // namespace
+}  // namespace uafusion

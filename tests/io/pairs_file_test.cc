@@ -1,0 +1,65 @@
+#include "uafusion/io/pairs_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace uafusion {
+namespace {
+
+std::string Write(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "uafusion_pairs_test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+const char* kGood =
+    "# comment\n"
+    "\n"
+    "a.png b.png 0 1 500 0 320 0 510 240 0 0 1 600 0 300 0 600 250 0 0 1 "
+    "1 0 0 0.5 0 1 0 0 0 0 1 0.1 0 0 0 1\n"
+    "c.png d.png\n";
+
+TEST(PairsFile, ReadsFullAndShortLines) {
+  std::string err;
+  const auto path = Write("good.txt", kGood);
+  const auto pairs = ReadPairsFile(path, &err);
+  ASSERT_TRUE(pairs.has_value()) << err;
+  ASSERT_EQ(pairs->size(), 2u);
+  const PairRecord& p = (*pairs)[0];
+  EXPECT_EQ(p.line, 3);
+  EXPECT_EQ(p.image0, (std::filesystem::path(path).parent_path() / "a.png").string());
+  EXPECT_EQ(p.rot1, 1);
+  EXPECT_TRUE(p.has_intrinsics && p.has_ground_truth);
+  EXPECT_DOUBLE_EQ(p.camera0.fy, 510);
+  EXPECT_DOUBLE_EQ(p.camera1.cx, 300);
+  EXPECT_DOUBLE_EQ(p.T_0to1(0, 3), 0.5);
+  EXPECT_FALSE((*pairs)[1].has_intrinsics);
+}
+
+TEST(PairsFile, MalformedLinesNameTheLine) {
+  std::string err;
+  EXPECT_FALSE(ReadPairsFile(Write("short.txt", "# x\na.png b.png 0\n"), &err).has_value());
+  EXPECT_NE(err.find("short.txt:2:"), std::string::npos) << err;
+  EXPECT_FALSE(ReadPairsFile(Write("nan.txt",
+                                   "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 5x0 240 0 0 1\n"),
+                             &err).has_value());
+  EXPECT_NE(err.find(":1:"), std::string::npos) << err;
+  EXPECT_FALSE(ReadPairsFile(Write("focal.txt",
+                                   "a b 0 0 -500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1\n"),
+                             &err).has_value());
+  EXPECT_NE(err.find("focal"), std::string::npos) << err;
+  EXPECT_FALSE(ReadPairsFile(Write("rot.txt",
+                                   "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1 "
+                                   "2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n"),
+                             &err).has_value());
+  EXPECT_NE(err.find("not a rotation"), std::string::npos) << err;
+  EXPECT_FALSE(ReadPairsFile("/nonexistent/pairs.txt", &err).has_value());
+  EXPECT_NE(err.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace uafusion

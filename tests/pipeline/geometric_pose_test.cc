@@ -1,0 +1,144 @@
+#include "uafusion/pipeline/geometric_pose.h"
+
+#include <gtest/gtest.h>
+
+#include "uafusion/data/synthetic_two_view.h"
+#include "uafusion/eval/pose_metrics.h"
+
+namespace uafusion {
+namespace {
+
+SyntheticTwoViewOptions Standard(uint64_t seed) {
+  SyntheticTwoViewOptions o;
+  o.num_points = 500;
+  o.outlier_ratio = 0.25;
+  o.noise_px = 1.0;
+  o.seed = seed;
+  return o;
+}
+
+TEST(GeometricPose, RecoversKnownPoseFromNoisyMatchesWithOutliers) {
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    const SyntheticTwoView p = MakeSyntheticTwoView(Standard(seed));
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+    ASSERT_TRUE(r.ok()) << r.message;
+    const PoseErrors e = ComputePoseErrors(r.pose, p.cam1_from_cam0);
+    EXPECT_LT(e.rot_deg, 0.5) << "seed " << seed;
+    EXPECT_LT(e.trans_deg, 2.0) << "seed " << seed;
+    int tp = 0, fp = 0;
+    for (size_t i = 0; i < r.inlier_mask.size(); ++i) {
+      tp += r.inlier_mask[i] && p.is_inlier[i];
+      fp += r.inlier_mask[i] && !p.is_inlier[i];
+    }
+    EXPECT_GT(tp, 0.95 * 375);  // 3 sigma keeps ~99% of the true inliers
+    EXPECT_LT(fp, 15);          // uniform outliers near an epipolar line slip in
+    EXPECT_EQ(r.num_inliers, tp + fp);
+    EXPECT_EQ(static_cast<int>(r.points.size()), r.num_inliers);
+    EXPECT_NEAR(r.inlier_sigma_px, 1.0, 0.15);
+    EXPECT_TRUE(r.uncertainty.valid);
+    EXPECT_TRUE((r.uncertainty.inverse_variances.array() > 0).all());
+    EXPECT_TRUE(r.ba_report.converged);
+  }
+}
+
+TEST(GeometricPose, MedianErrorWithinOneAndAHalfTimesTheFloorAndCalibrated) {
+  // A smaller version of bench/accuracy_bench (200 problems there).
+  std::vector<double> rot, trans, floor_rot, floor_trans, nees;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const SyntheticTwoView p = MakeSyntheticTwoView(Standard(seed));
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+    ASSERT_TRUE(r.ok()) << r.message;
+    const PoseErrors e = ComputePoseErrors(r.pose, p.cam1_from_cam0);
+    rot.push_back(e.rot_deg);
+    trans.push_back(e.trans_deg);
+    const PoseVector d = ThetaDifference(ThetaFromPose(p.cam1_from_cam0), r.theta);
+    nees.push_back(d.dot(r.uncertainty.information * d));
+    std::vector<Eigen::Vector3d> pts;
+    for (size_t i = 0; i < p.points.size(); ++i)
+      if (p.is_inlier[i]) pts.push_back(p.points[i] / p.t_metric.norm());
+    const auto ba = RefineTwoView(p.matches.Select(p.is_inlier), p.camera0, p.camera1, ThetaFromPose(p.cam1_from_cam0),
+                                  pts, TwoViewBAOptions{});
+    const PoseErrors f = ComputePoseErrors(PoseFromTheta(ba.theta), p.cam1_from_cam0);
+    floor_rot.push_back(f.rot_deg);
+    floor_trans.push_back(f.trans_deg);
+  }
+  EXPECT_LT(Median(rot), 1.5 * Median(floor_rot));
+  EXPECT_LT(Median(trans), 1.5 * Median(floor_trans));
+  // Median NEES of a 5-dof chi-square is 4.35.
+  EXPECT_GT(Median(nees), 2.5);
+  EXPECT_LT(Median(nees), 10.0);
+}
+
+TEST(GeometricPose, TooFewMatches) {
+  Correspondences m;
+  for (int i = 0; i < 4; ++i) m.Add({1.0 * i, 2.0}, {1.0 * i, 3.0});
+  const Camera c{500, 500, 320, 240};
+  const auto r = EstimateGeometricPose(m, c, c, GeometricPoseOptions{});
+  EXPECT_EQ(r.status, GeometricStatus::kTooFewMatches);
+  EXPECT_FALSE(r.message.empty());
+}
+
+TEST(GeometricPose, PureOutliersGiveNoConfidentPose) {
+  SyntheticTwoViewOptions o = Standard(5);
+  o.outlier_ratio = 0.98;
+  const SyntheticTwoView p = MakeSyntheticTwoView(o);
+  const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+  // Either it fails, or what it returns is flagged or very uncertain: never a silent wrong pose.
+  if (r.ok()) {
+    const PoseErrors e = ComputePoseErrors(r.pose, p.cam1_from_cam0);
+    if (e.rot_deg > 5.0) {
+      EXPECT_LT(r.num_inliers, 30) << "a wrong pose with many inliers";
+    }
+  } else {
+    EXPECT_FALSE(r.message.empty());
+  }
+}
+
+TEST(GeometricPose, BaIterationCapIsAFailure) {
+  const SyntheticTwoView p = MakeSyntheticTwoView(Standard(2));
+  GeometricPoseOptions o;
+  o.ba.max_iterations = 1;
+  o.ba.function_tolerance = 1e-16;
+  o.ba.parameter_tolerance = 1e-16;
+  o.ba.gradient_tolerance = 1e-16;
+  o.reselect_iterations = 0;
+  const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+  EXPECT_EQ(r.status, GeometricStatus::kBaNotConverged);
+  EXPECT_NE(r.message.find("did not converge"), std::string::npos);
+}
+
+TEST(GeometricPose, ConfigurationFlagsPlanarAndLowParallax) {
+  SyntheticTwoViewOptions o = Standard(1);
+  o.planar_fraction = 1.0;
+  const SyntheticTwoView planar = MakeSyntheticTwoView(o);
+  const auto rp = EstimateGeometricPose(planar.matches, planar.camera0, planar.camera1, GeometricPoseOptions{});
+  ASSERT_TRUE(rp.ok());
+  EXPECT_GT(rp.h_ratio, 0.8);
+  EXPECT_EQ(rp.configuration, TwoViewConfiguration::kPlanar);
+  o = Standard(1);
+  o.motion = SyntheticMotion::kRotationOnly;
+  const SyntheticTwoView rot = MakeSyntheticTwoView(o);
+  const auto rr = EstimateGeometricPose(rot.matches, rot.camera0, rot.camera1, GeometricPoseOptions{});
+  if (rr.ok()) {
+    EXPECT_EQ(rr.configuration, TwoViewConfiguration::kLowParallax);
+    EXPECT_LT(rr.uncertainty.inverse_variances[kAlpha] + rr.uncertainty.inverse_variances[kBeta],
+              rp.uncertainty.inverse_variances[kAlpha] + rp.uncertainty.inverse_variances[kBeta]);
+  }
+  o = Standard(1);
+  const SyntheticTwoView general = MakeSyntheticTwoView(o);
+  const auto rg = EstimateGeometricPose(general.matches, general.camera0, general.camera1, GeometricPoseOptions{});
+  ASSERT_TRUE(rg.ok());
+  EXPECT_EQ(rg.configuration, TwoViewConfiguration::kGeneral);
+}
+
+TEST(GeometricPose, InvalidOptionsThrow) {
+  GeometricPoseOptions o;
+  o.min_inliers = 3;
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+  Correspondences m;
+  EXPECT_THROW(EstimateGeometricPose(m, Camera{-1, 1, 0, 0}, Camera{1, 1, 0, 0}, GeometricPoseOptions{}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uafusion
