@@ -72,11 +72,23 @@ int main(int argc, char** argv) {
   app.add_option("--noise", so.noise_px, "Pixel noise sigma")->capture_default_str();
   app.add_option("--outliers", so.outlier_ratio, "Outlier ratio")->capture_default_str();
   app.add_option("--seed", seed, "First seed")->capture_default_str();
+  std::string motion = "general";
+  app.add_option("--motion", motion, "general | forward | sideways | rotation")->capture_default_str();
+  app.add_option("--planar", so.planar_fraction, "Share of the points on one plane")->capture_default_str();
   app.add_option("--ransac", ransac, "ransac | lmeds | usac | magsac | usac-accurate")->capture_default_str();
   app.add_option("--threshold", threshold, "RANSAC threshold px (default: the product's)");
   app.add_option("--reselect", reselect, "Re-selection rounds (default: the product's)");
   CLI11_PARSE(app, argc, argv);
 
+  const std::map<std::string, SyntheticMotion> motions = {{"general", SyntheticMotion::kGeneral},
+                                                          {"forward", SyntheticMotion::kForward},
+                                                          {"sideways", SyntheticMotion::kSideways},
+                                                          {"rotation", SyntheticMotion::kRotationOnly}};
+  if (!motions.count(motion)) {
+    std::fprintf(stderr, "unknown --motion %s\n", motion.c_str());
+    return 2;
+  }
+  so.motion = motions.at(motion);
   GeometricPoseOptions ours;
   ours.ransac.method = *RansacMethodFromString(ransac);
   if (threshold > 0) ours.ransac.threshold_px = threshold;
@@ -137,8 +149,8 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::printf("%d problems, n = %d, noise %.2f px, outliers %.0f%%, seeds %llu..%llu; ours: %s, %.2f px, %d re-selection rounds\n",
-              problems, so.num_points, so.noise_px, 100 * so.outlier_ratio, (unsigned long long)seed,
+  std::printf("%d problems, n = %d, noise %.2f px, outliers %.0f%%, motion %s, planar %.2f, seeds %llu..%llu; ours: %s, %.2f px, %d re-selection rounds\n",
+              problems, so.num_points, so.noise_px, 100 * so.outlier_ratio, motion.c_str(), so.planar_fraction, (unsigned long long)seed,
               (unsigned long long)(seed + problems - 1), ransac.c_str(), ours.ransac.threshold_px, ours.reselect_iterations);
   std::printf("%-10s %5s %10s %10s %10s %10s %9s %11s %11s %8s\n", "method", "fail", "R_median", "t_median", "R_mean",
               "t_mean", "inliers", "NEES_median", "NEES_mean", "ms_mean");

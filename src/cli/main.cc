@@ -1,9 +1,15 @@
+#include <glog/logging.h>
+
 #include <cstdio>
-#include <opencv2/core/utility.hpp>
 
 #include "commands.h"
 
 int main(int argc, char** argv) {
+  // Ceres logs recoverable solver events (a damped step that failed) through glog; a user of the
+  // CLI gets the result's report instead.
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  FLAGS_logtostderr = true;
   CLI::App app{"uafusion: relative camera pose from geometry and learning, each with its uncertainty"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "uafusion 0.1.0");

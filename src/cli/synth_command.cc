@@ -27,6 +27,7 @@ struct SynthArgs {
   double max_rotation_deg = 10.0;
   int supersample = 2;
   bool quiet = false;
+  bool no_depth = false;
 };
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng, double max_deg) {
@@ -83,7 +84,8 @@ int Run(const SynthArgs& a) {
       names[v] = fmt::format("images/pair{:04d}_{}.png", i, v);
       if (!cv::imwrite((fs::path(a.out) / names[v]).string(), view.image))
         throw CommandError("cannot write " + names[v]);
-      WriteDepth((fs::path(a.out) / fmt::format("images/pair{:04d}_{}_depth.png", i, v)).string(), view.depth);
+      if (!a.no_depth)
+        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:04d}_{}_depth.png", i, v)).string(), view.depth);
     }
     pairs << names[0] << " " << names[1] << " 0 0";
     for (int k = 0; k < 2; ++k)
@@ -115,6 +117,7 @@ void AddSynthCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--max-rotation", args->max_rotation_deg, "Largest relative rotation, degrees")
       ->capture_default_str();
   sub->add_option("--supersample", args->supersample, "Samples per pixel side")->capture_default_str();
+  sub->add_flag("--no-depth", args->no_depth, "Do not write the depth maps");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   sub->callback([args, exit_code] { *exit_code = Run(*args); });
 }

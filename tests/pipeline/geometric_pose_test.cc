@@ -116,19 +116,19 @@ TEST(GeometricPose, ConfigurationFlagsPlanarAndLowParallax) {
   EXPECT_GT(rp.h_ratio, 0.8);
   EXPECT_EQ(rp.configuration, TwoViewConfiguration::kPlanar);
   o = Standard(1);
-  o.motion = SyntheticMotion::kRotationOnly;
-  const SyntheticTwoView rot = MakeSyntheticTwoView(o);
-  const auto rr = EstimateGeometricPose(rot.matches, rot.camera0, rot.camera1, GeometricPoseOptions{});
-  if (rr.ok()) {
-    EXPECT_EQ(rr.configuration, TwoViewConfiguration::kLowParallax);
-    EXPECT_LT(rr.uncertainty.inverse_variances[kAlpha] + rr.uncertainty.inverse_variances[kBeta],
-              rp.uncertainty.inverse_variances[kAlpha] + rp.uncertainty.inverse_variances[kBeta]);
-  }
-  o = Standard(1);
   const SyntheticTwoView general = MakeSyntheticTwoView(o);
   const auto rg = EstimateGeometricPose(general.matches, general.camera0, general.camera1, GeometricPoseOptions{});
   ASSERT_TRUE(rg.ok());
   EXPECT_EQ(rg.configuration, TwoViewConfiguration::kGeneral);
+  o.motion = SyntheticMotion::kRotationOnly;
+  const SyntheticTwoView rot = MakeSyntheticTwoView(o);
+  const auto rr = EstimateGeometricPose(rot.matches, rot.camera0, rot.camera1, GeometricPoseOptions{});
+  ASSERT_TRUE(rr.ok()) << rr.message;
+  EXPECT_EQ(rr.configuration, TwoViewConfiguration::kLowParallax);
+  // Far less translation information (the first-order J^T J still overstates it here: the
+  // points' depths fit the noise; see the NEES per motion in the README).
+  EXPECT_LT(rr.uncertainty.inverse_variances[kAlpha] + rr.uncertainty.inverse_variances[kBeta],
+            0.2 * (rg.uncertainty.inverse_variances[kAlpha] + rg.uncertainty.inverse_variances[kBeta]));
 }
 
 TEST(GeometricPose, InvalidOptionsThrow) {

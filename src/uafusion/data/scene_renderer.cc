@@ -40,10 +40,10 @@ double ValueNoise(double u, double v, uint64_t seed) {
 // Multi-scale noise in [0, 1] with sharpened contrast: blob-like structure at every scale.
 double Texture(double u, double v, uint64_t seed) {
   double sum = 0, amp = 1, norm = 0, f = 1;
-  for (int k = 0; k < 5; ++k) {
+  for (int k = 0; k < 7; ++k) {
     sum += amp * ValueNoise(u * f, v * f, Mix(seed + k));
     norm += amp;
-    amp *= 0.6;
+    amp *= 0.7;
     f *= 2.13;
   }
   const double x = sum / norm;

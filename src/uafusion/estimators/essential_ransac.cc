@@ -6,6 +6,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
+#include "uafusion/geometry/triangulation.h"
+
 namespace uafusion {
 
 std::optional<RansacMethod> RansacMethodFromString(const std::string& name) {
@@ -87,19 +89,52 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
   // findEssentialMat may stack several solutions; recoverPose takes the first 3x3.
   E = E.rowRange(0, 3).clone();
   result.num_ransac_inliers = cv::countNonZero(mask);
+  const cv::Mat ransac_mask = mask.clone();
   cv::Mat R, t;
   const int good = cv::recoverPose(E, p0, p1, cv::Mat::eye(3, 3, CV_64F), R, t, mask);
-  if (good < 5) {
-    result.message = "too few RANSAC inliers in front of both cameras (" + std::to_string(good) + ")";
+  result.inlier_mask.assign(n, false);
+  if (good >= 5 && good >= result.num_ransac_inliers / 2) {
+    cv::cv2eigen(R, result.pose.R);
+    Eigen::Vector3d te;
+    cv::cv2eigen(t, te);
+    result.pose.t = te.normalized();
+    for (size_t i = 0; i < n; ++i) result.inlier_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
+    result.num_inliers = good;
+  } else {
+    // Near pure rotation recoverPose's cheirality test rejects about half of the inliers (or all):
+    // their depth sign is noise. Choose among the four decompositions of E the one that puts
+    // the most inliers in front or within the noise of zero parallax.
+    const double noise_parallax_deg = threshold * 180.0 / M_PI;
+    cv::Mat R1, R2, tc;
+    cv::decomposeEssentialMat(E, R1, R2, tc);
+    int best = -1;
+    for (const cv::Mat& Rc : {R1, R2})
+      for (double sign : {1.0, -1.0}) {
+        RelativePose cand;
+        cv::cv2eigen(Rc, cand.R);
+        Eigen::Vector3d te;
+        cv::cv2eigen(tc, te);
+        cand.t = sign * te.normalized();
+        std::vector<bool> m(n, false);
+        int count = 0;
+        for (size_t i = 0; i < n; ++i) {
+          if (!ransac_mask.at<uchar>(static_cast<int>(i))) continue;
+          const auto X = TriangulatePointAnyDepth(cand, {p0[i].x, p0[i].y}, {p1[i].x, p1[i].y});
+          m[i] = X && (X->in_front || X->parallax_deg < noise_parallax_deg);
+          count += m[i];
+        }
+        if (count > best) {
+          best = count;
+          result.pose = cand;
+          result.inlier_mask = m;
+        }
+      }
+    result.num_inliers = best;
+  }
+  if (result.num_inliers < 5) {
+    result.message = "too few RANSAC inliers in front of both cameras (" + std::to_string(result.num_inliers) + ")";
     return result;
   }
-  cv::cv2eigen(R, result.pose.R);
-  Eigen::Vector3d te;
-  cv::cv2eigen(t, te);
-  result.pose.t = te.normalized();
-  result.inlier_mask.assign(n, false);
-  for (size_t i = 0; i < n; ++i) result.inlier_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
-  result.num_inliers = good;
   result.success = true;
   return result;
 }

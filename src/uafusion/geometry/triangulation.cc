@@ -6,8 +6,8 @@
 
 namespace uafusion {
 
-std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& pose, const Eigen::Vector2d& n0,
-                                                  const Eigen::Vector2d& n1, double min_depth) {
+std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& pose, const Eigen::Vector2d& n0,
+                                                          const Eigen::Vector2d& n1, double min_depth) {
   Eigen::Matrix<double, 3, 4> P0 = Eigen::Matrix<double, 3, 4>::Zero();
   P0.leftCols<3>().setIdentity();
   Eigen::Matrix<double, 3, 4> P1;
@@ -20,17 +20,31 @@ std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& pose, cons
   A.row(3) = n1.y() * P1.row(2) - P1.row(1);
   const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
   const Eigen::Vector4d Xh = svd.matrixV().col(3);
-  if (!(std::abs(Xh[3]) > 1e-14 * Xh.head<3>().norm())) return std::nullopt;  // at infinity
-  const Eigen::Vector3d X = Xh.head<3>() / Xh[3];
+  if (!Xh.allFinite()) return std::nullopt;
+  Eigen::Vector3d X;
+  constexpr double kFar = 1e6;  // units of |t|: beyond any measurable parallax
+  if (std::abs(Xh[3]) * kFar > Xh.head<3>().norm()) {
+    X = Xh.head<3>() / Xh[3];
+  } else {
+    const Eigen::Vector3d ray = n0.homogeneous().normalized();
+    X = kFar * ray;
+  }
   const Eigen::Vector3d X1 = pose.R * X + pose.t;
-  if (!(X.z() > min_depth && X1.z() > min_depth) || !X.allFinite()) return std::nullopt;
   // Ray from camera 0's centre (origin) and from camera 1's centre c1 = -R^T t.
   const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
   const Eigen::Vector3d r0 = X.normalized(), r1 = (X - c1).normalized();
   TriangulatedPoint out;
   out.X = X;
   out.parallax_deg = std::atan2(r0.cross(r1).norm(), r0.dot(r1)) * 180.0 / M_PI;
+  out.in_front = X.z() > min_depth && X1.z() > min_depth;
   return out;
+}
+
+std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& pose, const Eigen::Vector2d& n0,
+                                                  const Eigen::Vector2d& n1, double min_depth) {
+  auto p = TriangulatePointAnyDepth(pose, n0, n1, min_depth);
+  if (!p || !p->in_front || p->X.norm() >= 1e6) return std::nullopt;
+  return p;
 }
 
 }  // namespace uafusion

@@ -12,6 +12,7 @@ namespace uafusion {
 struct TriangulatedPoint {
   Eigen::Vector3d X;          // in camera 0's frame
   double parallax_deg = 0.0;  // angle between the two viewing rays at X
+  bool in_front = true;       // depth > min_depth in both cameras
 };
 
 // Linear (DLT) triangulation. nullopt when the point is not in front of both cameras
@@ -20,5 +21,13 @@ std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& cam1_from_
                                                   const Eigen::Vector2d& n0,
                                                   const Eigen::Vector2d& n1,
                                                   double min_depth = 1e-6);
+
+// The same, but a point behind a camera is returned with in_front = false, and a point at
+// infinity is placed far along camera 0's ray. With parallax below the noise, the sign of the
+// depth is not determined by the data, so a caller may keep such points.
+std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& cam1_from_cam0,
+                                                          const Eigen::Vector2d& n0,
+                                                          const Eigen::Vector2d& n1,
+                                                          double min_depth = 1e-6);
 
 }  // namespace uafusion

@@ -1,5 +1,6 @@
 #include "uafusion/pipeline/geometric_pose.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <opencv2/calib3d.hpp>
@@ -55,17 +56,19 @@ double Median(std::vector<double> v) {
   return v[k];
 }
 
-// Triangulates the masked matches; clears the mask of those behind a camera.
+// Triangulates the masked matches; clears the mask of those behind a camera, unless their
+// parallax is below noise_parallax_deg: then the data cannot tell in front from behind, and
+// dropping them would select a translation by the noise (near pure rotation it halves the set).
 std::vector<Eigen::Vector3d> TriangulateMasked(const Correspondences& m, const Camera& c0,
                                                const Camera& c1, const RelativePose& pose,
-                                               std::vector<bool>* mask,
+                                               double noise_parallax_deg, std::vector<bool>* mask,
                                                std::vector<double>* parallax) {
   std::vector<Eigen::Vector3d> pts;
   if (parallax) parallax->clear();
   for (size_t i = 0; i < m.size(); ++i) {
     if (!(*mask)[i]) continue;
-    const auto X = TriangulatePoint(pose, c0.Normalize(m.x0[i]), c1.Normalize(m.x1[i]));
-    if (!X) {
+    const auto X = TriangulatePointAnyDepth(pose, c0.Normalize(m.x0[i]), c1.Normalize(m.x1[i]));
+    if (!X || (!X->in_front && X->parallax_deg >= noise_parallax_deg)) {
       (*mask)[i] = false;
       continue;
     }
@@ -75,7 +78,8 @@ std::vector<Eigen::Vector3d> TriangulateMasked(const Correspondences& m, const C
   return pts;
 }
 
-double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& mask, double thr) {
+double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& mask, double thr,
+                             Eigen::Matrix3d* H_out) {
   std::vector<cv::Point2f> a, b;
   for (size_t i = 0; i < m.size(); ++i)
     if (mask[i]) {
@@ -86,10 +90,51 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
   cv::Mat hmask;
   const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, thr, hmask, 2000, 0.999);
   if (H.empty()) return 0.0;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) (*H_out)(r, k) = H.at<double>(r, k);
   return static_cast<double>(cv::countNonZero(hmask)) / a.size();
 }
 
 int Count(const std::vector<bool>& m) { return static_cast<int>(std::count(m.begin(), m.end(), true)); }
+
+// A planar scene has two essential matrices that fit equally up to noise (the two physical
+// decompositions of the homography), and RANSAC picks either. Refine every decomposition on the
+// same inliers; returns the best BA if one fits better than `current`.
+std::optional<TwoViewBAResult> BestPlanarAlternative(const Correspondences& inliers, const Camera& c0,
+                                                     const Camera& c1, const Eigen::Matrix3d& H_px,
+                                                     const TwoViewBAResult& current,
+                                                     double noise_parallax_deg,
+                                                     const TwoViewBAOptions& ba_options) {
+  const Eigen::Matrix3d Hn = c1.K().inverse() * H_px * c0.K();
+  cv::Mat Hcv(3, 3, CV_64F);
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) Hcv.at<double>(r, k) = Hn(r, k);
+  std::vector<cv::Mat> Rs, ts, ns;
+  cv::decomposeHomographyMat(Hcv, cv::Mat::eye(3, 3, CV_64F), Rs, ts, ns);
+  std::optional<TwoViewBAResult> best;
+  double best_cost = current.report.final_cost;
+  const RelativePose cur = PoseFromTheta(current.theta);
+  for (size_t k = 0; k < Rs.size(); ++k) {
+    RelativePose cand;
+    for (int r = 0; r < 3; ++r) {
+      for (int q = 0; q < 3; ++q) cand.R(r, q) = Rs[k].at<double>(r, q);
+      cand.t[r] = ts[k].at<double>(r);
+    }
+    if (!(cand.t.norm() > 1e-9)) continue;
+    cand.t.normalize();
+    if (RotationErrorDeg(cand.R, cur.R) < 0.5 && cand.t.dot(cur.t) > 0.99) continue;  // the current one
+    std::vector<bool> mask(inliers.size(), true);
+    const std::vector<Eigen::Vector3d> pts =
+        TriangulateMasked(inliers, c0, c1, cand, noise_parallax_deg, &mask, nullptr);
+    if (Count(mask) != static_cast<int>(inliers.size())) continue;  // compare costs on the same points
+    TwoViewBAResult ba = RefineTwoView(inliers, c0, c1, ThetaFromPose(cand), pts, ba_options);
+    if (ba.report.converged && ba.report.final_cost < best_cost) {
+      best_cost = ba.report.final_cost;
+      best = std::move(ba);
+    }
+  }
+  return best;
+}
 
 }  // namespace
 
@@ -126,8 +171,11 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   std::vector<double> parallax;
   // RANSAC's fixed threshold both drops true inliers and keeps outliers; re-select with a
   // threshold from the noise level the BA residuals show, and refine again.
+  const double focal = 0.5 * (camera0.MeanFocal() + camera1.MeanFocal());
+  double noise_parallax_deg = options.ransac.threshold_px / focal * 180.0 / M_PI;
   for (int round = 0; round <= options.reselect_iterations; ++round) {
-    std::vector<Eigen::Vector3d> pts = TriangulateMasked(matches, camera0, camera1, pose, &mask, &parallax);
+    std::vector<Eigen::Vector3d> pts =
+        TriangulateMasked(matches, camera0, camera1, pose, noise_parallax_deg, &mask, &parallax);
     if (Count(mask) < options.min_inliers) break;
     ba = RefineTwoView(matches.Select(mask), camera0, camera1, theta, pts, options.ba);
     theta = ba.theta;
@@ -139,6 +187,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     const double sigma = std::sqrt(2.0 * ba.report.final_cost / std::max(1, n - 5));
     const double thr = std::clamp(options.reselect_sigmas * sigma, options.min_reselect_threshold_px,
                                   options.max_reselect_threshold_px);
+    noise_parallax_deg = thr / focal * 180.0 / M_PI;
     const std::vector<double> d = SampsonDistancesPx(matches, camera0, camera1, pose);
     std::vector<bool> next(matches.size());
     for (size_t i = 0; i < matches.size(); ++i) next[i] = d[i] < thr;
@@ -169,21 +218,37 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     return res;
   }
 
-  t0 = Clock::now();
-  res.uncertainty = ComputePoseUncertainty(matches.Select(mask), camera0, camera1, theta, ba.points,
-                                           options.uncertainty);
-  res.timings.uncertainty_ms = MsSince(t0);
-
   res.median_parallax_deg = Median(parallax);
   // Transfer error x1 - H x0 carries the noise of both images: sqrt(2) sigma per coordinate.
-  const double h_threshold = std::max(options.min_reselect_threshold_px, options.reselect_sigmas * std::sqrt(2.0) * res.inlier_sigma_px);
-  res.h_ratio = HomographyInlierRatio(matches, mask, h_threshold);
+  const double h_threshold =
+      std::max(options.min_reselect_threshold_px, options.reselect_sigmas * std::sqrt(2.0) * res.inlier_sigma_px);
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  res.h_ratio = HomographyInlierRatio(matches, mask, h_threshold, &H);
   if (res.median_parallax_deg < options.low_parallax_deg)
     res.configuration = TwoViewConfiguration::kLowParallax;
   else if (res.h_ratio >= options.planar_h_ratio)
     res.configuration = TwoViewConfiguration::kPlanar;
   else
     res.configuration = TwoViewConfiguration::kGeneral;
+  if (res.configuration == TwoViewConfiguration::kPlanar && options.resolve_planar_ambiguity) {
+    t0 = Clock::now();
+    const double noise_parallax_deg =
+        options.reselect_sigmas * res.inlier_sigma_px / (0.5 * (camera0.MeanFocal() + camera1.MeanFocal())) * 180.0 / M_PI;
+    auto alt = BestPlanarAlternative(matches.Select(mask), camera0, camera1, H, ba, noise_parallax_deg, options.ba);
+    if (alt) {
+      res.planar_alternative_taken = true;
+      res.ba_report = alt->report;
+      res.theta = alt->theta;
+      res.pose = PoseFromTheta(alt->theta);
+      res.points = alt->points;
+    }
+    res.timings.refine_ms += MsSince(t0);
+  }
+
+  t0 = Clock::now();
+  res.uncertainty = ComputePoseUncertainty(matches.Select(mask), camera0, camera1, res.theta, res.points,
+                                           options.uncertainty);
+  res.timings.uncertainty_ms = MsSince(t0);
   res.status = GeometricStatus::kSuccess;
   return res;
 }

@@ -37,7 +37,8 @@ struct GeometricPoseOptions {
   EssentialRansacOptions ransac;        // the 5-point RANSAC
   TwoViewBAOptions ba;                  // the bundle adjustment
   PoseUncertaintyOptions uncertainty;   // the Schur-complement uncertainty
-  int reselect_iterations = 3;          // BA + inlier re-selection rounds after RANSAC (0: off)
+  int reselect_iterations = 10;         // at most this many BA + inlier re-selection rounds after
+                                        // RANSAC, stopping when the set is stable (0: off)
   double reselect_sigmas = 3.0;         // keep matches within this many sigma (sigma from the
                                         // BA residuals); the paper's pipeline has no re-selection
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
@@ -46,6 +47,8 @@ struct GeometricPoseOptions {
   double planar_h_ratio = 0.8;          // configuration: planar at or above this H inlier ratio
                                         // (COLMAP's max_H_inlier_ratio)
   double low_parallax_deg = 1.0;        // configuration: low parallax below this median angle
+  bool resolve_planar_ambiguity = true;  // planar: also refine the homography's other
+                                         // decompositions and keep the best fit
 
   void Check() const;
 };
@@ -72,6 +75,7 @@ struct GeometricPoseResult {
   double h_ratio = 0.0;                 // homography inliers / final inliers
   double median_parallax_deg = 0.0;     // median triangulation angle of the inliers
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
+  bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
   TwoViewBAReport ba_report;            // of the final BA
   RelativePose ransac_pose;             // RANSAC + recoverPose alone, before any refinement
   GeometricPoseTimings timings;

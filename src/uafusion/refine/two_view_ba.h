@@ -19,7 +19,7 @@ std::string ToString(RobustLoss loss);
 struct TwoViewBAOptions {
   RobustLoss loss = RobustLoss::kNone;  // robust loss on each point's 4 residuals
   double loss_scale_px = 2.0;           // where the robust loss starts to bend, pixels
-  int max_iterations = 100;             // Levenberg-Marquardt iteration cap
+  int max_iterations = 200;             // Levenberg-Marquardt iteration cap (low parallax is slow)
   double function_tolerance = 1e-10;    // Ceres relative cost-change stop
   double gradient_tolerance = 1e-12;    // Ceres gradient stop
   double parameter_tolerance = 1e-10;   // Ceres relative step stop
@@ -41,7 +41,7 @@ struct TwoViewBAReport {
 };
 
 struct TwoViewBAResult {
-  PoseVector theta;                     // optimized (alpha, beta, yaw, pitch, roll), canonical chart
+  PoseVector theta = PoseVector::Zero();  // optimized (alpha, beta, yaw, pitch, roll), canonical chart
   std::vector<Eigen::Vector3d> points;  // optimized points in camera 0
   TwoViewBAReport report;
 };

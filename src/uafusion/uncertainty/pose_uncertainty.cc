@@ -58,14 +58,17 @@ PoseUncertainty ComputePoseUncertainty(const Correspondences& matches, const Cam
   PoseMatrix S = PoseMatrix::Zero();
   double rss = 0.0;
   double point_max = 0.0, point_min = std::numeric_limits<double>::infinity();
+  const ReprojectionJacobianEvaluator jacobian(camera0, camera1, theta);
   for (int i = 0; i < n; ++i) {
-    const PointJacobian J =
-        ReprojectionJacobian(camera0, camera1, theta, points[i], matches.x0[i], matches.x1[i]);
+    const PointJacobian J = jacobian(points[i], matches.x0[i], matches.x1[i]);
     rss += J.residual.squaredNorm();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> point_eig;
-    point_eig.computeDirect(J.d_point.transpose() * J.d_point, Eigen::EigenvaluesOnly);
-    point_max = std::max(point_max, point_eig.eigenvalues()[2]);
-    point_min = std::min(point_min, std::max(0.0, point_eig.eigenvalues()[0]));
+    // The point block's extreme eigenvalues within a factor 3, without an eigen-solver:
+    // l_max <= trace, and det / e2 (e2 = sum of the 2x2 principal minors) is in [l_min / 3, l_min].
+    const Eigen::Matrix3d M = J.d_point.transpose() * J.d_point;
+    const double tr = M.trace();
+    const double e2 = 0.5 * (tr * tr - M.cwiseAbs2().sum());
+    point_max = std::max(point_max, tr);
+    point_min = std::min(point_min, e2 > 0.0 ? std::max(0.0, M.determinant()) / e2 : 0.0);
     if (options.elimination == PointElimination::kQR) {
       const Eigen::Matrix<double, 1, 5> a = EliminateByQR(J);
       S.noalias() += a.transpose() * a;

@@ -37,33 +37,45 @@ Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Camera& c, const Eigen::Vec
 
 }  // namespace
 
-PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1,
-                                   const PoseVector& theta, const Eigen::Vector3d& X,
-                                   const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
+ReprojectionJacobianEvaluator::ReprojectionJacobianEvaluator(const Camera& camera0, const Camera& camera1,
+                                                             const PoseVector& theta)
+    : c0_(camera0), c1_(camera1) {
   const double a = theta[kAlpha], b = theta[kBeta];
   const Eigen::Matrix3d ry = Ry(theta[kYaw]), rx = Rx(theta[kPitch]), rz = Rz(theta[kRoll]);
-  const Eigen::Matrix3d R = ry * rx * rz;
-  const Eigen::Vector3d t = UnitTranslationFromAngles<double>(a, b);
-  const Eigen::Vector3d Y = R * X + t;
+  R_ = ry * rx * rz;
+  // d/d angle of Rk(angle) is [e_k]x Rk(angle).
+  dR_yaw_ = Hat(Eigen::Vector3d::UnitY()) * R_;
+  dR_pitch_ = ry * Hat(Eigen::Vector3d::UnitX()) * rx * rz;
+  dR_roll_ = R_ * Hat(Eigen::Vector3d::UnitZ());
+  t_ = UnitTranslationFromAngles<double>(a, b);
+  dt_alpha_ << -std::sin(a), std::cos(a) * std::cos(b), std::cos(a) * std::sin(b);
+  dt_beta_ << 0.0, -std::sin(a) * std::sin(b), std::sin(a) * std::cos(b);
+}
 
+PointJacobian ReprojectionJacobianEvaluator::operator()(const Eigen::Vector3d& X, const Eigen::Vector2d& x0,
+                                                        const Eigen::Vector2d& x1) const {
+  const Eigen::Vector3d Y = R_ * X + t_;
   PointJacobian J;
-  J.residual.head<2>() = camera0.Project(X) - x0;
-  J.residual.tail<2>() = camera1.Project(Y) - x1;
-
-  const Eigen::Matrix<double, 2, 3> P0 = ProjectionJacobian(camera0, X);
-  const Eigen::Matrix<double, 2, 3> P1 = ProjectionJacobian(camera1, Y);
+  J.residual.head<2>() = c0_.Project(X) - x0;
+  J.residual.tail<2>() = c1_.Project(Y) - x1;
+  const Eigen::Matrix<double, 2, 3> P0 = ProjectionJacobian(c0_, X);
+  const Eigen::Matrix<double, 2, 3> P1 = ProjectionJacobian(c1_, Y);
   Eigen::Matrix<double, 3, 5> dY;
-  dY.col(kAlpha) << -std::sin(a), std::cos(a) * std::cos(b), std::cos(a) * std::sin(b);
-  dY.col(kBeta) << 0.0, -std::sin(a) * std::sin(b), std::sin(a) * std::cos(b);
-  dY.col(kYaw) = Hat(Eigen::Vector3d::UnitY()) * R * X;
-  dY.col(kPitch) = ry * Hat(Eigen::Vector3d::UnitX()) * rx * rz * X;
-  dY.col(kRoll) = R * Hat(Eigen::Vector3d::UnitZ()) * X;
-
+  dY.col(kAlpha) = dt_alpha_;
+  dY.col(kBeta) = dt_beta_;
+  dY.col(kYaw) = dR_yaw_ * X;
+  dY.col(kPitch) = dR_pitch_ * X;
+  dY.col(kRoll) = dR_roll_ * X;
   J.d_pose.topRows<2>().setZero();
   J.d_pose.bottomRows<2>() = P1 * dY;
   J.d_point.topRows<2>() = P0;
-  J.d_point.bottomRows<2>() = P1 * R;
+  J.d_point.bottomRows<2>() = P1 * R_;
   return J;
+}
+
+PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1, const PoseVector& theta,
+                                   const Eigen::Vector3d& X, const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
+  return ReprojectionJacobianEvaluator(camera0, camera1, theta)(X, x0, x1);
 }
 
 }  // namespace uafusion

@@ -17,6 +17,19 @@ struct PointJacobian {
   Eigen::Vector4d residual;             // the residuals themselves, pixels
 };
 
+// Evaluates the Jacobian of many points at one pose: the pose's trigonometry is done once.
+class ReprojectionJacobianEvaluator {
+ public:
+  ReprojectionJacobianEvaluator(const Camera& camera0, const Camera& camera1, const PoseVector& theta);
+  PointJacobian operator()(const Eigen::Vector3d& X, const Eigen::Vector2d& x0,
+                           const Eigen::Vector2d& x1) const;
+
+ private:
+  Camera c0_, c1_;
+  Eigen::Matrix3d R_, dR_yaw_, dR_pitch_, dR_roll_;
+  Eigen::Vector3d t_, dt_alpha_, dt_beta_;
+};
+
 PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1,
                                    const PoseVector& theta, const Eigen::Vector3d& X,
                                    const Eigen::Vector2d& x0, const Eigen::Vector2d& x1);

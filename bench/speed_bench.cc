@@ -1,0 +1,155 @@
+// Speed of the geometric core per pair, for n = 100, 500 and 2000 inliers (25% outliers on
+// top), with the baselines measured in the same run:
+//   uncertainty (per-point QR Schur complement) vs the normal-equation Schur complement and
+//   ceres::Covariance (SPARSE_QR) on the same problem at the same optimum;
+//   the whole pipeline vs OpenCV findEssentialMat + recoverPose alone.
+// Ratios to the baselines are printed after the table.
+#include <benchmark/benchmark.h>
+#include <ceres/ceres.h>
+
+#include <cstdio>
+#include <map>
+
+#include "uafusion/data/synthetic_two_view.h"
+#include "uafusion/pipeline/geometric_pose.h"
+#include "uafusion/refine/reprojection_cost.h"
+
+using namespace uafusion;
+
+namespace {
+
+struct Fixture {
+  SyntheticTwoView problem;
+  GeometricPoseResult solved;  // the pipeline's result, for BA and uncertainty inputs
+  Correspondences inliers;
+};
+
+const Fixture& Get(int n_inliers) {
+  static std::map<int, Fixture> cache;
+  auto it = cache.find(n_inliers);
+  if (it != cache.end()) return it->second;
+  Fixture f;
+  SyntheticTwoViewOptions o;
+  o.num_points = static_cast<int>(n_inliers / 0.75);
+  o.outlier_ratio = 0.25;
+  o.seed = 42;
+  f.problem = MakeSyntheticTwoView(o);
+  f.solved = EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, GeometricPoseOptions{});
+  f.inliers = f.problem.matches.Select(f.solved.inlier_mask);
+  return cache.emplace(n_inliers, std::move(f)).first->second;
+}
+
+void BM_Ransac(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  const EssentialRansacOptions o;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+}
+
+void BM_BundleAdjustment(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  // Start from the RANSAC pose with the refined points: one BA as the pipeline's last round runs it.
+  const PoseVector start = ThetaFromPose(f.solved.ransac_pose);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        RefineTwoView(f.inliers, f.problem.camera0, f.problem.camera1, start, f.solved.points, TwoViewBAOptions{}));
+}
+
+void Uncertainty(benchmark::State& state, PointElimination e) {
+  const Fixture& f = Get(state.range(0));
+  PoseUncertaintyOptions o;
+  o.elimination = e;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        ComputePoseUncertainty(f.inliers, f.problem.camera0, f.problem.camera1, f.solved.theta, f.solved.points, o));
+}
+void BM_UncertaintyQR(benchmark::State& s) { Uncertainty(s, PointElimination::kQR); }
+void BM_UncertaintyNormalEquations(benchmark::State& s) { Uncertainty(s, PointElimination::kNormalEquations); }
+
+void BM_CeresCovariance(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  const PoseVector& th = f.solved.theta;
+  for (auto _ : state) {
+    double rot[3] = {th[kYaw], th[kPitch], th[kRoll]}, tr[2] = {th[kAlpha], th[kBeta]};
+    std::vector<Eigen::Vector3d> pts = f.solved.points;
+    ceres::Problem problem;
+    for (size_t i = 0; i < f.inliers.size(); ++i)
+      problem.AddResidualBlock(
+          TwoViewReprojectionCost::Create(f.problem.camera0, f.problem.camera1, f.inliers.x0[i], f.inliers.x1[i]),
+          nullptr, rot, tr, pts[i].data());
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    ceres::Covariance cov(co);
+    const std::vector<std::pair<const double*, const double*>> blocks = {{rot, rot}, {rot, tr}, {tr, tr}};
+    benchmark::DoNotOptimize(cov.Compute(blocks, &problem));
+    double out[4];
+    cov.GetCovarianceBlock(tr, tr, out);
+    benchmark::DoNotOptimize(out[0]);
+  }
+}
+
+void BM_Pipeline(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  const GeometricPoseOptions o;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+}
+
+void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  EssentialRansacOptions o;  // OpenCV's own defaults
+  o.method = RansacMethod::kRansac;
+  o.threshold_px = 1.0;
+  o.confidence = 0.999;
+  o.max_iterations = 1000;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+}
+
+#define UAF_SIZES ->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_Ransac) UAF_SIZES;
+BENCHMARK(BM_BundleAdjustment) UAF_SIZES;
+BENCHMARK(BM_UncertaintyQR) UAF_SIZES;
+BENCHMARK(BM_UncertaintyNormalEquations) UAF_SIZES;
+BENCHMARK(BM_CeresCovariance) UAF_SIZES;
+BENCHMARK(BM_Pipeline) UAF_SIZES;
+BENCHMARK(BM_OpenCvFindEssentialRecoverPose) UAF_SIZES;
+
+// Keeps each run's time per iteration so that ratios can be printed at the end.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs)
+      if (r.run_type == Run::RT_Iteration && !r.error_occurred)
+        ms_[r.benchmark_name()] = r.GetAdjustedRealTime() * (r.time_unit == benchmark::kMillisecond ? 1.0 : 1e-6);
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void PrintRatios() const {
+    std::printf("\nratios (same run):\n");
+    for (int n : {100, 500, 2000}) {
+      const auto at = [&](const char* name) {
+        const auto it = ms_.find(std::string(name) + "/" + std::to_string(n));
+        return it == ms_.end() ? std::nan("") : it->second;
+      };
+      const double qr = at("BM_UncertaintyQR");
+      std::printf("n=%4d  uncertainty %.3f ms | ceres::Covariance / ours %.1fx | normal-equations / ours %.2fx | "
+                  "pipeline %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose (%.1f ms)\n",
+                  n, qr, at("BM_CeresCovariance") / qr, at("BM_UncertaintyNormalEquations") / qr, at("BM_Pipeline"),
+                  at("BM_Pipeline") / at("BM_OpenCvFindEssentialRecoverPose"), at("BM_OpenCvFindEssentialRecoverPose"));
+    }
+  }
+
+ private:
+  std::map<std::string, double> ms_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  reporter.PrintRatios();
+  benchmark::Shutdown();
+  return 0;
+}
