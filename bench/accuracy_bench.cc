@@ -27,19 +27,23 @@ struct Stats {
   int failures = 0;
 };
 
-std::vector<Eigen::Vector3d> Triangulate(const Correspondences& m, const Camera& c0, const Camera& c1,
-                                         const RelativePose& pose, std::vector<bool>* mask) {
+std::vector<Eigen::Vector3d> Triangulate(const Correspondences& m, const Camera& c0,
+                                         const Camera& c1, const RelativePose& pose,
+                                         std::vector<bool>* mask) {
   std::vector<Eigen::Vector3d> pts;
   for (size_t i = 0; i < m.size(); ++i) {
     if (!(*mask)[i]) continue;
     auto X = TriangulatePoint(pose, c0.Normalize(m.x0[i]), c1.Normalize(m.x1[i]));
-    if (!X) (*mask)[i] = false;
-    else pts.push_back(X->X);
+    if (!X)
+      (*mask)[i] = false;
+    else
+      pts.push_back(X->X);
   }
   return pts;
 }
 
-void Add(Stats* s, const RelativePose& est, const RelativePose& gt, const PoseMatrix* info, int inliers, double ms) {
+void Add(Stats* s, const RelativePose& est, const RelativePose& gt, const PoseMatrix* info,
+         int inliers, double ms) {
   const PoseErrors e = ComputePoseErrors(est, gt);
   s->rot.push_back(e.rot_deg);
   s->trans.push_back(e.trans_deg);
@@ -73,17 +77,21 @@ int main(int argc, char** argv) {
   app.add_option("--outliers", so.outlier_ratio, "Outlier ratio")->capture_default_str();
   app.add_option("--seed", seed, "First seed")->capture_default_str();
   std::string motion = "general";
-  app.add_option("--motion", motion, "general | forward | sideways | rotation")->capture_default_str();
-  app.add_option("--planar", so.planar_fraction, "Share of the points on one plane")->capture_default_str();
-  app.add_option("--ransac", ransac, "ransac | lmeds | usac | magsac | usac-accurate")->capture_default_str();
+  app.add_option("--motion", motion, "general | forward | sideways | rotation")
+      ->capture_default_str();
+  app.add_option("--planar", so.planar_fraction, "Share of the points on one plane")
+      ->capture_default_str();
+  app.add_option("--ransac", ransac, "ransac | lmeds | usac | magsac | usac-accurate")
+      ->capture_default_str();
   app.add_option("--threshold", threshold, "RANSAC threshold px (default: the product's)");
   app.add_option("--reselect", reselect, "Re-selection rounds (default: the product's)");
   CLI11_PARSE(app, argc, argv);
 
-  const std::map<std::string, SyntheticMotion> motions = {{"general", SyntheticMotion::kGeneral},
-                                                          {"forward", SyntheticMotion::kForward},
-                                                          {"sideways", SyntheticMotion::kSideways},
-                                                          {"rotation", SyntheticMotion::kRotationOnly}};
+  const std::map<std::string, SyntheticMotion> motions = {
+      {"general", SyntheticMotion::kGeneral},
+      {"forward", SyntheticMotion::kForward},
+      {"sideways", SyntheticMotion::kSideways},
+      {"rotation", SyntheticMotion::kRotationOnly}};
   if (!motions.count(motion)) {
     std::fprintf(stderr, "unknown --motion %s\n", motion.c_str());
     return 2;
@@ -113,15 +121,19 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < p.points.size(); ++i)
         if (p.is_inlier[i]) pts.push_back(p.points[i] / p.t_metric.norm());
       const Correspondences in = p.matches.Select(p.is_inlier);
-      const auto ba = RefineTwoView(in, p.camera0, p.camera1, ThetaFromPose(gt), pts, TwoViewBAOptions{});
-      const auto u = ComputePoseUncertainty(in, p.camera0, p.camera1, ba.theta, ba.points, unscaled);
-      Add(&st["floor"], PoseFromTheta(ba.theta), gt, &u.information, static_cast<int>(in.size()), ba.report.time_ms);
+      const auto ba =
+          RefineTwoView(in, p.camera0, p.camera1, ThetaFromPose(gt), pts, TwoViewBAOptions{});
+      const auto u =
+          ComputePoseUncertainty(in, p.camera0, p.camera1, ba.theta, ba.points, unscaled);
+      Add(&st["floor"], PoseFromTheta(ba.theta), gt, &u.information, static_cast<int>(in.size()),
+          ba.report.time_ms);
     }
     // opencv and opencv + ba
     {
       const auto t0 = std::chrono::steady_clock::now();
       const auto cv = EstimateEssentialRansac(p.matches, p.camera0, p.camera1, cvopt);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (!cv.success) {
         st["opencv"].failures++;
         st["opencv+ba"].failures++;
@@ -130,41 +142,52 @@ int main(int argc, char** argv) {
         std::vector<bool> mask = cv.inlier_mask;
         auto pts = Triangulate(p.matches, p.camera0, p.camera1, cv.pose, &mask);
         const Correspondences in = p.matches.Select(mask);
-        const auto ba = RefineTwoView(in, p.camera0, p.camera1, ThetaFromPose(cv.pose), pts, TwoViewBAOptions{});
-        const auto u = ComputePoseUncertainty(in, p.camera0, p.camera1, ba.theta, ba.points, unscaled);
-        Add(&st["opencv+ba"], PoseFromTheta(ba.theta), gt, &u.information, static_cast<int>(in.size()), ms + ba.report.time_ms);
+        const auto ba = RefineTwoView(in, p.camera0, p.camera1, ThetaFromPose(cv.pose), pts,
+                                      TwoViewBAOptions{});
+        const auto u =
+            ComputePoseUncertainty(in, p.camera0, p.camera1, ba.theta, ba.points, unscaled);
+        Add(&st["opencv+ba"], PoseFromTheta(ba.theta), gt, &u.information,
+            static_cast<int>(in.size()), ms + ba.report.time_ms);
       }
     }
     // ours
     {
       const auto t0 = std::chrono::steady_clock::now();
       const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, ours);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (!r.ok()) {
         st["ours"].failures++;
       } else {
         Add(&st["ours"], r.pose, gt, &r.uncertainty.information, r.num_inliers, ms);
-        const auto u = ComputePoseUncertainty(p.matches.Select(r.inlier_mask), p.camera0, p.camera1, r.theta, r.points, unscaled);
+        const auto u = ComputePoseUncertainty(p.matches.Select(r.inlier_mask), p.camera0, p.camera1,
+                                              r.theta, r.points, unscaled);
         Add(&unscaled_ours, r.pose, gt, &u.information, r.num_inliers, ms);
       }
     }
   }
-  std::printf("%d problems, n = %d, noise %.2f px, outliers %.0f%%, motion %s, planar %.2f, seeds %llu..%llu; ours: %s, %.2f px, %d re-selection rounds\n",
-              problems, so.num_points, so.noise_px, 100 * so.outlier_ratio, motion.c_str(), so.planar_fraction, (unsigned long long)seed,
-              (unsigned long long)(seed + problems - 1), ransac.c_str(), ours.ransac.threshold_px, ours.reselect_iterations);
-  std::printf("%-10s %5s %10s %10s %10s %10s %9s %11s %11s %8s\n", "method", "fail", "R_median", "t_median", "R_mean",
-              "t_mean", "inliers", "NEES_median", "NEES_mean", "ms_mean");
+  std::printf(
+      "%d problems, n = %d, noise %.2f px, outliers %.0f%%, motion %s, planar %.2f, seeds "
+      "%llu..%llu; ours: %s, %.2f px, %d re-selection rounds\n",
+      problems, so.num_points, so.noise_px, 100 * so.outlier_ratio, motion.c_str(),
+      so.planar_fraction, (unsigned long long)seed, (unsigned long long)(seed + problems - 1),
+      ransac.c_str(), ours.ransac.threshold_px, ours.reselect_iterations);
+  std::printf("%-10s %5s %10s %10s %10s %10s %9s %11s %11s %8s\n", "method", "fail", "R_median",
+              "t_median", "R_mean", "t_mean", "inliers", "NEES_median", "NEES_mean", "ms_mean");
   const double floor_r = Median(st["floor"].rot), floor_t = Median(st["floor"].trans);
   for (const char* m : {"floor", "opencv", "opencv+ba", "ours"}) {
     const Stats& s = st[m];
-    std::printf("%-10s %5d %10.4f %10.4f %10.4f %10.4f %9.1f %11.2f %11.2f %8.2f\n", m, s.failures, Median(s.rot),
-                Median(s.trans), Mean(s.rot), Mean(s.trans), Mean(s.inliers), Median(s.nees), Mean(s.nees), Mean(s.ms));
+    std::printf("%-10s %5d %10.4f %10.4f %10.4f %10.4f %9.1f %11.2f %11.2f %8.2f\n", m, s.failures,
+                Median(s.rot), Median(s.trans), Mean(s.rot), Mean(s.trans), Mean(s.inliers),
+                Median(s.nees), Mean(s.nees), Mean(s.ms));
   }
-  std::printf("ours / floor (median): rotation %.2fx, translation %.2fx (target <= 1.5x)\n", Median(st["ours"].rot) / floor_r,
-              Median(st["ours"].trans) / floor_t);
-  std::printf("ours NEES with the residual-variance scaling: mean %.2f, median %.2f (target mean in [2.5, 10], expected 5)\n",
-              Mean(st["ours"].nees), Median(st["ours"].nees));
-  std::printf("ours NEES unscaled (the paper's J^T J):       mean %.2f, median %.2f\n", Mean(unscaled_ours.nees),
-              Median(unscaled_ours.nees));
+  std::printf("ours / floor (median): rotation %.2fx, translation %.2fx (target <= 1.5x)\n",
+              Median(st["ours"].rot) / floor_r, Median(st["ours"].trans) / floor_t);
+  std::printf(
+      "ours NEES with the residual-variance scaling: mean %.2f, median %.2f (target mean in [2.5, "
+      "10], expected 5)\n",
+      Mean(st["ours"].nees), Median(st["ours"].nees));
+  std::printf("ours NEES unscaled (the paper's J^T J):       mean %.2f, median %.2f\n",
+              Mean(unscaled_ours.nees), Median(unscaled_ours.nees));
   return 0;
 }

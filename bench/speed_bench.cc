@@ -34,7 +34,8 @@ const Fixture& Get(int n_inliers) {
   o.outlier_ratio = 0.25;
   o.seed = 42;
   f.problem = MakeSyntheticTwoView(o);
-  f.solved = EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, GeometricPoseOptions{});
+  f.solved = EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1,
+                                   GeometricPoseOptions{});
   f.inliers = f.problem.matches.Select(f.solved.inlier_mask);
   return cache.emplace(n_inliers, std::move(f)).first->second;
 }
@@ -43,16 +44,18 @@ void BM_Ransac(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
   const EssentialRansacOptions o;
   for (auto _ : state)
-    benchmark::DoNotOptimize(EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+    benchmark::DoNotOptimize(
+        EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
 void BM_BundleAdjustment(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
-  // Start from the RANSAC pose with the refined points: one BA as the pipeline's last round runs it.
+  // Start from the RANSAC pose with the refined points: one BA as the pipeline's last round runs
+  // it.
   const PoseVector start = ThetaFromPose(f.solved.ransac_pose);
   for (auto _ : state)
-    benchmark::DoNotOptimize(
-        RefineTwoView(f.inliers, f.problem.camera0, f.problem.camera1, start, f.solved.points, TwoViewBAOptions{}));
+    benchmark::DoNotOptimize(RefineTwoView(f.inliers, f.problem.camera0, f.problem.camera1, start,
+                                           f.solved.points, TwoViewBAOptions{}));
 }
 
 void Uncertainty(benchmark::State& state, PointElimination e) {
@@ -60,11 +63,13 @@ void Uncertainty(benchmark::State& state, PointElimination e) {
   PoseUncertaintyOptions o;
   o.elimination = e;
   for (auto _ : state)
-    benchmark::DoNotOptimize(
-        ComputePoseUncertainty(f.inliers, f.problem.camera0, f.problem.camera1, f.solved.theta, f.solved.points, o));
+    benchmark::DoNotOptimize(ComputePoseUncertainty(f.inliers, f.problem.camera0, f.problem.camera1,
+                                                    f.solved.theta, f.solved.points, o));
 }
 void BM_UncertaintyQR(benchmark::State& s) { Uncertainty(s, PointElimination::kQR); }
-void BM_UncertaintyNormalEquations(benchmark::State& s) { Uncertainty(s, PointElimination::kNormalEquations); }
+void BM_UncertaintyNormalEquations(benchmark::State& s) {
+  Uncertainty(s, PointElimination::kNormalEquations);
+}
 
 void BM_CeresCovariance(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
@@ -74,13 +79,14 @@ void BM_CeresCovariance(benchmark::State& state) {
     std::vector<Eigen::Vector3d> pts = f.solved.points;
     ceres::Problem problem;
     for (size_t i = 0; i < f.inliers.size(); ++i)
-      problem.AddResidualBlock(
-          TwoViewReprojectionCost::Create(f.problem.camera0, f.problem.camera1, f.inliers.x0[i], f.inliers.x1[i]),
-          nullptr, rot, tr, pts[i].data());
+      problem.AddResidualBlock(TwoViewReprojectionCost::Create(f.problem.camera0, f.problem.camera1,
+                                                               f.inliers.x0[i], f.inliers.x1[i]),
+                               nullptr, rot, tr, pts[i].data());
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::SPARSE_QR;
     ceres::Covariance cov(co);
-    const std::vector<std::pair<const double*, const double*>> blocks = {{rot, rot}, {rot, tr}, {tr, tr}};
+    const std::vector<std::pair<const double*, const double*>> blocks = {
+        {rot, rot}, {rot, tr}, {tr, tr}};
     benchmark::DoNotOptimize(cov.Compute(blocks, &problem));
     double out[4];
     cov.GetCovarianceBlock(tr, tr, out);
@@ -92,7 +98,8 @@ void BM_Pipeline(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
   const GeometricPoseOptions o;
   for (auto _ : state)
-    benchmark::DoNotOptimize(EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+    benchmark::DoNotOptimize(
+        EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
 void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
@@ -103,7 +110,8 @@ void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
   o.confidence = 0.999;
   o.max_iterations = 1000;
   for (auto _ : state)
-    benchmark::DoNotOptimize(EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+    benchmark::DoNotOptimize(
+        EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
 #define UAF_SIZES ->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond)
@@ -121,7 +129,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs)
       if (r.run_type == Run::RT_Iteration && !r.error_occurred)
-        ms_[r.benchmark_name()] = r.GetAdjustedRealTime() * (r.time_unit == benchmark::kMillisecond ? 1.0 : 1e-6);
+        ms_[r.benchmark_name()] =
+            r.GetAdjustedRealTime() * (r.time_unit == benchmark::kMillisecond ? 1.0 : 1e-6);
     ConsoleReporter::ReportRuns(runs);
   }
   void PrintRatios() const {
@@ -132,10 +141,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
         return it == ms_.end() ? std::nan("") : it->second;
       };
       const double qr = at("BM_UncertaintyQR");
-      std::printf("n=%4d  uncertainty %.3f ms | ceres::Covariance / ours %.1fx | normal-equations / ours %.2fx | "
-                  "pipeline %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose (%.1f ms)\n",
-                  n, qr, at("BM_CeresCovariance") / qr, at("BM_UncertaintyNormalEquations") / qr, at("BM_Pipeline"),
-                  at("BM_Pipeline") / at("BM_OpenCvFindEssentialRecoverPose"), at("BM_OpenCvFindEssentialRecoverPose"));
+      std::printf(
+          "n=%4d  uncertainty %.3f ms | ceres::Covariance / ours %.1fx | normal-equations / ours "
+          "%.2fx | "
+          "pipeline %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose (%.1f ms)\n",
+          n, qr, at("BM_CeresCovariance") / qr, at("BM_UncertaintyNormalEquations") / qr,
+          at("BM_Pipeline"), at("BM_Pipeline") / at("BM_OpenCvFindEssentialRecoverPose"),
+          at("BM_OpenCvFindEssentialRecoverPose"));
     }
   }
 

@@ -17,13 +17,15 @@ struct RenderedPair {
   Eigen::Vector3d t_metric;     // t of cam1_from_cam0 in scene units
 };
 
-inline RenderedPair RenderRoomPair(uint64_t seed, int width = 320, int height = 240, double noise = 1.5) {
+inline RenderedPair RenderRoomPair(uint64_t seed, int width = 320, int height = 240,
+                                   double noise = 1.5) {
   RenderedPair p;
   const SceneRenderer scene = SceneRenderer::Room(seed);
   p.camera = Camera{0.9 * width, 0.9 * width, 0.5 * (width - 1), 0.5 * (height - 1)};
   p.R0 = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix();
   p.t0 = -p.R0 * Eigen::Vector3d(0.2, 0.0, -2.0);
-  p.R1 = Eigen::AngleAxisd(0.08, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix() * p.R0;
+  p.R1 =
+      Eigen::AngleAxisd(0.08, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix() * p.R0;
   p.t1 = -p.R1 * Eigen::Vector3d(0.5, -0.1, -1.9);
   RenderOptions o;
   o.noise_sigma = noise;

@@ -13,7 +13,8 @@ struct SolvedProblem {
   TwoViewBAResult ba;
 };
 
-inline SolvedProblem SolveOnTrueInliers(const SyntheticTwoViewOptions& o, RobustLoss loss = RobustLoss::kNone) {
+inline SolvedProblem SolveOnTrueInliers(const SyntheticTwoViewOptions& o,
+                                        RobustLoss loss = RobustLoss::kNone) {
   SolvedProblem s;
   s.problem = MakeSyntheticTwoView(o);
   s.inliers = s.problem.matches.Select(s.problem.is_inlier);
@@ -22,7 +23,8 @@ inline SolvedProblem SolveOnTrueInliers(const SyntheticTwoViewOptions& o, Robust
     if (s.problem.is_inlier[i]) pts.push_back(s.problem.points[i] / s.problem.t_metric.norm());
   TwoViewBAOptions bo;
   bo.loss = loss;
-  s.ba = RefineTwoView(s.inliers, s.problem.camera0, s.problem.camera1, ThetaFromPose(s.problem.cam1_from_cam0), pts, bo);
+  s.ba = RefineTwoView(s.inliers, s.problem.camera0, s.problem.camera1,
+                       ThetaFromPose(s.problem.cam1_from_cam0), pts, bo);
   return s;
 }
 

@@ -55,9 +55,10 @@ std::vector<std::string> SplitMethods(const std::string& s) {
 }
 
 void PrintSummary(const std::string& method, const ErrorSummary& s) {
-  std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>7.2f} {:>7.2f} {:>7.2f}\n", method,
-                           s.pairs, s.failures, s.rot_err_mean, s.rot_err_median, s.trans_err_mean,
-                           s.trans_err_median, s.auc5, s.auc10, s.auc20);
+  std::cout << fmt::format(
+      "{:<10} {:>5} {:>5} {:>9.3f} {:>9.3f} {:>9.3f} {:>9.3f} {:>7.2f} {:>7.2f} {:>7.2f}\n", method,
+      s.pairs, s.failures, s.rot_err_mean, s.rot_err_median, s.trans_err_mean, s.trans_err_median,
+      s.auc5, s.auc10, s.auc20);
 }
 
 int Run(EvalArgs& a) {
@@ -68,7 +69,8 @@ int Run(EvalArgs& a) {
   if (!pairs) throw CommandError(err);
   for (const PairRecord& p : *pairs)
     if (!p.has_intrinsics || !p.has_ground_truth)
-      throw CommandError(fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", a.pairs, p.line));
+      throw CommandError(
+          fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", a.pairs, p.line));
   if (pairs->empty()) throw CommandError(a.pairs + ": no pairs");
   if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
 
@@ -82,7 +84,8 @@ int Run(EvalArgs& a) {
   ProgressBar bar(pairs->size(), "eval", !a.quiet);
   for (const PairRecord& p : *pairs) {
     std::map<std::string, nlohmann::json> lines;
-    for (const auto& m : methods) lines[m] = {{"img0", p.image0}, {"img1", p.image1}, {"method", m}, {"line", p.line}};
+    for (const auto& m : methods)
+      lines[m] = {{"img0", p.image0}, {"img1", p.image1}, {"method", m}, {"line", p.line}};
     const RelativePose gt_raw = RotatePoseInplane(p.T_0to1, p.rot0, p.rot1);
     RelativePose gt{Orthonormalize(gt_raw.R), gt_raw.t};
     auto img0 = ReadImage(p.image0, &err);
@@ -92,7 +95,8 @@ int Run(EvalArgs& a) {
     if (!img0 || !img1) {
       for (const auto& m : methods) lines[m].update({{"status", "image_error"}, {"message", err}});
     } else {
-      const ImagePairResult r = SolveImagePair(*img0, *img1, p.camera0, p.camera1, a.options, nullptr, p.rot0, p.rot1);
+      const ImagePairResult r =
+          SolveImagePair(*img0, *img1, p.camera0, p.camera1, a.options, nullptr, p.rot0, p.rot1);
       for (const auto& m : methods) {
         nlohmann::json& j = lines[m];
         j["keypoints"] = {r.num_keypoints0, r.num_keypoints1};
@@ -103,8 +107,11 @@ int Run(EvalArgs& a) {
           if (r.geometric.ok()) est[m] = r.geometric.pose;
         } else {
           const auto t0 = std::chrono::steady_clock::now();
-          const EssentialRansacResult cv = EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaults());
-          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          const EssentialRansacResult cv =
+              EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaults());
+          const double ms =
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                  .count();
           j["status"] = cv.success ? "success" : "ransac_failed";
           if (!cv.success) j["message"] = cv.message;
           j["matches"] = r.matches.size();
@@ -122,8 +129,10 @@ int Run(EvalArgs& a) {
     std::string status;
     for (const auto& m : methods) {
       PoseErrors e;  // 180 / 180: a failure
-      if (est[m]) e = ComputePoseErrors(*est[m], gt);
-      else ++failures[m];
+      if (est[m])
+        e = ComputePoseErrors(*est[m], gt);
+      else
+        ++failures[m];
       errors[m].push_back(e);
       lines[m]["err_R"] = JsonNumber(e.rot_deg);
       lines[m]["err_t"] = JsonNumber(e.trans_deg);
@@ -136,15 +145,17 @@ int Run(EvalArgs& a) {
   bar.Finish();
 
   std::cout << fmt::format("{}: {} pairs\n", a.pairs, pairs->size());
-  std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7}\n", "method", "pairs",
-                           "fail", "R_mean", "R_median", "t_mean", "t_median", "AUC@5", "AUC@10", "AUC@20");
+  std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7}\n",
+                           "method", "pairs", "fail", "R_mean", "R_median", "t_mean", "t_median",
+                           "AUC@5", "AUC@10", "AUC@20");
   nlohmann::json summary;
   for (const auto& m : methods) {
     const ErrorSummary s = SummarizeErrors(errors[m], failures[m]);
     PrintSummary(m, s);
     summary["methods"][m] = ErrorSummaryToJson(s);
   }
-  std::cout << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
+  std::cout
+      << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
   if (!a.summary.empty()) {
     // The first method's keys at the top level, every method under "methods".
     nlohmann::json top = summary["methods"][methods.front()];
@@ -162,9 +173,12 @@ int Run(EvalArgs& a) {
 
 void AddEvalCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<EvalArgs>();
-  CLI::App* sub = app.add_subcommand("eval", "Evaluate on a SuperGlue-format pairs file with ground truth");
-  sub->add_option("--pairs", args->pairs, "img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] per line")->required();
-  sub->add_option("--method", args->method, "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose)")
+  CLI::App* sub =
+      app.add_subcommand("eval", "Evaluate on a SuperGlue-format pairs file with ground truth");
+  sub->add_option("--pairs", args->pairs, "img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] per line")
+      ->required();
+  sub->add_option("--method", args->method,
+                  "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose)")
       ->capture_default_str();
   sub->add_option("--out", args->out, "Write one JSON line per pair and method");
   sub->add_option("--summary", args->summary, "Write the summary as JSON");

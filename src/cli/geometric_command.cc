@@ -23,7 +23,8 @@ struct GeometricArgs {
 Camera ParseCamera(const std::string& text, const std::string& flag) {
   const auto c = Camera::Parse(text);
   if (!c) throw CommandError(flag + " must be fx,fy,cx,cy (got '" + text + "')");
-  if (!c->IsValid()) throw CommandError(flag + " needs positive, finite focal lengths (got '" + text + "')");
+  if (!c->IsValid())
+    throw CommandError(flag + " needs positive, finite focal lengths (got '" + text + "')");
   return *c;
 }
 
@@ -31,27 +32,32 @@ void PrintText(const ImagePairResult& r) {
   const GeometricPoseResult& g = r.geometric;
   const auto& u = g.uncertainty;
   std::cout << fmt::format("matches {}  RANSAC inliers {}  final inliers {}  configuration {}\n",
-                           g.num_matches, g.num_ransac_inliers, g.num_inliers, ToString(g.configuration));
+                           g.num_matches, g.num_ransac_inliers, g.num_inliers,
+                           ToString(g.configuration));
   std::cout << "cam1_from_cam0 (x1 = R x0 + t):\n";
   for (int i = 0; i < 3; ++i)
-    std::cout << fmt::format("  R [{:+.6f} {:+.6f} {:+.6f}]   t [{:+.6f}]\n", g.pose.R(i, 0), g.pose.R(i, 1),
-                             g.pose.R(i, 2), g.pose.t[i]);
+    std::cout << fmt::format("  R [{:+.6f} {:+.6f} {:+.6f}]   t [{:+.6f}]\n", g.pose.R(i, 0),
+                             g.pose.R(i, 1), g.pose.R(i, 2), g.pose.t[i]);
   const double d = 180.0 / M_PI;
-  std::cout << fmt::format("{:<7} {:>12} {:>16} {:>12}\n", "param", "value(deg)", "1/sigma^2(1/rad2)",
-                           "sigma(deg)");
+  std::cout << fmt::format("{:<7} {:>12} {:>16} {:>12}\n", "param", "value(deg)",
+                           "1/sigma^2(1/rad2)", "sigma(deg)");
   for (int i = 0; i < kNumPoseParams; ++i) {
     const double lam = u.inverse_variances[i];
-    std::cout << fmt::format("{:<7} {:>12.5f} {:>16.5g} {:>12}\n", kPoseParamNames[i], g.theta[i] * d, lam,
-                             lam > 0 ? fmt::format("{:.5f}", d / std::sqrt(lam)) : std::string("unobservable"));
+    std::cout << fmt::format(
+        "{:<7} {:>12.5f} {:>16.5g} {:>12}\n", kPoseParamNames[i], g.theta[i] * d, lam,
+        lam > 0 ? fmt::format("{:.5f}", d / std::sqrt(lam)) : std::string("unobservable"));
   }
-  if (u.rank_deficient) std::cout << "warning: the pose is not fully observable (rank-deficient information)\n";
+  if (u.rank_deficient)
+    std::cout << "warning: the pose is not fully observable (rank-deficient information)\n";
   else if (u.ill_conditioned)
-    std::cout << fmt::format("warning: ill-conditioned information (condition number {:.3g})\n", u.condition_number);
+    std::cout << fmt::format("warning: ill-conditioned information (condition number {:.3g})\n",
+                             u.condition_number);
   std::cout << fmt::format("residual sigma {:.3f} px, BA {} iterations, RMS {:.3f} -> {:.3f} px\n",
                            g.inlier_sigma_px, g.ba_report.iterations, g.ba_report.initial_rms_px,
                            g.ba_report.final_rms_px);
-  std::cout << fmt::format("time ms: match {:.1f}  ransac {:.1f}  refine {:.1f}  uncertainty {:.3f}\n", r.match_ms,
-                           g.timings.ransac_ms, g.timings.refine_ms, g.timings.uncertainty_ms);
+  std::cout << fmt::format(
+      "time ms: match {:.1f}  ransac {:.1f}  refine {:.1f}  uncertainty {:.3f}\n", r.match_ms,
+      g.timings.ransac_ms, g.timings.refine_ms, g.timings.uncertainty_ms);
 }
 
 int Run(GeometricArgs& a) {
@@ -68,7 +74,8 @@ int Run(GeometricArgs& a) {
     imported = ImportMatches(a.matches, &err);
     if (!imported) throw CommandError(err);
   }
-  const ImagePairResult r = SolveImagePair(*img0, *img1, c0, c1, a.options, imported ? &*imported : nullptr);
+  const ImagePairResult r =
+      SolveImagePair(*img0, *img1, c0, c1, a.options, imported ? &*imported : nullptr);
   if (!r.geometric.ok()) throw CommandError("no pose: " + r.geometric.message);
   if (a.json) {
     nlohmann::json j = GeometricResultToJson(r.geometric);
@@ -88,12 +95,14 @@ int Run(GeometricArgs& a) {
 
 void AddGeometricCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<GeometricArgs>();
-  CLI::App* sub = app.add_subcommand("geometric", "5-point RANSAC + BA pose and its Schur-complement uncertainty");
+  CLI::App* sub = app.add_subcommand(
+      "geometric", "5-point RANSAC + BA pose and its Schur-complement uncertainty");
   sub->add_option("IMG0", args->image0, "First image (camera 0, the reference)")->required();
   sub->add_option("IMG1", args->image1, "Second image (camera 1)")->required();
   sub->add_option("--K0", args->k0, "Intrinsics of image 0: fx,fy,cx,cy (pixels)")->required();
   sub->add_option("--K1", args->k1, "Intrinsics of image 1 (default: --K0)");
-  sub->add_option("--matches", args->matches, "Import matches (.txt 'x0 y0 x1 y1 [score]' or SuperGlue .npz)");
+  sub->add_option("--matches", args->matches,
+                  "Import matches (.txt 'x0 y0 x1 y1 [score]' or SuperGlue .npz)");
   sub->add_flag("--json", args->json, "Print JSON");
   AddPipelineFlags(sub, &args->options, &args->flags);
   sub->callback([args, exit_code] { *exit_code = Run(*args); });

@@ -10,7 +10,8 @@ int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
   FLAGS_minloglevel = google::GLOG_ERROR;
   FLAGS_logtostderr = true;
-  CLI::App app{"uafusion: relative camera pose from geometry and learning, each with its uncertainty"};
+  CLI::App app{
+      "uafusion: relative camera pose from geometry and learning, each with its uncertainty"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "uafusion 0.1.0");
   int exit_code = 0;

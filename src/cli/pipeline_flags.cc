@@ -5,17 +5,22 @@ namespace uafusion::cli {
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_option("--max-side", o->max_side, "Resize so the longer side is at most this (0: never)")
       ->capture_default_str();
-  app->add_option("--max-features", o->sift.max_features, "SIFT keypoints per image")->capture_default_str();
+  app->add_option("--max-features", o->sift.max_features, "SIFT keypoints per image")
+      ->capture_default_str();
   app->add_option("--ratio", o->sift.ratio, "Lowe ratio test threshold")->capture_default_str();
-  app->add_option("--ransac", f->ransac, "ransac | lmeds | usac | magsac | usac-accurate")->capture_default_str();
-  app->add_option("--threshold", o->geometric.ransac.threshold_px, "RANSAC inlier threshold, pixels")
+  app->add_option("--ransac", f->ransac, "ransac | lmeds | usac | magsac | usac-accurate")
+      ->capture_default_str();
+  app->add_option("--threshold", o->geometric.ransac.threshold_px,
+                  "RANSAC inlier threshold, pixels")
       ->capture_default_str();
   app->add_option("--ba-loss", f->loss, "none | huber | cauchy | soft_l1")->capture_default_str();
   app->add_option("--ba-max-iterations", o->geometric.ba.max_iterations, "BA iteration cap")
       ->capture_default_str();
-  app->add_flag("--no-reselect", f->no_reselect, "Keep RANSAC's inliers (no sigma-based re-selection)");
-  app->add_flag("--unscaled", f->unscaled,
-                "Paper's Lambda = J^T J with unit pixel noise (default: scaled by the residual variance)");
+  app->add_flag("--no-reselect", f->no_reselect,
+                "Keep RANSAC's inliers (no sigma-based re-selection)");
+  app->add_flag(
+      "--unscaled", f->unscaled,
+      "Paper's Lambda = J^T J with unit pixel noise (default: scaled by the residual variance)");
 }
 
 void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {

@@ -7,8 +7,12 @@
 namespace uafusion::cli {
 
 ProgressBar::ProgressBar(size_t total, std::string label, bool enabled)
-    : total_(total), label_(std::move(label)), enabled_(enabled && total > 0), tty_(isatty(STDERR_FILENO)),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+    : total_(total),
+      label_(std::move(label)),
+      enabled_(enabled && total > 0),
+      tty_(isatty(STDERR_FILENO)),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
 
 ProgressBar::~ProgressBar() { Finish(); }
 
@@ -45,9 +49,9 @@ void ProgressBar::Draw(bool force) {
   const int fill = static_cast<int>(width * done_ / total_);
   std::string bar(fill, '=');
   if (fill < width) bar += '>' + std::string(width - fill - 1, ' ');
-  std::fprintf(stderr, "%s%s [%s] %zu/%zu %.1f/s ETA %02d:%02d %s%s", tty_ ? "\r" : "", label_.c_str(),
-               bar.c_str(), done_, total_, rate, static_cast<int>(eta) / 60, static_cast<int>(eta) % 60,
-               status_.c_str(), tty_ ? "\033[K" : "\n");
+  std::fprintf(stderr, "%s%s [%s] %zu/%zu %.1f/s ETA %02d:%02d %s%s", tty_ ? "\r" : "",
+               label_.c_str(), bar.c_str(), done_, total_, rate, static_cast<int>(eta) / 60,
+               static_cast<int>(eta) % 60, status_.c_str(), tty_ ? "\033[K" : "\n");
   std::fflush(stderr);
 }
 

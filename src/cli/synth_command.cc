@@ -52,8 +52,9 @@ int Run(const SynthArgs& a) {
   std::ofstream pairs(fs::path(a.out) / "pairs_with_gt.txt");
   std::ofstream meta(fs::path(a.out) / "metadata.jsonl");
   if (!pairs || !meta) throw CommandError("cannot write into " + a.out);
-  pairs << "# uafusion synth --pairs " << a.pairs << " --seed " << a.seed << " --width " << a.width << " --height "
-        << a.height << "\n# img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] ; X_cam1 = T_0to1 X_cam0\n";
+  pairs << "# uafusion synth --pairs " << a.pairs << " --seed " << a.seed << " --width " << a.width
+        << " --height " << a.height
+        << "\n# img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] ; X_cam1 = T_0to1 X_cam0\n";
   const double f = 0.5 * a.width / std::tan(0.5 * a.fov_deg * M_PI / 180.0);
   const Camera cam{f, f, 0.5 * (a.width - 1), 0.5 * (a.height - 1)};
   RenderOptions ro;
@@ -66,12 +67,14 @@ int Run(const SynthArgs& a) {
     // Camera 0 in the back half of the room looking roughly along +z (world y is down).
     const Eigen::Vector3d c0(1.2 * u(rng), 0.3 * u(rng), -2.0 + 0.4 * u(rng));
     const Eigen::Matrix3d world_from_cam0 =
-        (Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(0.15 * u(rng), Eigen::Vector3d::UnitX()))
+        (Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(0.15 * u(rng), Eigen::Vector3d::UnitX()))
             .toRotationMatrix();
     std::normal_distribution<double> g;
     const Eigen::Vector3d dir = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
     const Eigen::Vector3d c1 = c0 + a.baseline * (world_from_cam0 * dir);
-    const Eigen::Matrix3d world_from_cam1 = world_from_cam0 * RandomRotation(rng, a.max_rotation_deg);
+    const Eigen::Matrix3d world_from_cam1 =
+        world_from_cam0 * RandomRotation(rng, a.max_rotation_deg);
     const Eigen::Matrix3d R0 = world_from_cam0.transpose(), R1 = world_from_cam1.transpose();
     const Eigen::Vector3d t0 = -R0 * c0, t1 = -R1 * c1;
     const Eigen::Matrix3d R = R1 * R0.transpose();
@@ -85,16 +88,20 @@ int Run(const SynthArgs& a) {
       if (!cv::imwrite((fs::path(a.out) / names[v]).string(), view.image))
         throw CommandError("cannot write " + names[v]);
       if (!a.no_depth)
-        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:04d}_{}_depth.png", i, v)).string(), view.depth);
+        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:04d}_{}_depth.png", i, v)).string(),
+                   view.depth);
     }
     pairs << names[0] << " " << names[1] << " 0 0";
     for (int k = 0; k < 2; ++k)
-      pairs << fmt::format(" {:.10g} 0 {:.10g} 0 {:.10g} {:.10g} 0 0 1", cam.fx, cam.cx, cam.fy, cam.cy);
-    for (int r = 0; r < 3; ++r) pairs << fmt::format(" {:.12g} {:.12g} {:.12g} {:.12g}", R(r, 0), R(r, 1), R(r, 2), t[r]);
+      pairs << fmt::format(" {:.10g} 0 {:.10g} 0 {:.10g} {:.10g} 0 0 1", cam.fx, cam.cx, cam.fy,
+                           cam.cy);
+    for (int r = 0; r < 3; ++r)
+      pairs << fmt::format(" {:.12g} {:.12g} {:.12g} {:.12g}", R(r, 0), R(r, 1), R(r, 2), t[r]);
     pairs << " 0 0 0 1\n";
-    meta << fmt::format("{{\"pair\": {}, \"preset\": \"indoor\", \"motion\": \"general\", \"baseline\": {:.6g}, "
-                        "\"rotation_deg\": {:.6g}}}\n",
-                        i, t.norm(), Eigen::AngleAxisd(R).angle() * 180.0 / M_PI);
+    meta << fmt::format(
+        "{{\"pair\": {}, \"preset\": \"indoor\", \"motion\": \"general\", \"baseline\": {:.6g}, "
+        "\"rotation_deg\": {:.6g}}}\n",
+        i, t.norm(), Eigen::AngleAxisd(R).angle() * 180.0 / M_PI);
     bar.Advance();
   }
   bar.Finish();
@@ -106,17 +113,21 @@ int Run(const SynthArgs& a) {
 
 void AddSynthCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<SynthArgs>();
-  CLI::App* sub = app.add_subcommand("synth", "Render seeded synthetic image pairs with exact ground truth");
+  CLI::App* sub =
+      app.add_subcommand("synth", "Render seeded synthetic image pairs with exact ground truth");
   sub->add_option("--out", args->out, "Output folder")->required();
   sub->add_option("--pairs", args->pairs, "Number of pairs")->capture_default_str();
   sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
   sub->add_option("--width", args->width, "Image width")->capture_default_str();
   sub->add_option("--height", args->height, "Image height")->capture_default_str();
-  sub->add_option("--fov", args->fov_deg, "Horizontal field of view, degrees")->capture_default_str();
-  sub->add_option("--baseline", args->baseline, "Camera baseline, room units (metres)")->capture_default_str();
+  sub->add_option("--fov", args->fov_deg, "Horizontal field of view, degrees")
+      ->capture_default_str();
+  sub->add_option("--baseline", args->baseline, "Camera baseline, room units (metres)")
+      ->capture_default_str();
   sub->add_option("--max-rotation", args->max_rotation_deg, "Largest relative rotation, degrees")
       ->capture_default_str();
-  sub->add_option("--supersample", args->supersample, "Samples per pixel side")->capture_default_str();
+  sub->add_option("--supersample", args->supersample, "Samples per pixel side")
+      ->capture_default_str();
   sub->add_flag("--no-depth", args->no_depth, "Do not write the depth maps");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   sub->callback([args, exit_code] { *exit_code = Run(*args); });

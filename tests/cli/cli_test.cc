@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <unistd.h>
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -20,7 +22,9 @@ struct CliRun {
 };
 
 fs::path Tmp(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "uafusion_cli_test" / name;
+  // ctest runs each test in its own process, in parallel: one folder per process.
+  const fs::path d =
+      fs::temp_directory_path() / ("uafusion_cli_test_" + std::to_string(getpid())) / name;
   fs::create_directories(d);
   return d;
 }
@@ -35,7 +39,8 @@ std::string Slurp(const fs::path& p) {
 CliRun Cli(const std::string& args) {
   static int k = 0;
   const fs::path err = Tmp("io") / ("err" + std::to_string(k++));
-  const std::string cmd = std::string("'") + UAFUSION_CLI + "' " + args + " 2>'" + err.string() + "'";
+  const std::string cmd =
+      std::string("'") + UAFUSION_CLI + "' " + args + " 2>'" + err.string() + "'";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
@@ -51,7 +56,8 @@ CliRun Cli(const std::string& args) {
 const fs::path& Rendered() {
   static const fs::path dir = [] {
     const fs::path d = Tmp("rendered");
-    const CliRun r = Cli("synth --out '" + d.string() + "' --pairs 2 --width 320 --height 240 --seed 11 --quiet");
+    const CliRun r = Cli("synth --out '" + d.string() +
+                         "' --pairs 2 --width 320 --height 240 --seed 11 --quiet");
     EXPECT_EQ(r.rc, 0) << r.err;
     return d;
   }();
@@ -61,8 +67,12 @@ const std::string kK = "--K0 277.128,277.128,159.5,119.5";  // 60 degree field o
 
 TEST(Cli, SynthIsDeterministic) {
   const fs::path a = Tmp("det_a"), b = Tmp("det_b");
-  ASSERT_EQ(Cli("synth --out '" + a.string() + "' --pairs 1 --width 96 --height 64 --seed 4 --quiet").rc, 0);
-  ASSERT_EQ(Cli("synth --out '" + b.string() + "' --pairs 1 --width 96 --height 64 --seed 4 --quiet").rc, 0);
+  ASSERT_EQ(
+      Cli("synth --out '" + a.string() + "' --pairs 1 --width 96 --height 64 --seed 4 --quiet").rc,
+      0);
+  ASSERT_EQ(
+      Cli("synth --out '" + b.string() + "' --pairs 1 --width 96 --height 64 --seed 4 --quiet").rc,
+      0);
   EXPECT_EQ(Slurp(a / "images/pair0000_1.png"), Slurp(b / "images/pair0000_1.png"));
   EXPECT_EQ(Slurp(a / "pairs_with_gt.txt"), Slurp(b / "pairs_with_gt.txt"));
 }
@@ -70,7 +80,7 @@ TEST(Cli, SynthIsDeterministic) {
 TEST(Cli, GeometricJsonOnARenderedPair) {
   const fs::path d = Rendered();
   const CliRun r = Cli("geometric '" + (d / "images/pair0000_0.png").string() + "' '" +
-                    (d / "images/pair0000_1.png").string() + "' " + kK + " --json");
+                       (d / "images/pair0000_1.png").string() + "' " + kK + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["theta_g"].size(), 5u);
@@ -87,15 +97,17 @@ TEST(Cli, GeometricJsonOnARenderedPair) {
 TEST(Cli, EvalWritesJsonlAndSummary) {
   const fs::path d = Rendered();
   const fs::path out = Tmp("eval") / "r.jsonl", sum = Tmp("eval") / "s.json";
-  const CliRun r = Cli("eval --pairs '" + (d / "pairs_with_gt.txt").string() + "' --method geometric,opencv --out '" +
-                    out.string() + "' --summary '" + sum.string() + "'");
+  const CliRun r = Cli("eval --pairs '" + (d / "pairs_with_gt.txt").string() +
+                       "' --method geometric,opencv --out '" + out.string() + "' --summary '" +
+                       sum.string() + "'");
   ASSERT_EQ(r.rc, 0) << r.err;
   EXPECT_NE(r.out.find("AUC@5"), std::string::npos);
   std::ifstream in(out);
   int lines = 0;
   for (std::string line; std::getline(in, line); ++lines) {
     const auto j = nlohmann::json::parse(line);
-    for (const char* k : {"img0", "img1", "method", "err_R", "err_t", "inliers", "time_ms"}) EXPECT_TRUE(j.contains(k)) << k;
+    for (const char* k : {"img0", "img1", "method", "err_R", "err_t", "inliers", "time_ms"})
+      EXPECT_TRUE(j.contains(k)) << k;
     if (j["method"] == "geometric") {
       EXPECT_EQ(j["theta_g"].size(), 5u);
       EXPECT_EQ(j["lambda_g"].size(), 5u);
@@ -105,8 +117,8 @@ TEST(Cli, EvalWritesJsonlAndSummary) {
   }
   EXPECT_EQ(lines, 4);  // 2 pairs x 2 methods
   const auto s = nlohmann::json::parse(Slurp(sum));
-  for (const char* k : {"pairs", "failures", "rot_err_mean", "rot_err_median", "trans_err_mean", "trans_err_median",
-                        "auc5", "auc10", "auc20"})
+  for (const char* k : {"pairs", "failures", "rot_err_mean", "rot_err_median", "trans_err_mean",
+                        "trans_err_median", "auc5", "auc10", "auc20"})
     EXPECT_TRUE(s.contains(k)) << k;
   EXPECT_EQ(s["pairs"], 2);
   EXPECT_EQ(s["failures"], 0);
@@ -125,24 +137,30 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   const fs::path d = Rendered();
   const std::string img0 = "'" + (d / "images/pair0000_0.png").string() + "'";
   const std::string img1 = "'" + (d / "images/pair0000_1.png").string() + "'";
-  ExpectOneLineError(Cli("geometric /nonexistent/a.png " + img1 + " " + kK), "image not found: /nonexistent/a.png");
+  ExpectOneLineError(Cli("geometric /nonexistent/a.png " + img1 + " " + kK),
+                     "image not found: /nonexistent/a.png");
   const fs::path junk = Tmp("bad") / "junk.png";
   std::ofstream(junk) << "not an image";
-  ExpectOneLineError(Cli("geometric '" + junk.string() + "' " + img1 + " " + kK), "cannot decode image");
+  ExpectOneLineError(Cli("geometric '" + junk.string() + "' " + img1 + " " + kK),
+                     "cannot decode image");
   ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 0,277,159.5,119.5"), "positive");
   ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 277,277,159.5"), "fx,fy,cx,cy");
   const fs::path few = Tmp("bad") / "few.txt";
   std::ofstream(few) << "1 2 3 4\n5 6 7 8\n9 10 11 12\n";
-  ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " " + kK + " --matches '" + few.string() + "'"),
-                     "fewer than 5 matches");
+  ExpectOneLineError(
+      Cli("geometric " + img0 + " " + img1 + " " + kK + " --matches '" + few.string() + "'"),
+      "fewer than 5 matches");
   const fs::path same = Tmp("bad") / "same.txt";
   {
     std::ofstream s(same);
     for (int i = 0; i < 40; ++i) s << "100 100 120 90\n";
   }
-  ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " " + kK + " --matches '" + same.string() + "'"), "no pose");
-  ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " " + kK + " --ba-max-iterations 1 --no-reselect"),
-                     "did not converge");
+  ExpectOneLineError(
+      Cli("geometric " + img0 + " " + img1 + " " + kK + " --matches '" + same.string() + "'"),
+      "no pose");
+  ExpectOneLineError(
+      Cli("geometric " + img0 + " " + img1 + " " + kK + " --ba-max-iterations 1 --no-reselect"),
+      "did not converge");
   const fs::path pairs = Tmp("bad") / "pairs.txt";
   std::ofstream(pairs) << "# ok\na.png b.png 0 0 1 2\n";
   ExpectOneLineError(Cli("eval --pairs '" + pairs.string() + "'"), "pairs.txt:2:");
@@ -164,7 +182,8 @@ TEST(Cli, EvalRecordsAFailedPairAndContinues) {
   const fs::path pairs = d / "with_missing.txt";
   std::ofstream(pairs) << "missing.png" << good.substr(good.find(' ')) << "\n" << good << "\n";
   const fs::path out = Tmp("fail") / "r.jsonl", sum = Tmp("fail") / "s.json";
-  const CliRun r = Cli("eval --pairs '" + pairs.string() + "' --out '" + out.string() + "' --summary '" + sum.string() + "'");
+  const CliRun r = Cli("eval --pairs '" + pairs.string() + "' --out '" + out.string() +
+                       "' --summary '" + sum.string() + "'");
   ASSERT_EQ(r.rc, 0) << r.err;
   std::ifstream in(out);
   std::string first, second;
@@ -188,7 +207,8 @@ TEST(Cli, EvalOnEverySharedDataSet) {
     if (!fs::exists(pairs)) continue;
     ++sets;
     const fs::path out = Tmp("shared") / (entry.path().filename().string() + ".jsonl");
-    const CliRun r = Cli("eval --pairs '" + pairs.string() + "' --quiet --out '" + out.string() + "'");
+    const CliRun r =
+        Cli("eval --pairs '" + pairs.string() + "' --quiet --out '" + out.string() + "'");
     EXPECT_EQ(r.rc, 0) << pairs << ": " << r.err;
     int n = 0;
     std::ifstream in(out);

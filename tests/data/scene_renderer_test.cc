@@ -15,7 +15,8 @@ TEST(SceneRenderer, DepthAndColourAgreeAcrossViewsUnderTheTruePose) {
     for (int x = 2; x < 158; x += 3) {
       const float z0 = p.view0.depth.at<float>(y, x);
       ASSERT_GT(z0, 0.0f);  // inside a closed room every ray hits
-      const Eigen::Vector3d X = z0 * Eigen::Vector3d(p.camera.Normalize({double(x), double(y)}).homogeneous());
+      const Eigen::Vector3d X =
+          z0 * Eigen::Vector3d(p.camera.Normalize({double(x), double(y)}).homogeneous());
       const Eigen::Vector3d Y = R * X + p.t_metric;
       const Eigen::Vector2d q = p.camera.Project(Y);
       const int u = static_cast<int>(std::lround(q.x())), v = static_cast<int>(std::lround(q.y()));

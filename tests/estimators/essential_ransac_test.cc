@@ -19,7 +19,7 @@ TEST(EssentialRansac, RecoversPoseWithOutliersAndDifferentIntrinsics) {
     SyntheticTwoView p = MakeSyntheticTwoView(o);
     // Re-image view 1 with another camera: map its pixels through K1' K1^-1.
     const Camera c1{700, 690, 300, 250};
-    for (auto& x : p.matches.x1) x = c1.Project(p.camera1.Normalize(x).homogeneous()) ;
+    for (auto& x : p.matches.x1) x = c1.Project(p.camera1.Normalize(x).homogeneous());
     for (auto method : {RansacMethod::kRansac, RansacMethod::kUsacMagsac}) {
       EssentialRansacOptions ro;
       ro.method = method;
@@ -30,7 +30,8 @@ TEST(EssentialRansac, RecoversPoseWithOutliersAndDifferentIntrinsics) {
       EXPECT_LT(e.rot_deg, 2.0) << "seed " << seed << " " << ToString(method);
       EXPECT_LT(e.trans_deg, 8.0) << "seed " << seed << " " << ToString(method);
       int true_pos = 0;
-      for (size_t i = 0; i < r.inlier_mask.size(); ++i) true_pos += r.inlier_mask[i] && p.is_inlier[i];
+      for (size_t i = 0; i < r.inlier_mask.size(); ++i)
+        true_pos += r.inlier_mask[i] && p.is_inlier[i];
       EXPECT_GT(true_pos, 0.6 * 0.7 * o.num_points);
       EXPECT_NEAR(r.pose.t.norm(), 1.0, 1e-12);
     }
@@ -66,8 +67,8 @@ TEST(EssentialRansac, InvalidOptionsAndCamerasThrow) {
 }
 
 TEST(EssentialRansac, MethodNamesRoundTrip) {
-  for (auto m : {RansacMethod::kRansac, RansacMethod::kLmeds, RansacMethod::kUsacDefault, RansacMethod::kUsacMagsac,
-                 RansacMethod::kUsacAccurate})
+  for (auto m : {RansacMethod::kRansac, RansacMethod::kLmeds, RansacMethod::kUsacDefault,
+                 RansacMethod::kUsacMagsac, RansacMethod::kUsacAccurate})
     EXPECT_EQ(RansacMethodFromString(ToString(m)), m);
   EXPECT_FALSE(RansacMethodFromString("nope").has_value());
 }
@@ -78,7 +79,8 @@ TEST(SampsonDistance, ZeroForExactMatchesAndPixelScaled) {
   o.outlier_ratio = 0;
   o.noise_px = 0;
   const auto p = MakeSyntheticTwoView(o);
-  for (double d : SampsonDistancesPx(p.matches, p.camera0, p.camera1, p.cam1_from_cam0)) EXPECT_LT(d, 1e-9);
+  for (double d : SampsonDistancesPx(p.matches, p.camera0, p.camera1, p.cam1_from_cam0))
+    EXPECT_LT(d, 1e-9);
   // Moving one pixel by 2 px perpendicular to its epipolar line gives ~2 px / sqrt(2)... at most 2.
   Correspondences m = p.matches;
   m.x1[0].y() += 2.0;

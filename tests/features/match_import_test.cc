@@ -19,8 +19,10 @@ std::filesystem::path Dir() {
 }
 
 // An .npy file as numpy.save writes it (format 1.0, little-endian).
-std::string Npy(const std::string& descr, const std::string& shape, const void* data, size_t bytes) {
-  std::string header = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+std::string Npy(const std::string& descr, const std::string& shape, const void* data,
+                size_t bytes) {
+  std::string header =
+      "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
   while ((10 + header.size() + 1) % 64) header += ' ';
   header += '\n';
   std::string out = "\x93NUMPY";
@@ -33,7 +35,8 @@ std::string Npy(const std::string& descr, const std::string& shape, const void* 
   return out;
 }
 
-void WriteNpz(const std::string& path, const std::vector<std::pair<std::string, std::string>>& entries, bool deflate) {
+void WriteNpz(const std::string& path,
+              const std::vector<std::pair<std::string, std::string>>& entries, bool deflate) {
   std::filesystem::remove(path);
   int err = 0;
   zip_t* z = zip_open(path.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &err);
@@ -50,9 +53,9 @@ void WriteNpz(const std::string& path, const std::vector<std::pair<std::string, 
 }
 
 TEST(MatchImport, SuperGlueNpzStoredAndDeflated) {
-  const float k0[] = {10, 20, 30, 40, 50, 60};      // 3 keypoints
-  const float k1[] = {11, 21, 31, 41};              // 2 keypoints
-  const int64_t m[] = {1, -1, 0};                   // kp0[0] -> kp1[1], kp0[2] -> kp1[0]
+  const float k0[] = {10, 20, 30, 40, 50, 60};  // 3 keypoints
+  const float k1[] = {11, 21, 31, 41};          // 2 keypoints
+  const int64_t m[] = {1, -1, 0};               // kp0[0] -> kp1[1], kp0[2] -> kp1[0]
   const float conf[] = {0.9f, 0.0f, 0.5f};
   for (bool deflate : {false, true}) {
     const std::string path = (Dir() / (deflate ? "d.npz" : "s.npz")).string();
@@ -78,8 +81,11 @@ TEST(MatchImport, NpzErrorsAreNamed) {
   const float k0[] = {10, 20};
   const int64_t bad[] = {5};
   const std::string path = (Dir() / "bad.npz").string();
-  WriteNpz(path, {{"keypoints0", Npy("<f4", "(1, 2)", k0, sizeof k0)}, {"keypoints1", Npy("<f4", "(1, 2)", k0, sizeof k0)},
-                  {"matches", Npy("<i8", "(1,)", bad, sizeof bad)}}, false);
+  WriteNpz(path,
+           {{"keypoints0", Npy("<f4", "(1, 2)", k0, sizeof k0)},
+            {"keypoints1", Npy("<f4", "(1, 2)", k0, sizeof k0)},
+            {"matches", Npy("<i8", "(1,)", bad, sizeof bad)}},
+           false);
   std::string err;
   EXPECT_FALSE(ImportMatches(path, &err).has_value());
   EXPECT_NE(err.find("out of range"), std::string::npos) << err;

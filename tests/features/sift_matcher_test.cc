@@ -25,7 +25,8 @@ TEST(SiftMatcher, RatioAndMutualCheckOnlyRemoveMatches) {
   loose.ratio = 1.0;
   loose.mutual_check = false;
   const size_t n_loose = MatchSift(p.view0.image, p.view1.image, loose).matches.size();
-  const size_t n_default = MatchSift(p.view0.image, p.view1.image, SiftMatcherOptions{}).matches.size();
+  const size_t n_default =
+      MatchSift(p.view0.image, p.view1.image, SiftMatcherOptions{}).matches.size();
   EXPECT_LT(n_default, n_loose);
   SiftMatcherOptions bad;
   bad.ratio = 1.5;

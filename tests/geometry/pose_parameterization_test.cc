@@ -11,13 +11,17 @@ namespace {
 TEST(PoseParameterization, EulerAxesAndOrder) {
   // Each angle alone is a right-handed rotation about its named OpenCV camera axis.
   const double a = 0.3;
-  EXPECT_TRUE(RotationFromEuler(EulerAngles{a, 0, 0}).isApprox(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix()));
-  EXPECT_TRUE(RotationFromEuler(EulerAngles{0, a, 0}).isApprox(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix()));
-  EXPECT_TRUE(RotationFromEuler(EulerAngles{0, 0, a}).isApprox(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix()));
+  EXPECT_TRUE(RotationFromEuler(EulerAngles{a, 0, 0})
+                  .isApprox(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix()));
+  EXPECT_TRUE(RotationFromEuler(EulerAngles{0, a, 0})
+                  .isApprox(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix()));
+  EXPECT_TRUE(RotationFromEuler(EulerAngles{0, 0, a})
+                  .isApprox(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix()));
   // Order: R = Ry(yaw) Rx(pitch) Rz(roll).
-  const Eigen::Matrix3d expected = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                                   Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-                                   Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d expected =
+      Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   EXPECT_TRUE(RotationFromEuler(EulerAngles{0.1, 0.2, 0.3}).isApprox(expected, 1e-14));
 }
 
@@ -64,7 +68,9 @@ TEST(PoseParameterization, TranslationRoundTripIncludingPoles) {
     ASSERT_LE(back.beta, M_PI);
     ASSERT_NEAR(back.alpha, alpha, 1e-12);
     ASSERT_NEAR((UnitTranslationFromAngles(back) - t).norm(), 0.0, 1e-14);
-    if (std::sin(alpha) > 1e-6) ASSERT_NEAR(WrapAngle(back.beta - beta), 0.0, 1e-8);
+    if (std::sin(alpha) > 1e-6) {
+      ASSERT_NEAR(WrapAngle(back.beta - beta), 0.0, 1e-8);
+    }
   }
   // Exactly on a pole beta is undefined and reported as 0.
   EXPECT_EQ(TranslationAnglesFromVector({1, 0, 0}).beta, 0.0);
@@ -96,7 +102,8 @@ TEST(PoseParameterization, CanonicalTranslationAnglesKeepTheVector) {
       EXPECT_LE(c.alpha, M_PI);
       EXPECT_GT(c.beta, -M_PI);
       EXPECT_LE(c.beta, M_PI);
-      EXPECT_TRUE(UnitTranslationFromAngles(c).isApprox(UnitTranslationFromAngles<double>(alpha, beta), 1e-12));
+      EXPECT_TRUE(UnitTranslationFromAngles(c).isApprox(
+          UnitTranslationFromAngles<double>(alpha, beta), 1e-12));
     }
 }
 
@@ -120,9 +127,11 @@ TEST(PoseParameterization, WrapAndCircularNearestNeighbor) {
 
 TEST(PoseParameterization, AngularErrors) {
   const Eigen::Matrix3d R = RotationFromEuler(EulerAngles{0.2, -0.1, 0.3});
-  const Eigen::Matrix3d dR = Eigen::AngleAxisd(1e-6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d dR =
+      Eigen::AngleAxisd(1e-6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   EXPECT_NEAR(RotationErrorDeg(dR * R, R), 1e-6 * 180 / M_PI, 1e-12);
-  const Eigen::Matrix3d flip = Eigen::AngleAxisd(M_PI - 1e-7, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d flip =
+      Eigen::AngleAxisd(M_PI - 1e-7, Eigen::Vector3d::UnitX()).toRotationMatrix();
   EXPECT_NEAR(RotationErrorDeg(flip * R, R), 180 - 1e-7 * 180 / M_PI, 1e-7);
   EXPECT_NEAR(TranslationAngleErrorDeg({1, 0, 0}, {0, 2, 0}), 90.0, 1e-12);
   EXPECT_NEAR(TranslationAngleErrorDeg({1, 0, 0}, {-1, 0, 0}), 180.0, 1e-12);

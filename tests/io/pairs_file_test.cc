@@ -44,18 +44,22 @@ TEST(PairsFile, MalformedLinesNameTheLine) {
   std::string err;
   EXPECT_FALSE(ReadPairsFile(Write("short.txt", "# x\na.png b.png 0\n"), &err).has_value());
   EXPECT_NE(err.find("short.txt:2:"), std::string::npos) << err;
-  EXPECT_FALSE(ReadPairsFile(Write("nan.txt",
-                                   "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 5x0 240 0 0 1\n"),
-                             &err).has_value());
+  EXPECT_FALSE(
+      ReadPairsFile(
+          Write("nan.txt", "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 5x0 240 0 0 1\n"), &err)
+          .has_value());
   EXPECT_NE(err.find(":1:"), std::string::npos) << err;
-  EXPECT_FALSE(ReadPairsFile(Write("focal.txt",
-                                   "a b 0 0 -500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1\n"),
-                             &err).has_value());
+  EXPECT_FALSE(
+      ReadPairsFile(
+          Write("focal.txt", "a b 0 0 -500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1\n"),
+          &err)
+          .has_value());
   EXPECT_NE(err.find("focal"), std::string::npos) << err;
   EXPECT_FALSE(ReadPairsFile(Write("rot.txt",
                                    "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1 "
                                    "2 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1\n"),
-                             &err).has_value());
+                             &err)
+                   .has_value());
   EXPECT_NE(err.find("not a rotation"), std::string::npos) << err;
   EXPECT_FALSE(ReadPairsFile("/nonexistent/pairs.txt", &err).has_value());
   EXPECT_NE(err.find("cannot open"), std::string::npos);

@@ -56,8 +56,8 @@ TEST(GeometricPose, MedianErrorWithinOneAndAHalfTimesTheFloorAndCalibrated) {
     std::vector<Eigen::Vector3d> pts;
     for (size_t i = 0; i < p.points.size(); ++i)
       if (p.is_inlier[i]) pts.push_back(p.points[i] / p.t_metric.norm());
-    const auto ba = RefineTwoView(p.matches.Select(p.is_inlier), p.camera0, p.camera1, ThetaFromPose(p.cam1_from_cam0),
-                                  pts, TwoViewBAOptions{});
+    const auto ba = RefineTwoView(p.matches.Select(p.is_inlier), p.camera0, p.camera1,
+                                  ThetaFromPose(p.cam1_from_cam0), pts, TwoViewBAOptions{});
     const PoseErrors f = ComputePoseErrors(PoseFromTheta(ba.theta), p.cam1_from_cam0);
     floor_rot.push_back(f.rot_deg);
     floor_trans.push_back(f.trans_deg);
@@ -111,24 +111,28 @@ TEST(GeometricPose, ConfigurationFlagsPlanarAndLowParallax) {
   SyntheticTwoViewOptions o = Standard(1);
   o.planar_fraction = 1.0;
   const SyntheticTwoView planar = MakeSyntheticTwoView(o);
-  const auto rp = EstimateGeometricPose(planar.matches, planar.camera0, planar.camera1, GeometricPoseOptions{});
+  const auto rp =
+      EstimateGeometricPose(planar.matches, planar.camera0, planar.camera1, GeometricPoseOptions{});
   ASSERT_TRUE(rp.ok());
   EXPECT_GT(rp.h_ratio, 0.8);
   EXPECT_EQ(rp.configuration, TwoViewConfiguration::kPlanar);
   o = Standard(1);
   const SyntheticTwoView general = MakeSyntheticTwoView(o);
-  const auto rg = EstimateGeometricPose(general.matches, general.camera0, general.camera1, GeometricPoseOptions{});
+  const auto rg = EstimateGeometricPose(general.matches, general.camera0, general.camera1,
+                                        GeometricPoseOptions{});
   ASSERT_TRUE(rg.ok());
   EXPECT_EQ(rg.configuration, TwoViewConfiguration::kGeneral);
   o.motion = SyntheticMotion::kRotationOnly;
   const SyntheticTwoView rot = MakeSyntheticTwoView(o);
-  const auto rr = EstimateGeometricPose(rot.matches, rot.camera0, rot.camera1, GeometricPoseOptions{});
+  const auto rr =
+      EstimateGeometricPose(rot.matches, rot.camera0, rot.camera1, GeometricPoseOptions{});
   ASSERT_TRUE(rr.ok()) << rr.message;
   EXPECT_EQ(rr.configuration, TwoViewConfiguration::kLowParallax);
   // Far less translation information (the first-order J^T J still overstates it here: the
   // points' depths fit the noise; see the NEES per motion in the README).
-  EXPECT_LT(rr.uncertainty.inverse_variances[kAlpha] + rr.uncertainty.inverse_variances[kBeta],
-            0.2 * (rg.uncertainty.inverse_variances[kAlpha] + rg.uncertainty.inverse_variances[kBeta]));
+  EXPECT_LT(
+      rr.uncertainty.inverse_variances[kAlpha] + rr.uncertainty.inverse_variances[kBeta],
+      0.2 * (rg.uncertainty.inverse_variances[kAlpha] + rg.uncertainty.inverse_variances[kBeta]));
 }
 
 TEST(GeometricPose, InvalidOptionsThrow) {
@@ -136,8 +140,9 @@ TEST(GeometricPose, InvalidOptionsThrow) {
   o.min_inliers = 3;
   EXPECT_THROW(o.Check(), std::invalid_argument);
   Correspondences m;
-  EXPECT_THROW(EstimateGeometricPose(m, Camera{-1, 1, 0, 0}, Camera{1, 1, 0, 0}, GeometricPoseOptions{}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      EstimateGeometricPose(m, Camera{-1, 1, 0, 0}, Camera{1, 1, 0, 0}, GeometricPoseOptions{}),
+      std::invalid_argument);
 }
 
 }  // namespace

@@ -33,8 +33,10 @@ RansacStart StartFromRansac(uint64_t seed) {
     if (!mask[i]) continue;
     const auto X = TriangulatePoint(s.ransac.pose, s.p.camera0.Normalize(s.p.matches.x0[i]),
                                     s.p.camera1.Normalize(s.p.matches.x1[i]));
-    if (!X) mask[i] = false;
-    else s.points.push_back(X->X);
+    if (!X)
+      mask[i] = false;
+    else
+      s.points.push_back(X->X);
   }
   s.inliers = s.p.matches.Select(mask);
   return s;
@@ -45,8 +47,8 @@ TEST(TwoViewBA, LowersReprojectionAndPoseErrorComparedWithRansac) {
   for (uint64_t seed = 0; seed < 20; ++seed) {
     const RansacStart s = StartFromRansac(seed);
     ASSERT_TRUE(s.ransac.success);
-    const auto ba = RefineTwoView(s.inliers, s.p.camera0, s.p.camera1, ThetaFromPose(s.ransac.pose), s.points,
-                                  TwoViewBAOptions{});
+    const auto ba = RefineTwoView(s.inliers, s.p.camera0, s.p.camera1, ThetaFromPose(s.ransac.pose),
+                                  s.points, TwoViewBAOptions{});
     ASSERT_TRUE(ba.report.converged) << ba.report.message;
     EXPECT_LT(ba.report.final_cost, ba.report.initial_cost);
     EXPECT_LT(ba.report.final_rms_px, ba.report.initial_rms_px);
@@ -65,8 +67,8 @@ TEST(TwoViewBA, LowersReprojectionAndPoseErrorComparedWithRansac) {
 
 TEST(TwoViewBA, ThetaStaysInTheCanonicalChart) {
   const RansacStart s = StartFromRansac(3);
-  const auto ba = RefineTwoView(s.inliers, s.p.camera0, s.p.camera1, ThetaFromPose(s.ransac.pose), s.points,
-                                TwoViewBAOptions{});
+  const auto ba = RefineTwoView(s.inliers, s.p.camera0, s.p.camera1, ThetaFromPose(s.ransac.pose),
+                                s.points, TwoViewBAOptions{});
   EXPECT_GE(ba.theta[kAlpha], 0.0);
   EXPECT_LE(ba.theta[kAlpha], M_PI);
   for (int i = kBeta; i < kNumPoseParams; ++i) EXPECT_LE(std::abs(ba.theta[i]), M_PI);
@@ -91,7 +93,8 @@ TEST(TwoViewBA, RobustLossNamesAndBadOptions) {
   EXPECT_THROW(o.Check(), std::invalid_argument);
   Correspondences m;
   m.Add({0, 0}, {1, 1});
-  EXPECT_THROW(RefineTwoView(m, Camera{1, 1, 0, 0}, Camera{1, 1, 0, 0}, PoseVector::Zero(), {}, TwoViewBAOptions{}),
+  EXPECT_THROW(RefineTwoView(m, Camera{1, 1, 0, 0}, Camera{1, 1, 0, 0}, PoseVector::Zero(), {},
+                             TwoViewBAOptions{}),
                std::invalid_argument);
 }
 

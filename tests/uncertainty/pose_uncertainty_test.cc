@@ -12,17 +12,20 @@ namespace {
 using testing::SolveOnTrueInliers;
 
 // The 5x5 pose covariance from ceres::Covariance on the same problem at the same optimum.
-std::optional<PoseMatrix> CeresPoseCovariance(const Correspondences& m, const Camera& c0, const Camera& c1,
-                                              const PoseVector& theta, std::vector<Eigen::Vector3d> pts) {
+std::optional<PoseMatrix> CeresPoseCovariance(const Correspondences& m, const Camera& c0,
+                                              const Camera& c1, const PoseVector& theta,
+                                              std::vector<Eigen::Vector3d> pts) {
   double rot[3] = {theta[kYaw], theta[kPitch], theta[kRoll]}, tr[2] = {theta[kAlpha], theta[kBeta]};
   ceres::Problem problem;
   for (size_t i = 0; i < m.size(); ++i)
-    problem.AddResidualBlock(TwoViewReprojectionCost::Create(c0, c1, m.x0[i], m.x1[i]), nullptr, rot, tr, pts[i].data());
+    problem.AddResidualBlock(TwoViewReprojectionCost::Create(c0, c1, m.x0[i], m.x1[i]), nullptr,
+                             rot, tr, pts[i].data());
   ceres::Covariance::Options opts;
   opts.algorithm_type = ceres::DENSE_SVD;
   opts.null_space_rank = -1;  // the problem is full rank; keep every singular value
   ceres::Covariance cov(opts);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{rot, rot}, {rot, tr}, {tr, tr}};
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {rot, rot}, {rot, tr}, {tr, tr}};
   if (!cov.Compute(blocks, &problem)) return std::nullopt;
   double rr[9], rt[6], tt[4];
   cov.GetCovarianceBlock(rot, rot, rr);
@@ -59,13 +62,15 @@ TEST(PoseUncertainty, SchurComplementEqualsCeresCovarianceOrIsFlagged) {
   for (uint64_t seed = 0; seed < 40; ++seed) {
     const auto s = SolveOnTrueInliers(Clean(seed));
     ASSERT_TRUE(s.ba.report.converged);
-    const PoseUncertainty u = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta,
-                                                     s.ba.points, Unscaled());
+    const PoseUncertainty u = ComputePoseUncertainty(
+        s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta, s.ba.points, Unscaled());
     ASSERT_TRUE(u.valid);
-    const auto ref = CeresPoseCovariance(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta, s.ba.points);
+    const auto ref = CeresPoseCovariance(s.inliers, s.problem.camera0, s.problem.camera1,
+                                         s.ba.theta, s.ba.points);
     ASSERT_TRUE(ref.has_value());
     double worst = 0.0;
-    for (int i = 0; i < kNumPoseParams; ++i) worst = std::max(worst, std::abs(u.inverse_variances[i] * (*ref)(i, i) - 1.0));
+    for (int i = 0; i < kNumPoseParams; ++i)
+      worst = std::max(worst, std::abs(u.inverse_variances[i] * (*ref)(i, i) - 1.0));
     const bool flagged_here = u.ill_conditioned || u.points_ill_conditioned;
     if (flagged_here) {
       ++flagged;
@@ -81,9 +86,10 @@ TEST(PoseUncertainty, SchurComplementEqualsCeresCovarianceOrIsFlagged) {
 
 TEST(PoseUncertainty, NormalEquationEliminationAgreesOnWellConditionedProblems) {
   const auto s = SolveOnTrueInliers(Clean(3));
-  const auto a = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta, s.ba.points, Unscaled());
-  const auto b = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta, s.ba.points,
-                                        Unscaled(PointElimination::kNormalEquations));
+  const auto a = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta,
+                                        s.ba.points, Unscaled());
+  const auto b = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta,
+                                        s.ba.points, Unscaled(PointElimination::kNormalEquations));
   EXPECT_LT((a.information - b.information).norm(), 1e-8 * a.information.norm());
 }
 
@@ -94,12 +100,14 @@ TEST(PoseUncertainty, IllConditionedIsFlagged) {
   o.min_depth = 200;
   o.max_depth = 400;
   const auto s = SolveOnTrueInliers(o);
-  const auto u = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta, s.ba.points, Unscaled());
+  const auto u = ComputePoseUncertainty(s.inliers, s.problem.camera0, s.problem.camera1, s.ba.theta,
+                                        s.ba.points, Unscaled());
   EXPECT_TRUE(u.ill_conditioned || u.rank_deficient) << "condition number " << u.condition_number;
   EXPECT_TRUE(u.inverse_variances.allFinite());
   EXPECT_TRUE(u.covariance.allFinite());
   const auto g = SolveOnTrueInliers(Clean(7, 80));
-  const auto ug = ComputePoseUncertainty(g.inliers, g.problem.camera0, g.problem.camera1, g.ba.theta, g.ba.points, Unscaled());
+  const auto ug = ComputePoseUncertainty(g.inliers, g.problem.camera0, g.problem.camera1,
+                                         g.ba.theta, g.ba.points, Unscaled());
   EXPECT_FALSE(ug.ill_conditioned) << "condition number " << ug.condition_number;
   EXPECT_LT(ug.condition_number, u.condition_number);
 }
@@ -113,14 +121,16 @@ TEST(PoseUncertainty, DegenerateInputNeverGivesNaN) {
     m.Add(s.inliers.x0[0], s.inliers.x1[0]);
     pts.push_back(s.ba.points[0]);
   }
-  const auto u = ComputePoseUncertainty(m, s.problem.camera0, s.problem.camera1, s.ba.theta, pts, Unscaled());
+  const auto u =
+      ComputePoseUncertainty(m, s.problem.camera0, s.problem.camera1, s.ba.theta, pts, Unscaled());
   EXPECT_TRUE(u.rank_deficient);
   EXPECT_TRUE(u.inverse_variances.allFinite());
   EXPECT_TRUE(u.covariance.allFinite());
   // Too few points: not valid, all zero.
   Correspondences few;
   few.Add(s.inliers.x0[0], s.inliers.x1[0]);
-  const auto v = ComputePoseUncertainty(few, s.problem.camera0, s.problem.camera1, s.ba.theta, {s.ba.points[0]}, Unscaled());
+  const auto v = ComputePoseUncertainty(few, s.problem.camera0, s.problem.camera1, s.ba.theta,
+                                        {s.ba.points[0]}, Unscaled());
   EXPECT_FALSE(v.valid);
   EXPECT_EQ(v.inverse_variances.norm(), 0.0);
 }
@@ -134,7 +144,8 @@ TEST(PoseUncertainty, PredictedSigmaMatchesMonteCarloSpread) {
     const auto p = MakeSyntheticTwoView(o);
     const Eigen::Vector3d& t = p.cam1_from_cam0.t;
     const Eigen::Vector3d e = p.camera1.K() * t;
-    const bool outside = std::abs(e.z()) < 1e-9 || std::abs(e.x() / e.z() - 320) > 800 || std::abs(e.y() / e.z() - 240) > 600;
+    const bool outside = std::abs(e.z()) < 1e-9 || std::abs(e.x() / e.z() - 320) > 800 ||
+                         std::abs(e.y() / e.z() - 240) > 600;
     if (std::sin(TranslationAnglesFromVector(t).alpha) > 0.6 && outside) break;
   }
   const auto base = SolveOnTrueInliers(o);
@@ -150,7 +161,8 @@ TEST(PoseUncertainty, PredictedSigmaMatchesMonteCarloSpread) {
     const auto ba = RefineTwoView(m, p.camera0, p.camera1, truth, pts, TwoViewBAOptions{});
     ASSERT_TRUE(ba.report.converged);
     err.push_back(ThetaDifference(truth, ba.theta));
-    const auto u = ComputePoseUncertainty(m, p.camera0, p.camera1, ba.theta, ba.points, PoseUncertaintyOptions{});
+    const auto u = ComputePoseUncertainty(m, p.camera0, p.camera1, ba.theta, ba.points,
+                                          PoseUncertaintyOptions{});
     predicted_var += u.covariance.diagonal() / draws;
   }
   PoseVector mean = PoseVector::Zero(), var = PoseVector::Zero();
@@ -171,8 +183,8 @@ double MeanTranslationInformation(SyntheticTwoViewOptions o) {
   for (int s = 0; s < seeds; ++s) {
     o.seed = 100 + s;
     const auto sol = SolveOnTrueInliers(o);
-    const auto u = ComputePoseUncertainty(sol.inliers, sol.problem.camera0, sol.problem.camera1, sol.ba.theta,
-                                          sol.ba.points, Unscaled());
+    const auto u = ComputePoseUncertainty(sol.inliers, sol.problem.camera0, sol.problem.camera1,
+                                          sol.ba.theta, sol.ba.points, Unscaled());
     sum += u.inverse_variances[kAlpha] + u.inverse_variances[kBeta];
   }
   return sum / seeds;

@@ -16,9 +16,11 @@ TEST(ReprojectionJacobian, MatchesCentralFiniteDifferencesAndCeresAutodiff) {
   const Camera c0{520, 515, 320, 240}, c1{610, 600, 300, 250};
   for (int trial = 0; trial < 200; ++trial) {
     PoseVector theta;
-    theta << 0.2 + 2.7 * (0.5 + 0.5 * u(rng)), M_PI * u(rng), 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng);
+    theta << 0.2 + 2.7 * (0.5 + 0.5 * u(rng)), M_PI * u(rng), 0.3 * u(rng), 0.3 * u(rng),
+        0.3 * u(rng);
     const Eigen::Vector3d X(u(rng), u(rng), 5 + 2 * u(rng));
-    const Eigen::Vector2d x0(300 + 50 * u(rng), 200 + 50 * u(rng)), x1(310 + 50 * u(rng), 210 + 50 * u(rng));
+    const Eigen::Vector2d x0(300 + 50 * u(rng), 200 + 50 * u(rng)),
+        x1(310 + 50 * u(rng), 210 + 50 * u(rng));
     const PointJacobian J = ReprojectionJacobian(c0, c1, theta, X, x0, x1);
 
     // Central differences on the functor itself.
@@ -48,15 +50,21 @@ TEST(ReprojectionJacobian, MatchesCentralFiniteDifferencesAndCeresAutodiff) {
 
     // Ceres' autodiff of the same functor, to machine precision.
     std::unique_ptr<ceres::CostFunction> cf(TwoViewReprojectionCost::Create(c0, c1, x0, x1));
-    const double rot[3] = {theta[kYaw], theta[kPitch], theta[kRoll]}, tr[2] = {theta[kAlpha], theta[kBeta]};
+    const double rot[3] = {theta[kYaw], theta[kPitch], theta[kRoll]},
+                 tr[2] = {theta[kAlpha], theta[kBeta]};
     const double* params[3] = {rot, tr, X.data()};
     double r[4], jr[12], jt[8], jx[12];
     double* jac[3] = {jr, jt, jx};
     ASSERT_TRUE(cf->Evaluate(params, r, jac));
     for (int row = 0; row < 4; ++row) {
-      for (int k = 0; k < 3; ++k) ASSERT_NEAR(jr[row * 3 + k], J.d_pose(row, kYaw + k), 1e-9 * (1 + std::abs(jr[row * 3 + k])));
-      for (int k = 0; k < 2; ++k) ASSERT_NEAR(jt[row * 2 + k], J.d_pose(row, kAlpha + k), 1e-9 * (1 + std::abs(jt[row * 2 + k])));
-      for (int k = 0; k < 3; ++k) ASSERT_NEAR(jx[row * 3 + k], J.d_point(row, k), 1e-9 * (1 + std::abs(jx[row * 3 + k])));
+      for (int k = 0; k < 3; ++k)
+        ASSERT_NEAR(jr[row * 3 + k], J.d_pose(row, kYaw + k),
+                    1e-9 * (1 + std::abs(jr[row * 3 + k])));
+      for (int k = 0; k < 2; ++k)
+        ASSERT_NEAR(jt[row * 2 + k], J.d_pose(row, kAlpha + k),
+                    1e-9 * (1 + std::abs(jt[row * 2 + k])));
+      for (int k = 0; k < 3; ++k)
+        ASSERT_NEAR(jx[row * 3 + k], J.d_point(row, k), 1e-9 * (1 + std::abs(jx[row * 3 + k])));
     }
   }
 }

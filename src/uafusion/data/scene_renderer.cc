@@ -7,7 +7,8 @@
 namespace uafusion {
 
 void RenderOptions::Check() const {
-  if (supersample < 1 || supersample > 8) throw std::invalid_argument("RenderOptions: supersample in [1, 8]");
+  if (supersample < 1 || supersample > 8)
+    throw std::invalid_argument("RenderOptions: supersample in [1, 8]");
   if (!(exposure > 0.0)) throw std::invalid_argument("RenderOptions: exposure <= 0");
   if (!(noise_sigma >= 0.0)) throw std::invalid_argument("RenderOptions: noise_sigma < 0");
 }
@@ -59,7 +60,10 @@ SceneRenderer SceneRenderer::Room(uint64_t seed) {
   for (int b = 0; b < 4; ++b) {
     const double cx = -2 + 4 * U(10 + b), cz = -0.5 + 2.5 * U(20 + b);
     const double sx = 0.3 + 0.5 * U(30 + b), sz = 0.3 + 0.5 * U(40 + b), sy = 0.4 + 1.0 * U(50 + b);
-    s.AddBox({{cx - sx, 1.5 - sy, cz - sz}, {cx + sx, 1.5, cz + sz}, false, Mix(seed + 100 + b),
+    s.AddBox({{cx - sx, 1.5 - sy, cz - sz},
+              {cx + sx, 1.5, cz + sz},
+              false,
+              Mix(seed + 100 + b),
               2.0 + 4 * U(60 + b)});
   }
   s.light_ = Eigen::Vector3d(0.5 * U(70), -1.2, 0.5 * U(71));
@@ -74,13 +78,23 @@ bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d
     int an = 0, af = 0;
     for (int k = 0; k < 3; ++k) {
       if (std::abs(d[k]) < 1e-12) {
-        if (o[k] < box.lo[k] || o[k] > box.hi[k]) { tn = 1; tf = 0; break; }
+        if (o[k] < box.lo[k] || o[k] > box.hi[k]) {
+          tn = 1;
+          tf = 0;
+          break;
+        }
         continue;
       }
       double t0 = (box.lo[k] - o[k]) / d[k], t1 = (box.hi[k] - o[k]) / d[k];
       if (t0 > t1) std::swap(t0, t1);
-      if (t0 > tn) { tn = t0; an = k; }
-      if (t1 < tf) { tf = t1; af = k; }
+      if (t0 > tn) {
+        tn = t0;
+        an = k;
+      }
+      if (t1 < tf) {
+        tf = t1;
+        af = k;
+      }
     }
     if (tn > tf) continue;
     const double t = box.inside ? tf : tn;
@@ -132,18 +146,21 @@ RenderedView SceneRenderer::Render(const Eigen::Matrix3d& R, const Eigen::Vector
       for (int sy = 0; sy < ss; ++sy)
         for (int sx = 0; sx < ss; ++sx) {
           const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
-          const Eigen::Vector3d dir = Rt * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+          const Eigen::Vector3d dir =
+              Rt * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
           Hit hit;
           if (Intersect(origin, dir, &hit)) sum += Shade(hit);
         }
       Eigen::Vector3d rgb = sum / (ss * ss) * options.exposure;
       const uint64_t h = Mix(options.noise_seed ^ Mix(uint64_t(y) * 100003ULL + x));
       // Box-Muller from two hashed uniforms: deterministic whatever the threading.
-      const double n = std::sqrt(-2.0 * std::log(std::max(1e-12, Unit(h)))) * std::cos(2 * M_PI * Unit(Mix(h)));
+      const double n =
+          std::sqrt(-2.0 * std::log(std::max(1e-12, Unit(h)))) * std::cos(2 * M_PI * Unit(Mix(h)));
       cv::Vec3b& px = view.image.at<cv::Vec3b>(y, x);
       for (int k = 0; k < 3; ++k)
         px[2 - k] = cv::saturate_cast<uchar>(255.0 * rgb[k] + options.noise_sigma * n);
-      const Eigen::Vector3d dir = Rt * Eigen::Vector3d((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
+      const Eigen::Vector3d dir =
+          Rt * Eigen::Vector3d((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
       Hit hit;
       view.depth.at<float>(y, x) = Intersect(origin, dir, &hit) ? static_cast<float>(hit.t) : 0.0f;
     }

@@ -15,10 +15,10 @@
 namespace uafusion {
 
 struct RenderOptions {
-  int supersample = 2;         // samples per pixel side (2: 4 samples a pixel)
-  double exposure = 1.0;       // gain on the shaded radiance
-  double noise_sigma = 1.5;    // sensor noise, in 8-bit grey levels
-  uint64_t noise_seed = 0;     // the sensor noise is a hash of this and the pixel
+  int supersample = 2;       // samples per pixel side (2: 4 samples a pixel)
+  double exposure = 1.0;     // gain on the shaded radiance
+  double noise_sigma = 1.5;  // sensor noise, in 8-bit grey levels
+  uint64_t noise_seed = 0;   // the sensor noise is a hash of this and the pixel
 
   void Check() const;
 };
@@ -41,8 +41,9 @@ class SceneRenderer {
   static SceneRenderer Room(uint64_t seed);
 
   void AddBox(const TexturedBox& box) { boxes_.push_back(box); }
-  RenderedView Render(const Eigen::Matrix3d& R_cam_from_world, const Eigen::Vector3d& t_cam_from_world,
-                      const Camera& camera, int width, int height, const RenderOptions& options) const;
+  RenderedView Render(const Eigen::Matrix3d& R_cam_from_world,
+                      const Eigen::Vector3d& t_cam_from_world, const Camera& camera, int width,
+                      int height, const RenderOptions& options) const;
 
  private:
   struct Hit {

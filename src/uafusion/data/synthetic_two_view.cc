@@ -11,7 +11,8 @@ void SyntheticTwoViewOptions::Check() const {
   if (!(outlier_ratio >= 0.0 && outlier_ratio < 1.0))
     throw std::invalid_argument("SyntheticTwoViewOptions: outlier_ratio must be in [0, 1)");
   if (!(noise_px >= 0.0)) throw std::invalid_argument("SyntheticTwoViewOptions: noise_px < 0");
-  if (width < 16 || height < 16) throw std::invalid_argument("SyntheticTwoViewOptions: image too small");
+  if (width < 16 || height < 16)
+    throw std::invalid_argument("SyntheticTwoViewOptions: image too small");
   if (!(focal_px > 0.0)) throw std::invalid_argument("SyntheticTwoViewOptions: focal_px <= 0");
   if (!(min_depth > 0.0 && max_depth > min_depth))
     throw std::invalid_argument("SyntheticTwoViewOptions: bad depth range");
@@ -43,10 +44,18 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, RandomUnit(rng)).toRotationMatrix();
   Eigen::Vector3d c1;
   switch (o.motion) {
-    case SyntheticMotion::kGeneral: c1 = RandomUnit(rng); break;
-    case SyntheticMotion::kForward: c1 = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnit(rng)).normalized(); break;
-    case SyntheticMotion::kSideways: c1 = (Eigen::Vector3d::UnitX() + 0.1 * RandomUnit(rng)).normalized(); break;
-    case SyntheticMotion::kRotationOnly: c1 = 0.02 * RandomUnit(rng); break;
+    case SyntheticMotion::kGeneral:
+      c1 = RandomUnit(rng);
+      break;
+    case SyntheticMotion::kForward:
+      c1 = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnit(rng)).normalized();
+      break;
+    case SyntheticMotion::kSideways:
+      c1 = (Eigen::Vector3d::UnitX() + 0.1 * RandomUnit(rng)).normalized();
+      break;
+    case SyntheticMotion::kRotationOnly:
+      c1 = 0.02 * RandomUnit(rng);
+      break;
   }
   p.cam1_from_cam0.R = R;
   const Eigen::Vector3d t = -R * c1;
@@ -71,7 +80,8 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   int made = 0;
   for (int tries = 0; made < n_in && tries < 1000 * o.num_points; ++tries) {
     const Eigen::Vector2d px(U(rng) * (o.width - 1), U(rng) * (o.height - 1));
-    const Eigen::Vector3d ray = Eigen::Vector3d(p.camera0.Normalize(px).x(), p.camera0.Normalize(px).y(), 1.0);
+    const Eigen::Vector3d ray =
+        Eigen::Vector3d(p.camera0.Normalize(px).x(), p.camera0.Normalize(px).y(), 1.0);
     double depth;
     if (U(rng) < o.planar_fraction) {
       const double denom = plane_n.dot(ray);

@@ -26,18 +26,18 @@ struct SyntheticTwoViewOptions {
   double planar_fraction = 0.0;  // share of the points on one plane (1: a planar scene)
   double max_rotation_deg = 15;  // relative rotation angle is drawn in [0, this]
   SyntheticMotion motion = SyntheticMotion::kGeneral;  // direction of the baseline
-  uint64_t seed = 0;             // every draw comes from this
+  uint64_t seed = 0;                                   // every draw comes from this
 
   void Check() const;
 };
 
 struct SyntheticTwoView {
   Camera camera0, camera1;
-  RelativePose cam1_from_cam0;             // ground truth, unit t
-  Eigen::Vector3d t_metric;                // ground-truth t at the scale the points use
-  Correspondences matches;                 // noisy pixels, inliers and outliers shuffled
-  std::vector<bool> is_inlier;             // ground-truth inlier mask
-  std::vector<Eigen::Vector3d> points;     // true 3D point of each inlier (camera 0), else zero
+  RelativePose cam1_from_cam0;          // ground truth, unit t
+  Eigen::Vector3d t_metric;             // ground-truth t at the scale the points use
+  Correspondences matches;              // noisy pixels, inliers and outliers shuffled
+  std::vector<bool> is_inlier;          // ground-truth inlier mask
+  std::vector<Eigen::Vector3d> points;  // true 3D point of each inlier (camera 0), else zero
 };
 
 SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& options);

@@ -21,17 +21,23 @@ std::optional<RansacMethod> RansacMethodFromString(const std::string& name) {
 
 std::string ToString(RansacMethod method) {
   switch (method) {
-    case RansacMethod::kRansac: return "ransac";
-    case RansacMethod::kLmeds: return "lmeds";
-    case RansacMethod::kUsacDefault: return "usac";
-    case RansacMethod::kUsacMagsac: return "magsac";
-    case RansacMethod::kUsacAccurate: return "usac-accurate";
+    case RansacMethod::kRansac:
+      return "ransac";
+    case RansacMethod::kLmeds:
+      return "lmeds";
+    case RansacMethod::kUsacDefault:
+      return "usac";
+    case RansacMethod::kUsacMagsac:
+      return "magsac";
+    case RansacMethod::kUsacAccurate:
+      return "usac-accurate";
   }
   return "?";
 }
 
 void EssentialRansacOptions::Check() const {
-  if (!(threshold_px > 0.0)) throw std::invalid_argument("EssentialRansacOptions: threshold_px <= 0");
+  if (!(threshold_px > 0.0))
+    throw std::invalid_argument("EssentialRansacOptions: threshold_px <= 0");
   if (!(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("EssentialRansacOptions: confidence must be in (0, 1)");
   if (max_iterations < 1) throw std::invalid_argument("EssentialRansacOptions: max_iterations < 1");
@@ -41,11 +47,16 @@ namespace {
 
 int OpenCvMethod(RansacMethod m) {
   switch (m) {
-    case RansacMethod::kRansac: return cv::RANSAC;
-    case RansacMethod::kLmeds: return cv::LMEDS;
-    case RansacMethod::kUsacDefault: return cv::USAC_DEFAULT;
-    case RansacMethod::kUsacMagsac: return cv::USAC_MAGSAC;
-    case RansacMethod::kUsacAccurate: return cv::USAC_ACCURATE;
+    case RansacMethod::kRansac:
+      return cv::RANSAC;
+    case RansacMethod::kLmeds:
+      return cv::LMEDS;
+    case RansacMethod::kUsacDefault:
+      return cv::USAC_DEFAULT;
+    case RansacMethod::kUsacMagsac:
+      return cv::USAC_MAGSAC;
+    case RansacMethod::kUsacAccurate:
+      return cv::USAC_ACCURATE;
   }
   return cv::RANSAC;
 }
@@ -132,7 +143,8 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
     result.num_inliers = best;
   }
   if (result.num_inliers < 5) {
-    result.message = "too few RANSAC inliers in front of both cameras (" + std::to_string(result.num_inliers) + ")";
+    result.message = "too few RANSAC inliers in front of both cameras (" +
+                     std::to_string(result.num_inliers) + ")";
     return result;
   }
   result.success = true;

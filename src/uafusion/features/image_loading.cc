@@ -31,7 +31,9 @@ PreparedImage PrepareImage(const cv::Mat& image, const Camera& camera, int rot, 
   rot = ((rot % 4) + 4) % 4;
   Camera c = camera;
   switch (rot) {
-    case 0: out.image = image; break;
+    case 0:
+      out.image = image;
+      break;
     case 1:  // x' = y, y' = w - 1 - x
       cv::rotate(image, out.image, cv::ROTATE_90_COUNTERCLOCKWISE);
       c = {camera.fy, camera.fx, camera.cy, w - 1 - camera.cx};

@@ -57,7 +57,8 @@ std::optional<Correspondences> ReadMatchesNpz(const std::string& path, std::stri
   const NpyArray& k0 = arrays->at("keypoints0");
   const NpyArray& k1 = arrays->at("keypoints1");
   const NpyArray& m = arrays->at("matches");
-  const NpyArray* conf = arrays->count("match_confidence") ? &arrays->at("match_confidence") : nullptr;
+  const NpyArray* conf =
+      arrays->count("match_confidence") ? &arrays->at("match_confidence") : nullptr;
   const size_t n0 = k0.shape.empty() ? 0 : k0.shape[0];
   const size_t n1 = k1.shape.empty() ? 0 : k1.shape[0];
   if (k0.shape.size() != 2 || k0.shape[1] != 2 || k1.shape.size() != 2 || k1.shape[1] != 2 ||

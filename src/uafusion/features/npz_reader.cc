@@ -41,7 +41,8 @@ std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
     offset = 10;
   } else if (major == 2 || major == 3) {
     if (bytes.size() < 12) return fail("truncated .npy header");
-    for (int i = 0; i < 4; ++i) header_len |= size_t(static_cast<unsigned char>(bytes[8 + i])) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+      header_len |= size_t(static_cast<unsigned char>(bytes[8 + i])) << (8 * i);
     offset = 12;
   } else {
     return fail("unsupported .npy version " + std::to_string(major));
@@ -70,13 +71,20 @@ std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
   const std::string kind = d.substr(1);
   const size_t item = kind.size() >= 2 ? std::stoul(kind.substr(1)) : 0;
   if (avail < n * item) return fail("truncated .npy data");
-  if (kind == "f4") Convert<float>(data, n, &arr.data);
-  else if (kind == "f8") Convert<double>(data, n, &arr.data);
-  else if (kind == "i4") Convert<int32_t>(data, n, &arr.data);
-  else if (kind == "i8") Convert<int64_t>(data, n, &arr.data);
-  else if (kind == "i2") Convert<int16_t>(data, n, &arr.data);
-  else if (kind == "u1" || kind == "b1") Convert<uint8_t>(data, n, &arr.data);
-  else return fail("unsupported dtype " + d);
+  if (kind == "f4")
+    Convert<float>(data, n, &arr.data);
+  else if (kind == "f8")
+    Convert<double>(data, n, &arr.data);
+  else if (kind == "i4")
+    Convert<int32_t>(data, n, &arr.data);
+  else if (kind == "i8")
+    Convert<int64_t>(data, n, &arr.data);
+  else if (kind == "i2")
+    Convert<int16_t>(data, n, &arr.data);
+  else if (kind == "u1" || kind == "b1")
+    Convert<uint8_t>(data, n, &arr.data);
+  else
+    return fail("unsupported dtype " + d);
   return arr;
 }
 
@@ -109,7 +117,8 @@ std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
       if (error) *error = path + ": entry " + name + ": " + why;
       return std::nullopt;
     }
-    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0) name.resize(name.size() - 4);
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0)
+      name.resize(name.size() - 4);
     out.emplace(name, std::move(*arr));
   }
   return out;

@@ -22,7 +22,6 @@ struct NpyArray {
 std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error);
 
 // Reads every array of an .npz archive, keyed by name without ".npy".
-std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
-                                                       std::string* error);
+std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path, std::string* error);
 
 }  // namespace uafusion

@@ -9,9 +9,9 @@
 namespace uafusion {
 
 struct SiftMatcherOptions {
-  int max_features = 8000;      // keep at most this many SIFT keypoints per image (0: all)
-  double ratio = 0.8;           // Lowe's ratio: best / second-best descriptor distance below this
-  bool mutual_check = true;     // keep a match only if it is the best in both directions
+  int max_features = 8000;   // keep at most this many SIFT keypoints per image (0: all)
+  double ratio = 0.8;        // Lowe's ratio: best / second-best descriptor distance below this
+  bool mutual_check = true;  // keep a match only if it is the best in both directions
   double contrast_threshold = 0.04;  // OpenCV SIFT contrastThreshold (lower: more keypoints)
 
   void Check() const;

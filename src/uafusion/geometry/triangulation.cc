@@ -6,8 +6,10 @@
 
 namespace uafusion {
 
-std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& pose, const Eigen::Vector2d& n0,
-                                                          const Eigen::Vector2d& n1, double min_depth) {
+std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& pose,
+                                                          const Eigen::Vector2d& n0,
+                                                          const Eigen::Vector2d& n1,
+                                                          double min_depth) {
   Eigen::Matrix<double, 3, 4> P0 = Eigen::Matrix<double, 3, 4>::Zero();
   P0.leftCols<3>().setIdentity();
   Eigen::Matrix<double, 3, 4> P1;
@@ -40,7 +42,8 @@ std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& po
   return out;
 }
 
-std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& pose, const Eigen::Vector2d& n0,
+std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& pose,
+                                                  const Eigen::Vector2d& n0,
                                                   const Eigen::Vector2d& n1, double min_depth) {
   auto p = TriangulatePointAnyDepth(pose, n0, n1, min_depth);
   if (!p || !p->in_front || p->X.norm() >= 1e6) return std::nullopt;

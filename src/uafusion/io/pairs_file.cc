@@ -44,17 +44,20 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
     std::vector<std::string> tok;
     for (std::string t; ss >> t;) tok.push_back(t);
     if (tok.size() != 2 && tok.size() != 4 && tok.size() != 22 && tok.size() != 38)
-      return fail("expected 2, 4, 22 or 38 fields (img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16]), got " +
-                  std::to_string(tok.size()));
+      return fail(
+          "expected 2, 4, 22 or 38 fields (img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16]), got " +
+          std::to_string(tok.size()));
     PairRecord r;
     r.line = line_no;
     r.image0 = (dir / tok[0]).string();
     r.image1 = (dir / tok[1]).string();
     std::vector<double> v(tok.size(), 0.0);
     for (size_t i = 2; i < tok.size(); ++i)
-      if (!ParseDouble(tok[i], &v[i])) return fail("field " + std::to_string(i + 1) + " '" + tok[i] + "' is not a number");
+      if (!ParseDouble(tok[i], &v[i]))
+        return fail("field " + std::to_string(i + 1) + " '" + tok[i] + "' is not a number");
     if (tok.size() >= 4) {
-      if (v[2] != std::round(v[2]) || v[3] != std::round(v[3])) return fail("rot0/rot1 must be integers");
+      if (v[2] != std::round(v[2]) || v[3] != std::round(v[3]))
+        return fail("rot0/rot1 must be integers");
       r.rot0 = static_cast<int>(v[2]);
       r.rot1 = static_cast<int>(v[3]);
     }

@@ -14,8 +14,8 @@
 namespace uafusion {
 
 struct PairRecord {
-  int line = 0;            // line number in the file, from 1
-  std::string image0;      // path resolved against the pairs file's folder
+  int line = 0;        // line number in the file, from 1
+  std::string image0;  // path resolved against the pairs file's folder
   std::string image1;
   int rot0 = 0, rot1 = 0;  // counter-clockwise quarter turns to apply before matching
   bool has_intrinsics = false;

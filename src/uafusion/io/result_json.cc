@@ -4,7 +4,9 @@
 
 namespace uafusion {
 
-nlohmann::json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 namespace {
 
@@ -45,7 +47,8 @@ nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
   j["t"] = {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()};
   j["theta_g"] = Vec(r.theta);
   j["theta_names"] = {"alpha", "beta", "yaw", "pitch", "roll"};
-  j["euler_deg"] = {{"yaw", e.yaw * 180 / M_PI}, {"pitch", e.pitch * 180 / M_PI}, {"roll", e.roll * 180 / M_PI}};
+  j["euler_deg"] = {
+      {"yaw", e.yaw * 180 / M_PI}, {"pitch", e.pitch * 180 / M_PI}, {"roll", e.roll * 180 / M_PI}};
   const auto& u = r.uncertainty;
   j["lambda_g"] = Vec(u.inverse_variances);
   // The covariance of an unobservable direction is infinite: left out rather than made up.
@@ -62,9 +65,12 @@ nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
   j["inlier_sigma_px"] = JsonNumber(r.inlier_sigma_px);
   j["reselect_rounds"] = r.reselect_rounds;
   const auto& b = r.ba_report;
-  j["ba"] = {{"converged", b.converged},     {"termination", b.termination},
-             {"iterations", b.iterations},   {"initial_cost", JsonNumber(b.initial_cost)},
-             {"final_cost", JsonNumber(b.final_cost)}, {"initial_rms_px", JsonNumber(b.initial_rms_px)},
+  j["ba"] = {{"converged", b.converged},
+             {"termination", b.termination},
+             {"iterations", b.iterations},
+             {"initial_cost", JsonNumber(b.initial_cost)},
+             {"final_cost", JsonNumber(b.final_cost)},
+             {"initial_rms_px", JsonNumber(b.initial_rms_px)},
              {"final_rms_px", JsonNumber(b.final_rms_px)}};
   return j;
 }

@@ -1,5 +1,6 @@
 #include "uafusion/pipeline/geometric_pose.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
@@ -12,21 +13,30 @@ namespace uafusion {
 
 std::string ToString(GeometricStatus s) {
   switch (s) {
-    case GeometricStatus::kSuccess: return "success";
-    case GeometricStatus::kTooFewMatches: return "too_few_matches";
-    case GeometricStatus::kRansacFailed: return "ransac_failed";
-    case GeometricStatus::kTooFewInliers: return "too_few_inliers";
-    case GeometricStatus::kBaNotConverged: return "ba_not_converged";
+    case GeometricStatus::kSuccess:
+      return "success";
+    case GeometricStatus::kTooFewMatches:
+      return "too_few_matches";
+    case GeometricStatus::kRansacFailed:
+      return "ransac_failed";
+    case GeometricStatus::kTooFewInliers:
+      return "too_few_inliers";
+    case GeometricStatus::kBaNotConverged:
+      return "ba_not_converged";
   }
   return "?";
 }
 
 std::string ToString(TwoViewConfiguration c) {
   switch (c) {
-    case TwoViewConfiguration::kGeneral: return "general";
-    case TwoViewConfiguration::kPlanar: return "planar";
-    case TwoViewConfiguration::kLowParallax: return "low_parallax";
-    case TwoViewConfiguration::kUndefined: return "undefined";
+    case TwoViewConfiguration::kGeneral:
+      return "general";
+    case TwoViewConfiguration::kPlanar:
+      return "planar";
+    case TwoViewConfiguration::kLowParallax:
+      return "low_parallax";
+    case TwoViewConfiguration::kUndefined:
+      return "undefined";
   }
   return "?";
 }
@@ -35,8 +45,10 @@ void GeometricPoseOptions::Check() const {
   ransac.Check();
   ba.Check();
   uncertainty.Check();
-  if (reselect_iterations < 0) throw std::invalid_argument("GeometricPoseOptions: reselect_iterations < 0");
-  if (!(reselect_sigmas > 0.0)) throw std::invalid_argument("GeometricPoseOptions: reselect_sigmas <= 0");
+  if (reselect_iterations < 0)
+    throw std::invalid_argument("GeometricPoseOptions: reselect_iterations < 0");
+  if (!(reselect_sigmas > 0.0))
+    throw std::invalid_argument("GeometricPoseOptions: reselect_sigmas <= 0");
   if (!(min_reselect_threshold_px > 0.0 && max_reselect_threshold_px >= min_reselect_threshold_px))
     throw std::invalid_argument("GeometricPoseOptions: bad re-selection threshold bounds");
   if (min_inliers < 6) throw std::invalid_argument("GeometricPoseOptions: min_inliers < 6");
@@ -95,16 +107,26 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
   return static_cast<double>(cv::countNonZero(hmask)) / a.size();
 }
 
-int Count(const std::vector<bool>& m) { return static_cast<int>(std::count(m.begin(), m.end(), true)); }
+std::vector<double> ParallaxDeg(const RelativePose& pose, const std::vector<Eigen::Vector3d>& points) {
+  const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
+  std::vector<double> out;
+  for (const auto& X : points) {
+    const Eigen::Vector3d r0 = X.normalized(), r1 = (X - c1).normalized();
+    out.push_back(std::atan2(r0.cross(r1).norm(), r0.dot(r1)) * 180.0 / M_PI);
+  }
+  return out;
+}
+
+int Count(const std::vector<bool>& m) {
+  return static_cast<int>(std::count(m.begin(), m.end(), true));
+}
 
 // A planar scene has two essential matrices that fit equally up to noise (the two physical
 // decompositions of the homography), and RANSAC picks either. Refine every decomposition on the
 // same inliers; returns the best BA if one fits better than `current`.
-std::optional<TwoViewBAResult> BestPlanarAlternative(const Correspondences& inliers, const Camera& c0,
-                                                     const Camera& c1, const Eigen::Matrix3d& H_px,
-                                                     const TwoViewBAResult& current,
-                                                     double noise_parallax_deg,
-                                                     const TwoViewBAOptions& ba_options) {
+std::optional<TwoViewBAResult> BestPlanarAlternative(
+    const Correspondences& inliers, const Camera& c0, const Camera& c1, const Eigen::Matrix3d& H_px,
+    const TwoViewBAResult& current, double noise_parallax_deg, const TwoViewBAOptions& ba_options) {
   const Eigen::Matrix3d Hn = c1.K().inverse() * H_px * c0.K();
   cv::Mat Hcv(3, 3, CV_64F);
   for (int r = 0; r < 3; ++r)
@@ -122,11 +144,13 @@ std::optional<TwoViewBAResult> BestPlanarAlternative(const Correspondences& inli
     }
     if (!(cand.t.norm() > 1e-9)) continue;
     cand.t.normalize();
-    if (RotationErrorDeg(cand.R, cur.R) < 0.5 && cand.t.dot(cur.t) > 0.99) continue;  // the current one
+    if (RotationErrorDeg(cand.R, cur.R) < 0.5 && cand.t.dot(cur.t) > 0.99)
+      continue;  // the current one
     std::vector<bool> mask(inliers.size(), true);
     const std::vector<Eigen::Vector3d> pts =
         TriangulateMasked(inliers, c0, c1, cand, noise_parallax_deg, &mask, nullptr);
-    if (Count(mask) != static_cast<int>(inliers.size())) continue;  // compare costs on the same points
+    if (Count(mask) != static_cast<int>(inliers.size()))
+      continue;  // compare costs on the same points
     TwoViewBAResult ba = RefineTwoView(inliers, c0, c1, ThetaFromPose(cand), pts, ba_options);
     if (ba.report.converged && ba.report.final_cost < best_cost) {
       best_cost = ba.report.final_cost;
@@ -153,7 +177,8 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   }
 
   auto t0 = Clock::now();
-  const EssentialRansacResult ransac = EstimateEssentialRansac(matches, camera0, camera1, options.ransac);
+  const EssentialRansacResult ransac =
+      EstimateEssentialRansac(matches, camera0, camera1, options.ransac);
   res.timings.ransac_ms = MsSince(t0);
   if (!ransac.success) {
     res.status = GeometricStatus::kRansacFailed;
@@ -172,7 +197,8 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   // RANSAC's fixed threshold both drops true inliers and keeps outliers; re-select with a
   // threshold from the noise level the BA residuals show, and refine again.
   const double focal = 0.5 * (camera0.MeanFocal() + camera1.MeanFocal());
-  double noise_parallax_deg = options.ransac.threshold_px / focal * 180.0 / M_PI;
+  const double keep = options.keep_low_parallax_behind ? 1.0 : 0.0;
+  double noise_parallax_deg = keep * options.ransac.threshold_px / focal * 180.0 / M_PI;
   for (int round = 0; round <= options.reselect_iterations; ++round) {
     std::vector<Eigen::Vector3d> pts =
         TriangulateMasked(matches, camera0, camera1, pose, noise_parallax_deg, &mask, &parallax);
@@ -185,21 +211,24 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     // Per-coordinate sigma: 4 residuals per point, 3 absorbed by the point, 5 by the pose.
     const int n = Count(mask);
     const double sigma = std::sqrt(2.0 * ba.report.final_cost / std::max(1, n - 5));
-    const double thr = std::clamp(options.reselect_sigmas * sigma, options.min_reselect_threshold_px,
-                                  options.max_reselect_threshold_px);
-    noise_parallax_deg = thr / focal * 180.0 / M_PI;
+    const double thr =
+        std::clamp(options.reselect_sigmas * sigma, options.min_reselect_threshold_px,
+                   options.max_reselect_threshold_px);
+    noise_parallax_deg = keep * thr / focal * 180.0 / M_PI;
     const std::vector<double> d = SampsonDistancesPx(matches, camera0, camera1, pose);
     std::vector<bool> next(matches.size());
     for (size_t i = 0; i < matches.size(); ++i) next[i] = d[i] < thr;
-    if (next == mask) break;
+    int changed = 0;
+    for (size_t i = 0; i < matches.size(); ++i) changed += next[i] != mask[i];
+    if (changed <= options.reselect_stable_fraction * n) break;
     mask = next;
   }
   // The last BA ran on exactly the points of `mask` (the loop breaks before changing it after).
   const int n_in = Count(mask);
   if (n_in < options.min_inliers || ba.points.size() != static_cast<size_t>(n_in)) {
     res.status = GeometricStatus::kTooFewInliers;
-    res.message = "too few inliers after RANSAC and cheirality (" + std::to_string(n_in) + ", need " +
-                  std::to_string(options.min_inliers) + ")";
+    res.message = "too few inliers after RANSAC and cheirality (" + std::to_string(n_in) +
+                  ", need " + std::to_string(options.min_inliers) + ")";
     res.timings.refine_ms = MsSince(t0);
     return res;
   }
@@ -221,33 +250,39 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   res.median_parallax_deg = Median(parallax);
   // Transfer error x1 - H x0 carries the noise of both images: sqrt(2) sigma per coordinate.
   const double h_threshold =
-      std::max(options.min_reselect_threshold_px, options.reselect_sigmas * std::sqrt(2.0) * res.inlier_sigma_px);
+      std::max(options.min_reselect_threshold_px,
+               options.reselect_sigmas * std::sqrt(2.0) * res.inlier_sigma_px);
   Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
   res.h_ratio = HomographyInlierRatio(matches, mask, h_threshold, &H);
-  if (res.median_parallax_deg < options.low_parallax_deg)
-    res.configuration = TwoViewConfiguration::kLowParallax;
-  else if (res.h_ratio >= options.planar_h_ratio)
-    res.configuration = TwoViewConfiguration::kPlanar;
-  else
-    res.configuration = TwoViewConfiguration::kGeneral;
-  if (res.configuration == TwoViewConfiguration::kPlanar && options.resolve_planar_ambiguity) {
+  // A plane (or a pure rotation: every point on the plane at infinity) fits one homography; the
+  // homography's other decompositions are refined too, since RANSAC's E may be the wrong twin.
+  if (res.h_ratio >= options.planar_h_ratio && options.resolve_planar_ambiguity) {
     t0 = Clock::now();
-    const double noise_parallax_deg =
-        options.reselect_sigmas * res.inlier_sigma_px / (0.5 * (camera0.MeanFocal() + camera1.MeanFocal())) * 180.0 / M_PI;
-    auto alt = BestPlanarAlternative(matches.Select(mask), camera0, camera1, H, ba, noise_parallax_deg, options.ba);
+    const double noise_parallax_deg = keep * options.reselect_sigmas * res.inlier_sigma_px /
+                                      (0.5 * (camera0.MeanFocal() + camera1.MeanFocal())) * 180.0 /
+                                      M_PI;
+    auto alt = BestPlanarAlternative(matches.Select(mask), camera0, camera1, H, ba,
+                                     noise_parallax_deg, options.ba);
     if (alt) {
       res.planar_alternative_taken = true;
       res.ba_report = alt->report;
       res.theta = alt->theta;
       res.pose = PoseFromTheta(alt->theta);
       res.points = alt->points;
+      res.median_parallax_deg = Median(ParallaxDeg(res.pose, res.points));
     }
     res.timings.refine_ms += MsSince(t0);
   }
+  if (res.median_parallax_deg < options.low_parallax_deg)
+    res.configuration = TwoViewConfiguration::kLowParallax;
+  else if (res.h_ratio >= options.planar_h_ratio)
+    res.configuration = TwoViewConfiguration::kPlanar;
+  else
+    res.configuration = TwoViewConfiguration::kGeneral;
 
   t0 = Clock::now();
-  res.uncertainty = ComputePoseUncertainty(matches.Select(mask), camera0, camera1, res.theta, res.points,
-                                           options.uncertainty);
+  res.uncertainty = ComputePoseUncertainty(matches.Select(mask), camera0, camera1, res.theta,
+                                           res.points, options.uncertainty);
   res.timings.uncertainty_ms = MsSince(t0);
   res.status = GeometricStatus::kSuccess;
   return res;

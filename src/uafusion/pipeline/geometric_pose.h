@@ -17,38 +17,43 @@ namespace uafusion {
 
 enum class GeometricStatus {
   kSuccess,
-  kTooFewMatches,     // fewer than 5 correspondences in
-  kRansacFailed,      // no essential matrix, or every hypothesis rejected
-  kTooFewInliers,     // fewer than min_inliers survive re-selection and cheirality
-  kBaNotConverged,    // Ceres hit its iteration cap or failed
+  kTooFewMatches,   // fewer than 5 correspondences in
+  kRansacFailed,    // no essential matrix, or every hypothesis rejected
+  kTooFewInliers,   // fewer than min_inliers survive re-selection and cheirality
+  kBaNotConverged,  // Ceres hit its iteration cap or failed
 };
 std::string ToString(GeometricStatus status);
 
 // COLMAP-style description of the two-view configuration.
 enum class TwoViewConfiguration {
-  kGeneral,       // enough parallax, not dominated by one plane
-  kPlanar,        // most inliers fit one homography (h_ratio >= planar_h_ratio)
-  kLowParallax,   // median triangulation angle below low_parallax_deg (near pure rotation)
-  kUndefined,     // the solver failed
+  kGeneral,      // enough parallax, not dominated by one plane
+  kPlanar,       // most inliers fit one homography (h_ratio >= planar_h_ratio)
+  kLowParallax,  // median triangulation angle below low_parallax_deg (near pure rotation)
+  kUndefined,    // the solver failed
 };
 std::string ToString(TwoViewConfiguration c);
 
 struct GeometricPoseOptions {
-  EssentialRansacOptions ransac;        // the 5-point RANSAC
-  TwoViewBAOptions ba;                  // the bundle adjustment
-  PoseUncertaintyOptions uncertainty;   // the Schur-complement uncertainty
-  int reselect_iterations = 10;         // at most this many BA + inlier re-selection rounds after
-                                        // RANSAC, stopping when the set is stable (0: off)
-  double reselect_sigmas = 3.0;         // keep matches within this many sigma (sigma from the
-                                        // BA residuals); the paper's pipeline has no re-selection
+  EssentialRansacOptions ransac;       // the 5-point RANSAC
+  TwoViewBAOptions ba;                 // the bundle adjustment
+  PoseUncertaintyOptions uncertainty;  // the Schur-complement uncertainty
+  int reselect_iterations = 10;        // at most this many BA + inlier re-selection rounds after
+                                       // RANSAC, stopping when the set is stable (0: off)
+  double reselect_stable_fraction = 0.01;  // stop re-selecting when at most this share of the
+                                           // inliers would change
+  double reselect_sigmas = 3.0;            // keep matches within this many sigma (sigma from the
+                                 // BA residuals); the paper's pipeline has no re-selection
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
   double max_reselect_threshold_px = 8.0;  // ... and never grows above this
-  int min_inliers = 8;                  // fewer final inliers is a failure
-  double planar_h_ratio = 0.8;          // configuration: planar at or above this H inlier ratio
-                                        // (COLMAP's max_H_inlier_ratio)
-  double low_parallax_deg = 1.0;        // configuration: low parallax below this median angle
-  bool resolve_planar_ambiguity = true;  // planar: also refine the homography's other
-                                         // decompositions and keep the best fit
+  int min_inliers = 8;                     // fewer final inliers is a failure
+  double planar_h_ratio = 0.8;             // configuration: planar at or above this H inlier ratio
+                                           // (COLMAP's max_H_inlier_ratio)
+  double low_parallax_deg = 1.0;           // configuration: low parallax below this median angle
+  bool keep_low_parallax_behind = false;  // keep points behind a camera whose parallax is
+                                          // below the noise. Off: on planar scenes it admits
+                                          // near-rotation fits with lower cost than the truth
+  bool resolve_planar_ambiguity = true;    // planar: also refine the homography's other
+                                           // decompositions and keep the best fit
 
   void Check() const;
 };
@@ -61,23 +66,23 @@ struct GeometricPoseTimings {
 
 struct GeometricPoseResult {
   GeometricStatus status = GeometricStatus::kRansacFailed;
-  std::string message;                  // for a failure: why, in one line
-  RelativePose pose;                    // cam1_from_cam0, unit t
+  std::string message;                    // for a failure: why, in one line
+  RelativePose pose;                      // cam1_from_cam0, unit t
   PoseVector theta = PoseVector::Zero();  // (alpha, beta, yaw, pitch, roll)
-  PoseUncertainty uncertainty;          // at the final BA optimum
-  std::vector<bool> inlier_mask;        // over the input correspondences
-  std::vector<Eigen::Vector3d> points;  // triangulated and refined inliers, camera 0 frame
-  int num_matches = 0;                  // correspondences in
-  int num_ransac_inliers = 0;           // after RANSAC + cheirality
-  int num_inliers = 0;                  // final, after re-selection
-  int reselect_rounds = 0;              // re-selection rounds run
-  double inlier_sigma_px = 0.0;         // per-coordinate noise estimated from the final residuals
-  double h_ratio = 0.0;                 // homography inliers / final inliers
-  double median_parallax_deg = 0.0;     // median triangulation angle of the inliers
+  PoseUncertainty uncertainty;            // at the final BA optimum
+  std::vector<bool> inlier_mask;          // over the input correspondences
+  std::vector<Eigen::Vector3d> points;    // triangulated and refined inliers, camera 0 frame
+  int num_matches = 0;                    // correspondences in
+  int num_ransac_inliers = 0;             // after RANSAC + cheirality
+  int num_inliers = 0;                    // final, after re-selection
+  int reselect_rounds = 0;                // re-selection rounds run
+  double inlier_sigma_px = 0.0;           // per-coordinate noise estimated from the final residuals
+  double h_ratio = 0.0;                   // homography inliers / final inliers
+  double median_parallax_deg = 0.0;       // median triangulation angle of the inliers
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
-  TwoViewBAReport ba_report;            // of the final BA
-  RelativePose ransac_pose;             // RANSAC + recoverPose alone, before any refinement
+  TwoViewBAReport ba_report;              // of the final BA
+  RelativePose ransac_pose;               // RANSAC + recoverPose alone, before any refinement
   GeometricPoseTimings timings;
 
   bool ok() const { return status == GeometricStatus::kSuccess; }

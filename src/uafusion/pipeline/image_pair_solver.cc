@@ -19,10 +19,17 @@ namespace {
 Eigen::Vector2d MapPixel(const Eigen::Vector2d& p, int w, int h, int rot, double sx, double sy) {
   Eigen::Vector2d q = p;
   switch (((rot % 4) + 4) % 4) {
-    case 1: q = {p.y(), w - 1 - p.x()}; break;
-    case 2: q = {w - 1 - p.x(), h - 1 - p.y()}; break;
-    case 3: q = {h - 1 - p.y(), p.x()}; break;
-    default: break;
+    case 1:
+      q = {p.y(), w - 1 - p.x()};
+      break;
+    case 2:
+      q = {w - 1 - p.x(), h - 1 - p.y()};
+      break;
+    case 3:
+      q = {h - 1 - p.y(), p.x()};
+      break;
+    default:
+      break;
   }
   return {(q.x() + 0.5) * sx - 0.5, (q.y() + 0.5) * sy - 0.5};
 }
@@ -55,7 +62,8 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
     out.num_keypoints0 = sift.num_keypoints0;
     out.num_keypoints1 = sift.num_keypoints1;
   }
-  out.match_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.match_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   out.geometric = EstimateGeometricPose(out.matches, out.camera0, out.camera1, options.geometric);
   return out;
 }

@@ -13,8 +13,8 @@
 namespace uafusion {
 
 struct ImagePairOptions {
-  int max_side = 1024;        // resize so the longer image side is at most this (0: never)
-  SiftMatcherOptions sift;    // used when no matches are given
+  int max_side = 1024;             // resize so the longer image side is at most this (0: never)
+  SiftMatcherOptions sift;         // used when no matches are given
   GeometricPoseOptions geometric;  // RANSAC, BA and uncertainty
 
   void Check() const;
@@ -25,7 +25,7 @@ struct ImagePairResult {
   Correspondences matches;        // in pixels of the prepared images
   Camera camera0, camera1;        // intrinsics of the prepared images
   int num_keypoints0 = 0, num_keypoints1 = 0;
-  double match_ms = 0.0;          // image preparation and SIFT (or import)
+  double match_ms = 0.0;  // image preparation and SIFT (or import)
 };
 
 // rot0/rot1: counter-clockwise quarter turns applied to each image first. `imported`, when given,

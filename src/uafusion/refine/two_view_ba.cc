@@ -19,10 +19,14 @@ std::optional<RobustLoss> RobustLossFromString(const std::string& name) {
 
 std::string ToString(RobustLoss loss) {
   switch (loss) {
-    case RobustLoss::kNone: return "none";
-    case RobustLoss::kHuber: return "huber";
-    case RobustLoss::kCauchy: return "cauchy";
-    case RobustLoss::kSoftLOne: return "soft_l1";
+    case RobustLoss::kNone:
+      return "none";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      return "cauchy";
+    case RobustLoss::kSoftLOne:
+      return "soft_l1";
   }
   return "?";
 }
@@ -39,10 +43,14 @@ namespace {
 
 ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
   switch (loss) {
-    case RobustLoss::kNone: return nullptr;
-    case RobustLoss::kHuber: return new ceres::HuberLoss(scale);
-    case RobustLoss::kCauchy: return new ceres::CauchyLoss(scale);
-    case RobustLoss::kSoftLOne: return new ceres::SoftLOneLoss(scale);
+    case RobustLoss::kNone:
+      return nullptr;
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case RobustLoss::kSoftLOne:
+      return new ceres::SoftLOneLoss(scale);
   }
   return nullptr;
 }
@@ -117,9 +125,10 @@ TwoViewBAResult RefineTwoView(const Correspondences& matches, const Camera& came
   rep.iterations = static_cast<int>(summary.iterations.size()) - 1;
   rep.initial_cost = summary.initial_cost;
   rep.final_cost = summary.final_cost;
-  rep.converged = summary.termination_type == ceres::CONVERGENCE && std::isfinite(summary.final_cost) &&
-                  result.theta.allFinite();
-  rep.final_rms_px = RmsOf(ReprojectionResiduals(matches, camera0, camera1, result.theta, result.points));
+  rep.converged = summary.termination_type == ceres::CONVERGENCE &&
+                  std::isfinite(summary.final_cost) && result.theta.allFinite();
+  rep.final_rms_px =
+      RmsOf(ReprojectionResiduals(matches, camera0, camera1, result.theta, result.points));
   return result;
 }
 

@@ -29,19 +29,20 @@ struct TwoViewBAOptions {
 };
 
 struct TwoViewBAReport {
-  bool converged = false;         // Ceres stopped on a tolerance, not on the iteration cap or a failure
-  std::string termination;        // Ceres termination type
-  std::string message;            // Ceres message
-  int iterations = 0;             // Levenberg-Marquardt iterations
-  double initial_cost = 0.0;      // 0.5 * sum of squared residuals, pixels^2
-  double final_cost = 0.0;        // same, at the optimum
-  double initial_rms_px = 0.0;    // RMS reprojection error over all residuals before BA
-  double final_rms_px = 0.0;      // after BA
-  double time_ms = 0.0;           // Ceres solve time
+  bool converged = false;     // Ceres stopped on a tolerance, not on the iteration cap or a failure
+  std::string termination;    // Ceres termination type
+  std::string message;        // Ceres message
+  int iterations = 0;         // Levenberg-Marquardt iterations
+  double initial_cost = 0.0;  // 0.5 * sum of squared residuals, pixels^2
+  double final_cost = 0.0;    // same, at the optimum
+  double initial_rms_px = 0.0;  // RMS reprojection error over all residuals before BA
+  double final_rms_px = 0.0;    // after BA
+  double time_ms = 0.0;         // Ceres solve time
 };
 
 struct TwoViewBAResult {
-  PoseVector theta = PoseVector::Zero();  // optimized (alpha, beta, yaw, pitch, roll), canonical chart
+  PoseVector theta =
+      PoseVector::Zero();  // optimized (alpha, beta, yaw, pitch, roll), canonical chart
   std::vector<Eigen::Vector3d> points;  // optimized points in camera 0
   TwoViewBAReport report;
 };

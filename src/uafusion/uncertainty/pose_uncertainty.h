@@ -39,24 +39,24 @@ struct PoseUncertaintyOptions {
 };
 
 struct PoseUncertainty {
-  PoseMatrix information = PoseMatrix::Zero();  // S, the 5x5 reduced information, 1/rad^2
-  PoseMatrix covariance = PoseMatrix::Zero();   // S^-1 (pseudo-inverse on the observable part
-                                                // if rank deficient)
+  PoseMatrix information = PoseMatrix::Zero();        // S, the 5x5 reduced information, 1/rad^2
+  PoseMatrix covariance = PoseMatrix::Zero();         // S^-1 (pseudo-inverse on the observable part
+                                                      // if rank deficient)
   PoseVector inverse_variances = PoseVector::Zero();  // 1 / sigma_i^2 per parameter; 0 for an
                                                       // unobservable one
-  double residual_variance = 1.0;  // sigma^2 of one residual in pixels^2 (1 when not scaled)
-  int dof = 0;                     // 4n - 5 - 3n = n - 5
-  double condition_number = 0.0;   // of S, largest / smallest eigenvalue
-  bool ill_conditioned = false;    // condition_number > options.ill_conditioned: some pose
-                                   // direction (usually the translation) is barely observable
+  double residual_variance = 1.0;        // sigma^2 of one residual in pixels^2 (1 when not scaled)
+  int dof = 0;                           // 4n - 5 - 3n = n - 5
+  double condition_number = 0.0;         // of S, largest / smallest eigenvalue
+  bool ill_conditioned = false;          // condition_number > options.ill_conditioned: some pose
+                                         // direction (usually the translation) is barely observable
   double full_condition_estimate = 0.0;  // of the whole Lambda, from S and each point's 3x3
                                          // block (within a factor of ~10)
   bool points_ill_conditioned = false;   // some point's depth is barely observable (near the
                                          // epipole or at infinity); a dense inverse of Lambda
                                          // (ceres::Covariance) loses most digits there, the
                                          // per-point QR does not
-  bool rank_deficient = false;     // some direction of the pose is not observable
-  bool valid = false;              // false: fewer than 6 points or non-finite input
+  bool rank_deficient = false;           // some direction of the pose is not observable
+  bool valid = false;                    // false: fewer than 6 points or non-finite input
 };
 
 // theta and points at the BA optimum, one point per correspondence.

@@ -37,7 +37,8 @@ Eigen::Matrix<double, 2, 3> ProjectionJacobian(const Camera& c, const Eigen::Vec
 
 }  // namespace
 
-ReprojectionJacobianEvaluator::ReprojectionJacobianEvaluator(const Camera& camera0, const Camera& camera1,
+ReprojectionJacobianEvaluator::ReprojectionJacobianEvaluator(const Camera& camera0,
+                                                             const Camera& camera1,
                                                              const PoseVector& theta)
     : c0_(camera0), c1_(camera1) {
   const double a = theta[kAlpha], b = theta[kBeta];
@@ -52,7 +53,8 @@ ReprojectionJacobianEvaluator::ReprojectionJacobianEvaluator(const Camera& camer
   dt_beta_ << 0.0, -std::sin(a) * std::sin(b), std::sin(a) * std::cos(b);
 }
 
-PointJacobian ReprojectionJacobianEvaluator::operator()(const Eigen::Vector3d& X, const Eigen::Vector2d& x0,
+PointJacobian ReprojectionJacobianEvaluator::operator()(const Eigen::Vector3d& X,
+                                                        const Eigen::Vector2d& x0,
                                                         const Eigen::Vector2d& x1) const {
   const Eigen::Vector3d Y = R_ * X + t_;
   PointJacobian J;
@@ -73,8 +75,9 @@ PointJacobian ReprojectionJacobianEvaluator::operator()(const Eigen::Vector3d& X
   return J;
 }
 
-PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1, const PoseVector& theta,
-                                   const Eigen::Vector3d& X, const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
+PointJacobian ReprojectionJacobian(const Camera& camera0, const Camera& camera1,
+                                   const PoseVector& theta, const Eigen::Vector3d& X,
+                                   const Eigen::Vector2d& x0, const Eigen::Vector2d& x1) {
   return ReprojectionJacobianEvaluator(camera0, camera1, theta)(X, x0, x1);
 }
 

@@ -20,7 +20,8 @@ struct PointJacobian {
 // Evaluates the Jacobian of many points at one pose: the pose's trigonometry is done once.
 class ReprojectionJacobianEvaluator {
  public:
-  ReprojectionJacobianEvaluator(const Camera& camera0, const Camera& camera1, const PoseVector& theta);
+  ReprojectionJacobianEvaluator(const Camera& camera0, const Camera& camera1,
+                                const PoseVector& theta);
   PointJacobian operator()(const Eigen::Vector3d& X, const Eigen::Vector2d& x0,
                            const Eigen::Vector2d& x1) const;
 
