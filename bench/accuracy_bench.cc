@@ -101,11 +101,7 @@ int main(int argc, char** argv) {
   ours.ransac.method = *RansacMethodFromString(ransac);
   if (threshold > 0) ours.ransac.threshold_px = threshold;
   if (reselect >= 0) ours.reselect_iterations = reselect;
-  EssentialRansacOptions cvopt;
-  cvopt.method = RansacMethod::kRansac;
-  cvopt.threshold_px = 1.0;
-  cvopt.confidence = 0.999;
-  cvopt.max_iterations = 1000;
+  const EssentialRansacOptions cvopt = OpenCvDefaultRansacOptions();
   PoseUncertaintyOptions unscaled;
   unscaled.scale_by_residual_variance = false;
 

@@ -104,11 +104,7 @@ void BM_Pipeline(benchmark::State& state) {
 
 void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
-  EssentialRansacOptions o;  // OpenCV's own defaults
-  o.method = RansacMethod::kRansac;
-  o.threshold_px = 1.0;
-  o.confidence = 0.999;
-  o.max_iterations = 1000;
+  const EssentialRansacOptions o = OpenCvDefaultRansacOptions();
   for (auto _ : state)
     benchmark::DoNotOptimize(
         EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));

@@ -26,17 +26,6 @@ struct EvalArgs {
   PipelineFlags flags;
 };
 
-// The baseline the issue compares against: OpenCV's own defaults for findEssentialMat
-// (RANSAC, 1 px, confidence 0.999, 1000 iterations) and recoverPose, on the same matches.
-EssentialRansacOptions OpenCvDefaults() {
-  EssentialRansacOptions o;
-  o.method = RansacMethod::kRansac;
-  o.threshold_px = 1.0;
-  o.confidence = 0.999;
-  o.max_iterations = 1000;
-  return o;
-}
-
 Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& R) {
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   return svd.matrixU() * svd.matrixV().transpose();
@@ -108,7 +97,7 @@ int Run(EvalArgs& a) {
         } else {
           const auto t0 = std::chrono::steady_clock::now();
           const EssentialRansacResult cv =
-              EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaults());
+              EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaultRansacOptions());
           const double ms =
               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                   .count();

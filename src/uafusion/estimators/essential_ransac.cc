@@ -43,6 +43,15 @@ void EssentialRansacOptions::Check() const {
   if (max_iterations < 1) throw std::invalid_argument("EssentialRansacOptions: max_iterations < 1");
 }
 
+EssentialRansacOptions OpenCvDefaultRansacOptions() {
+  EssentialRansacOptions o;
+  o.method = RansacMethod::kRansac;
+  o.threshold_px = 1.0;
+  o.confidence = 0.999;
+  o.max_iterations = 1000;
+  return o;
+}
+
 namespace {
 
 int OpenCvMethod(RansacMethod m) {

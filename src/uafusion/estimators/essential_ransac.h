@@ -28,6 +28,10 @@ struct EssentialRansacOptions {
   void Check() const;
 };
 
+// OpenCV's own defaults for findEssentialMat (RANSAC, 1 px, confidence 0.999, 1000 iterations):
+// the plain baseline that evaluations and benchmarks compare against.
+EssentialRansacOptions OpenCvDefaultRansacOptions();
+
 struct EssentialRansacResult {
   bool success = false;           // false: no model was found or every hypothesis was rejected
   std::string message;            // why it failed, for the user
