@@ -54,6 +54,7 @@ add_library(uafusion_core
   src/uafusion/eval/pose_metrics.cc
   src/uafusion/io/pairs_file.cc
   src/uafusion/io/result_json.cc
+  src/uafusion/io/dataset_readers.cc
 )
 target_include_directories(uafusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(uafusion_core PRIVATE ${UAFUSION_WARNINGS})

@@ -15,6 +15,7 @@ set(UAFUSION_TESTS
   pipeline/geometric_pose_test
   eval/pose_metrics_test
   io/pairs_file_test
+  io/dataset_readers_test
   data/scene_renderer_test
   cli/cli_test
 )

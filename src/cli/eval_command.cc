@@ -11,6 +11,7 @@
 #include "progress_bar.h"
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/features/image_loading.h"
+#include "uafusion/io/dataset_readers.h"
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
 
@@ -19,7 +20,7 @@ namespace uafusion::cli {
 namespace {
 
 struct EvalArgs {
-  std::string pairs, method = "geometric", out, summary;
+  std::string pairs, dataset, method = "geometric", out, summary;
   int max_pairs = 0;
   bool quiet = false;
   ImagePairOptions options;
@@ -54,13 +55,16 @@ int Run(EvalArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
   const std::vector<std::string> methods = SplitMethods(a.method);
   std::string err;
-  auto pairs = ReadPairsFile(a.pairs, &err);
+  if (a.pairs.empty() == a.dataset.empty())
+    throw CommandError("give exactly one of --pairs and --dataset");
+  const std::string source = a.pairs.empty() ? a.dataset : a.pairs;
+  auto pairs = a.pairs.empty() ? ReadDataset(a.dataset, &err) : ReadPairsFile(a.pairs, &err);
   if (!pairs) throw CommandError(err);
   for (const PairRecord& p : *pairs)
     if (!p.has_intrinsics || !p.has_ground_truth)
       throw CommandError(
-          fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", a.pairs, p.line));
-  if (pairs->empty()) throw CommandError(a.pairs + ": no pairs");
+          fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", source, p.line));
+  if (pairs->empty()) throw CommandError(source + ": no pairs");
   if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
 
   std::ofstream out;
@@ -96,8 +100,8 @@ int Run(EvalArgs& a) {
           if (r.geometric.ok()) est[m] = r.geometric.pose;
         } else {
           const auto t0 = std::chrono::steady_clock::now();
-          const EssentialRansacResult cv =
-              EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaultRansacOptions());
+          const EssentialRansacResult cv = EstimateEssentialRansac(r.matches, r.camera0, r.camera1,
+                                                                   OpenCvDefaultRansacOptions());
           const double ms =
               std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                   .count();
@@ -133,7 +137,7 @@ int Run(EvalArgs& a) {
   }
   bar.Finish();
 
-  std::cout << fmt::format("{}: {} pairs\n", a.pairs, pairs->size());
+  std::cout << fmt::format("{}: {} pairs\n", source, pairs->size());
   std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7}\n",
                            "method", "pairs", "fail", "R_mean", "R_median", "t_mean", "t_median",
                            "AUC@5", "AUC@10", "AUC@20");
@@ -149,7 +153,7 @@ int Run(EvalArgs& a) {
     // The first method's keys at the top level, every method under "methods".
     nlohmann::json top = summary["methods"][methods.front()];
     top["method"] = methods.front();
-    top["pairs_file"] = a.pairs;
+    top["source"] = source;
     top["methods"] = summary["methods"];
     std::ofstream s(a.summary);
     if (!s) throw CommandError("cannot write " + a.summary);
@@ -164,8 +168,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* sub =
       app.add_subcommand("eval", "Evaluate on a SuperGlue-format pairs file with ground truth");
-  sub->add_option("--pairs", args->pairs, "img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] per line")
-      ->required();
+  sub->add_option("--pairs", args->pairs, "img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] per line");
+  sub->add_option("--dataset", args->dataset,
+                  "tum:DIR | kitti:SEQDIR | colmap:MODELDIR | pairs:FILE, options after commas "
+                  "(see io/dataset_readers.h)");
   sub->add_option("--method", args->method,
                   "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose)")
       ->capture_default_str();

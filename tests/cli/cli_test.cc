@@ -97,7 +97,7 @@ TEST(Cli, GeometricJsonOnARenderedPair) {
 TEST(Cli, EvalWritesJsonlAndSummary) {
   const fs::path d = Rendered();
   const fs::path out = Tmp("eval") / "r.jsonl", sum = Tmp("eval") / "s.json";
-  const CliRun r = Cli("eval --pairs '" + (d / "pairs_with_gt.txt").string() +
+  const CliRun r = Cli("eval --dataset 'pairs:" + (d / "pairs_with_gt.txt").string() +
                        "' --method geometric,opencv --out '" + out.string() + "' --summary '" +
                        sum.string() + "'");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -165,6 +165,10 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   std::ofstream(pairs) << "# ok\na.png b.png 0 0 1 2\n";
   ExpectOneLineError(Cli("eval --pairs '" + pairs.string() + "'"), "pairs.txt:2:");
   ExpectOneLineError(Cli("eval --pairs /nonexistent/pairs.txt"), "cannot open pairs file");
+  ExpectOneLineError(Cli("eval --dataset tum:/nonexistent/rgbd_dataset_freiburg1_xyz"),
+                     "cannot open");
+  ExpectOneLineError(Cli("eval --dataset nothing"), "KIND:PATH");
+  ExpectOneLineError(Cli("eval"), "exactly one of --pairs and --dataset");
 }
 
 TEST(Cli, EvalRecordsAFailedPairAndContinues) {
