@@ -51,6 +51,8 @@ add_library(uafusion_core
   src/uafusion/pipeline/image_pair_solver.cc
   src/uafusion/data/synthetic_two_view.cc
   src/uafusion/data/scene_renderer.cc
+  src/uafusion/data/procedural_texture.cc
+  src/uafusion/data/scene_presets.cc
   src/uafusion/eval/pose_metrics.cc
   src/uafusion/io/pairs_file.cc
   src/uafusion/io/result_json.cc

@@ -1,95 +1,124 @@
-// uafusion synth --out DIR [--pairs N] [--seed S]: renders seeded room scenes (image pairs,
-// depth and a SuperGlue pairs file with ground truth). Same seed, same bytes.
+// uafusion synth --out DIR [--pairs N] [--seed S] [--preset P|mix] [--motion M|mix]: renders
+// seeded synthetic pairs with depth, a SuperGlue pairs file with ground truth, and per-pair
+// metadata. The same seed gives the same bytes, whatever --threads.
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <random>
 
 #include "commands.h"
 #include "progress_bar.h"
-#include "uafusion/data/scene_renderer.h"
+#include "uafusion/data/procedural_texture.h"
+#include "uafusion/data/scene_presets.h"
 
 namespace uafusion::cli {
 
 namespace {
 
 struct SynthArgs {
-  std::string out;
+  std::string out, preset = "indoor", motion = "general";
   int pairs = 4;
   uint64_t seed = 0;
-  int width = 640, height = 480;
-  double fov_deg = 60.0;
-  double baseline = 0.3;
-  double max_rotation_deg = 10.0;
+  ViewPairOptions view;
   int supersample = 2;
+  int threads = 2;
+  double blur = 0.0;
   bool quiet = false;
   bool no_depth = false;
 };
 
-Eigen::Matrix3d RandomRotation(std::mt19937_64& rng, double max_deg) {
-  std::normal_distribution<double> g;
-  std::uniform_real_distribution<double> u(0, 1);
-  const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-  return Eigen::AngleAxisd(u(rng) * max_deg * M_PI / 180.0, axis).toRotationMatrix();
-}
-
 void WriteDepth(const std::string& path, const cv::Mat& depth) {
   cv::Mat mm;
   depth.convertTo(mm, CV_16U, 1000.0);  // 16-bit PNG in millimetres, 0 = no depth
-  cv::imwrite(path, mm);
+  if (!cv::imwrite(path, mm)) throw CommandError("cannot write " + path);
 }
 
-int Run(const SynthArgs& a) {
+// Share of view 0's pixels on its largest flat face, and on textured surfaces.
+std::pair<double, double> SurfaceShares(const SceneRenderer& scene, const cv::Mat& surface) {
+  std::map<int, int> count;
+  int textured = 0;
+  for (int y = 0; y < surface.rows; ++y)
+    for (int x = 0; x < surface.cols; ++x) {
+      const int s = surface.at<int>(y, x);
+      if (scene.IsFlat(s)) ++count[s];
+      textured += scene.IsTextured(s);
+    }
+  int best = 0;
+  for (const auto& [s, n] : count) best = std::max(best, n);
+  const double total = static_cast<double>(surface.total());
+  return {best / total, textured / total};
+}
+
+template <typename T>
+std::vector<T> Choices(const std::string& flag, const std::string& value,
+                       const std::vector<std::string>& all,
+                       std::optional<T> (*parse)(const std::string&)) {
+  std::vector<T> out;
+  for (const std::string& name : value == "mix" ? all : std::vector<std::string>{value}) {
+    const auto v = parse(name);
+    if (!v)
+      throw CommandError(flag + " must be one of " + fmt::format("{}", fmt::join(all, ", ")) +
+                         " or mix");
+    out.push_back(*v);
+  }
+  return out;
+}
+
+int Run(SynthArgs& a) {
   if (a.pairs < 1) throw CommandError("--pairs must be >= 1");
-  if (a.width < 32 || a.height < 32) throw CommandError("--width/--height must be >= 32");
-  if (!(a.fov_deg > 1 && a.fov_deg < 170)) throw CommandError("--fov must be in (1, 170) degrees");
+  if (a.threads < 1) throw CommandError("--threads must be >= 1");
+  try {
+    a.view.Check();
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(e.what());
+  }
+  const auto presets = Choices<ScenePreset>(
+      "--preset", a.preset, {"indoor", "object", "shapes", "planar"}, ScenePresetFromString);
+  const auto motions = Choices<CameraMotion>(
+      "--motion", a.motion, {"general", "forward", "sideways", "rotation"}, CameraMotionFromString);
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(a.out) / "images");
   std::ofstream pairs(fs::path(a.out) / "pairs_with_gt.txt");
   std::ofstream meta(fs::path(a.out) / "metadata.jsonl");
   if (!pairs || !meta) throw CommandError("cannot write into " + a.out);
-  pairs << "# uafusion synth --pairs " << a.pairs << " --seed " << a.seed << " --width " << a.width
-        << " --height " << a.height
-        << "\n# img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] ; X_cam1 = T_0to1 X_cam0\n";
-  const double f = 0.5 * a.width / std::tan(0.5 * a.fov_deg * M_PI / 180.0);
-  const Camera cam{f, f, 0.5 * (a.width - 1), 0.5 * (a.height - 1)};
+  pairs << fmt::format(
+               "# uafusion synth --pairs {} --seed {} --preset {} --motion {} --width {} --height "
+               "{}\n",
+               a.pairs, a.seed, a.preset, a.motion, a.view.width, a.view.height)
+        << "# img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] ; X_cam1 = T_0to1 X_cam0\n";
   RenderOptions ro;
   ro.supersample = a.supersample;
+  ro.num_threads = a.threads;
+  ro.blur_sigma = a.blur;
   ProgressBar bar(a.pairs, "synth", !a.quiet);
   for (int i = 0; i < a.pairs; ++i) {
-    std::mt19937_64 rng(a.seed * 1000003ULL + i);
-    std::uniform_real_distribution<double> u(-1, 1);
-    const SceneRenderer scene = SceneRenderer::Room(a.seed * 7919ULL + i);
-    // Camera 0 in the back half of the room looking roughly along +z (world y is down).
-    const Eigen::Vector3d c0(1.2 * u(rng), 0.3 * u(rng), -2.0 + 0.4 * u(rng));
-    const Eigen::Matrix3d world_from_cam0 =
-        (Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(0.15 * u(rng), Eigen::Vector3d::UnitX()))
-            .toRotationMatrix();
-    std::normal_distribution<double> g;
-    const Eigen::Vector3d dir = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
-    const Eigen::Vector3d c1 = c0 + a.baseline * (world_from_cam0 * dir);
-    const Eigen::Matrix3d world_from_cam1 =
-        world_from_cam0 * RandomRotation(rng, a.max_rotation_deg);
-    const Eigen::Matrix3d R0 = world_from_cam0.transpose(), R1 = world_from_cam1.transpose();
-    const Eigen::Vector3d t0 = -R0 * c0, t1 = -R1 * c1;
-    const Eigen::Matrix3d R = R1 * R0.transpose();
-    const Eigen::Vector3d t = t1 - R * t0;
+    const uint64_t pair_seed = MixHash(a.seed * 1000003ULL + i);
+    const ScenePreset preset = presets[MixHash(pair_seed + 1) % presets.size()];
+    const CameraMotion motion = motions[MixHash(pair_seed + 2) % motions.size()];
+    const SyntheticViewPair p = MakeViewPair(preset, motion, pair_seed, a.view);
+    const Camera& cam = p.camera;
+    const Eigen::Matrix3d R = p.R1 * p.R0.transpose();
+    const Eigen::Vector3d t = p.t1 - R * p.t0;
     std::string names[2];
+    std::pair<double, double> shares;
     for (int v = 0; v < 2; ++v) {
-      ro.exposure = 1.0 + 0.1 * u(rng);
-      ro.noise_seed = rng();
-      const RenderedView view = scene.Render(v ? R1 : R0, v ? t1 : t0, cam, a.width, a.height, ro);
-      names[v] = fmt::format("images/pair{:04d}_{}.png", i, v);
+      // Per-view photometric change: exposure and sensor noise.
+      ro.exposure = 0.9 + 0.2 * HashUnit(MixHash(pair_seed + 10 + v));
+      ro.noise_seed = MixHash(pair_seed + 20 + v);
+      const RenderedView view =
+          p.scene.Render(v ? p.R1 : p.R0, v ? p.t1 : p.t0, cam, a.view.width, a.view.height, ro);
+      names[v] = fmt::format("images/pair{:05d}_{}.png", i, v);
       if (!cv::imwrite((fs::path(a.out) / names[v]).string(), view.image))
         throw CommandError("cannot write " + names[v]);
       if (!a.no_depth)
-        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:04d}_{}_depth.png", i, v)).string(),
+        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:05d}_{}_depth.png", i, v)).string(),
                    view.depth);
+      if (v == 0) shares = SurfaceShares(p.scene, view.surface);
     }
     pairs << names[0] << " " << names[1] << " 0 0";
     for (int k = 0; k < 2; ++k)
@@ -98,10 +127,17 @@ int Run(const SynthArgs& a) {
     for (int r = 0; r < 3; ++r)
       pairs << fmt::format(" {:.12g} {:.12g} {:.12g} {:.12g}", R(r, 0), R(r, 1), R(r, 2), t[r]);
     pairs << " 0 0 0 1\n";
-    meta << fmt::format(
-        "{{\"pair\": {}, \"preset\": \"indoor\", \"motion\": \"general\", \"baseline\": {:.6g}, "
-        "\"rotation_deg\": {:.6g}}}\n",
-        i, t.norm(), Eigen::AngleAxisd(R).angle() * 180.0 / M_PI);
+    meta << nlohmann::json{{"pair", i},
+                           {"img0", names[0]},
+                           {"img1", names[1]},
+                           {"preset", ToString(preset)},
+                           {"motion", ToString(motion)},
+                           {"baseline", p.baseline},
+                           {"rotation_deg", p.rotation_deg},
+                           {"dominant_plane_fraction", shares.first},
+                           {"textured_fraction", shares.second}}
+                .dump()
+         << "\n";
     bar.Advance();
   }
   bar.Finish();
@@ -118,16 +154,25 @@ void AddSynthCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--out", args->out, "Output folder")->required();
   sub->add_option("--pairs", args->pairs, "Number of pairs")->capture_default_str();
   sub->add_option("--seed", args->seed, "Random seed")->capture_default_str();
-  sub->add_option("--width", args->width, "Image width")->capture_default_str();
-  sub->add_option("--height", args->height, "Image height")->capture_default_str();
-  sub->add_option("--fov", args->fov_deg, "Horizontal field of view, degrees")
+  sub->add_option("--preset", args->preset, "indoor | object | shapes | planar | mix")
       ->capture_default_str();
-  sub->add_option("--baseline", args->baseline, "Camera baseline, room units (metres)")
+  sub->add_option("--motion", args->motion, "general | forward | sideways | rotation | mix")
       ->capture_default_str();
-  sub->add_option("--max-rotation", args->max_rotation_deg, "Largest relative rotation, degrees")
+  sub->add_option("--width", args->view.width, "Image width")->capture_default_str();
+  sub->add_option("--height", args->view.height, "Image height")->capture_default_str();
+  sub->add_option("--fov", args->view.fov_deg, "Horizontal field of view, degrees")
+      ->capture_default_str();
+  sub->add_option("--baseline", args->view.baseline,
+                  "Camera baseline, scene units (0: the preset's)")
+      ->capture_default_str();
+  sub->add_option("--max-rotation", args->view.max_rotation_deg,
+                  "Largest relative rotation, degrees (0: the preset's)")
       ->capture_default_str();
   sub->add_option("--supersample", args->supersample, "Samples per pixel side")
       ->capture_default_str();
+  sub->add_option("--blur", args->blur, "Gaussian blur sigma of the images, pixels")
+      ->capture_default_str();
+  sub->add_option("--threads", args->threads, "Rendering threads")->capture_default_str();
   sub->add_flag("--no-depth", args->no_depth, "Do not write the depth maps");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   sub->callback([args, exit_code] { *exit_code = Run(*args); });

@@ -52,12 +52,13 @@ CliRun Cli(const std::string& args) {
   return r;
 }
 
-// One rendered pair (and its pairs file), made once for all tests.
+// Two rendered pairs (and their pairs file), made once for all tests; seed 16 gives two
+// well-textured views (the indoor preset also makes textureless and low-parallax ones).
 const fs::path& Rendered() {
   static const fs::path dir = [] {
     const fs::path d = Tmp("rendered");
     const CliRun r = Cli("synth --out '" + d.string() +
-                         "' --pairs 2 --width 320 --height 240 --seed 11 --quiet");
+                         "' --pairs 2 --width 320 --height 240 --seed 16 --quiet");
     EXPECT_EQ(r.rc, 0) << r.err;
     return d;
   }();
@@ -73,14 +74,14 @@ TEST(Cli, SynthIsDeterministic) {
   ASSERT_EQ(
       Cli("synth --out '" + b.string() + "' --pairs 1 --width 96 --height 64 --seed 4 --quiet").rc,
       0);
-  EXPECT_EQ(Slurp(a / "images/pair0000_1.png"), Slurp(b / "images/pair0000_1.png"));
+  EXPECT_EQ(Slurp(a / "images/pair00000_1.png"), Slurp(b / "images/pair00000_1.png"));
   EXPECT_EQ(Slurp(a / "pairs_with_gt.txt"), Slurp(b / "pairs_with_gt.txt"));
 }
 
 TEST(Cli, GeometricJsonOnARenderedPair) {
   const fs::path d = Rendered();
-  const CliRun r = Cli("geometric '" + (d / "images/pair0000_0.png").string() + "' '" +
-                       (d / "images/pair0000_1.png").string() + "' " + kK + " --json");
+  const CliRun r = Cli("geometric '" + (d / "images/pair00000_0.png").string() + "' '" +
+                       (d / "images/pair00000_1.png").string() + "' " + kK + " --json");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["theta_g"].size(), 5u);
@@ -135,8 +136,8 @@ void ExpectOneLineError(const CliRun& r, const std::string& what) {
 
 TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   const fs::path d = Rendered();
-  const std::string img0 = "'" + (d / "images/pair0000_0.png").string() + "'";
-  const std::string img1 = "'" + (d / "images/pair0000_1.png").string() + "'";
+  const std::string img0 = "'" + (d / "images/pair00000_0.png").string() + "'";
+  const std::string img1 = "'" + (d / "images/pair00000_1.png").string() + "'";
   ExpectOneLineError(Cli("geometric /nonexistent/a.png " + img1 + " " + kK),
                      "image not found: /nonexistent/a.png");
   const fs::path junk = Tmp("bad") / "junk.png";

@@ -2,7 +2,11 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <thread>
+
+#include "uafusion/data/procedural_texture.h"
 
 namespace uafusion {
 
@@ -11,119 +15,94 @@ void RenderOptions::Check() const {
     throw std::invalid_argument("RenderOptions: supersample in [1, 8]");
   if (!(exposure > 0.0)) throw std::invalid_argument("RenderOptions: exposure <= 0");
   if (!(noise_sigma >= 0.0)) throw std::invalid_argument("RenderOptions: noise_sigma < 0");
+  if (!(blur_sigma >= 0.0)) throw std::invalid_argument("RenderOptions: blur_sigma < 0");
+  if (num_threads < 1) throw std::invalid_argument("RenderOptions: num_threads < 1");
 }
 
-namespace {
-
-uint64_t Mix(uint64_t x) {  // splitmix64 finalizer
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-double Unit(uint64_t h) { return (h >> 11) * (1.0 / 9007199254740992.0); }
-
-double Lattice(int64_t i, int64_t j, uint64_t seed) {
-  return Unit(Mix(seed ^ Mix(uint64_t(i) * 0x632be59bd9b4e019ULL + uint64_t(j))));
+const SurfaceTexture& SceneRenderer::TextureOf(int surface) const {
+  const int nb = 6 * static_cast<int>(boxes_.size());
+  return surface < nb ? boxes_[surface / 6].texture : spheres_[surface - nb].texture;
 }
 
-double ValueNoise(double u, double v, uint64_t seed) {
-  const double fu = std::floor(u), fv = std::floor(v);
-  const int64_t i = int64_t(fu), j = int64_t(fv);
-  double a = u - fu, b = v - fv;
-  a = a * a * (3 - 2 * a);
-  b = b * b * (3 - 2 * b);
-  const double v00 = Lattice(i, j, seed), v10 = Lattice(i + 1, j, seed);
-  const double v01 = Lattice(i, j + 1, seed), v11 = Lattice(i + 1, j + 1, seed);
-  return (v00 * (1 - a) + v10 * a) * (1 - b) + (v01 * (1 - a) + v11 * a) * b;
-}
-
-// Multi-scale noise in [0, 1] with sharpened contrast: blob-like structure at every scale.
-double Texture(double u, double v, uint64_t seed) {
-  double sum = 0, amp = 1, norm = 0, f = 1;
-  for (int k = 0; k < 7; ++k) {
-    sum += amp * ValueNoise(u * f, v * f, Mix(seed + k));
-    norm += amp;
-    amp *= 0.7;
-    f *= 2.13;
-  }
-  const double x = sum / norm;
-  return 1.0 / (1.0 + std::exp(-12.0 * (x - 0.5)));
-}
-
-}  // namespace
-
-SceneRenderer SceneRenderer::Room(uint64_t seed) {
-  SceneRenderer s;
-  auto U = [&](int k) { return Unit(Mix(seed * 1315423911ULL + k)); };
-  s.AddBox({{-3, -1.5, -3}, {3, 1.5, 3}, true, Mix(seed + 1), 3.0 + 3 * U(0)});
-  for (int b = 0; b < 4; ++b) {
-    const double cx = -2 + 4 * U(10 + b), cz = -0.5 + 2.5 * U(20 + b);
-    const double sx = 0.3 + 0.5 * U(30 + b), sz = 0.3 + 0.5 * U(40 + b), sy = 0.4 + 1.0 * U(50 + b);
-    s.AddBox({{cx - sx, 1.5 - sy, cz - sz},
-              {cx + sx, 1.5, cz + sz},
-              false,
-              Mix(seed + 100 + b),
-              2.0 + 4 * U(60 + b)});
-  }
-  s.light_ = Eigen::Vector3d(0.5 * U(70), -1.2, 0.5 * U(71));
-  return s;
+bool SceneRenderer::IsTextured(int surface) const {
+  if (surface < 0) return false;
+  const SurfaceTexture& t = TextureOf(surface);
+  return t.pattern != TexturePattern::kFlat && t.richness > 0.2;
 }
 
 bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit* hit) const {
   hit->t = std::numeric_limits<double>::infinity();
+  hit->surface = -1;
+  int axis_hit = 0;
   for (size_t b = 0; b < boxes_.size(); ++b) {
     const TexturedBox& box = boxes_[b];
     double tn = -std::numeric_limits<double>::infinity(), tf = -tn;
     int an = 0, af = 0;
-    for (int k = 0; k < 3; ++k) {
+    bool miss = false;
+    for (int k = 0; k < 3 && !miss; ++k) {
       if (std::abs(d[k]) < 1e-12) {
-        if (o[k] < box.lo[k] || o[k] > box.hi[k]) {
-          tn = 1;
-          tf = 0;
-          break;
-        }
+        miss = o[k] < box.lo[k] || o[k] > box.hi[k];
         continue;
       }
       double t0 = (box.lo[k] - o[k]) / d[k], t1 = (box.hi[k] - o[k]) / d[k];
       if (t0 > t1) std::swap(t0, t1);
-      if (t0 > tn) {
-        tn = t0;
-        an = k;
-      }
-      if (t1 < tf) {
-        tf = t1;
-        af = k;
-      }
+      if (t0 > tn) tn = t0, an = k;
+      if (t1 < tf) tf = t1, af = k;
     }
-    if (tn > tf) continue;
+    if (miss || tn > tf) continue;
     const double t = box.inside ? tf : tn;
     const int axis = box.inside ? af : an;
     if (t > 1e-6 && t < hit->t) {
       hit->t = t;
-      hit->box = static_cast<int>(b);
-      hit->axis = axis;
+      axis_hit = axis;
+      // The face's side: which slab plane was hit.
+      const double coord = o[axis] + t * d[axis];
+      const int side = std::abs(coord - box.hi[axis]) < std::abs(coord - box.lo[axis]) ? 1 : 0;
+      hit->surface = 6 * static_cast<int>(b) + 2 * axis + side;
     }
   }
-  if (hit->box < 0) return false;
+  const int nb = 6 * static_cast<int>(boxes_.size());
+  int sphere_hit = -1;
+  for (size_t s = 0; s < spheres_.size(); ++s) {
+    const Eigen::Vector3d oc = o - spheres_[s].center;
+    const double a = d.squaredNorm(), bq = oc.dot(d),
+                 c = oc.squaredNorm() - spheres_[s].radius * spheres_[s].radius;
+    const double disc = bq * bq - a * c;
+    if (disc < 0) continue;
+    const double t = (-bq - std::sqrt(disc)) / a;
+    if (t > 1e-6 && t < hit->t) {
+      hit->t = t;
+      hit->surface = nb + static_cast<int>(s);
+      sphere_hit = static_cast<int>(s);
+    }
+  }
+  if (hit->surface < 0) return false;
   hit->p = o + hit->t * d;
-  hit->n = Eigen::Vector3d::Zero();
-  hit->n[hit->axis] = d[hit->axis] > 0 ? -1.0 : 1.0;  // faces the viewer
+  if (sphere_hit >= 0) {
+    hit->n = (hit->p - spheres_[sphere_hit].center).normalized();
+  } else {
+    hit->n = Eigen::Vector3d::Zero();
+    hit->n[axis_hit] = d[axis_hit] > 0 ? -1.0 : 1.0;  // faces the viewer
+  }
   return true;
 }
 
 Eigen::Vector3d SceneRenderer::Shade(const Hit& hit) const {
-  const TexturedBox& box = boxes_[hit.box];
-  const int a = (hit.axis + 1) % 3, c = (hit.axis + 2) % 3;
-  // One texture per face: its seed mixes in the face's axis and side.
-  const uint64_t face = Mix(box.texture_seed + 7 * hit.axis + (hit.n[hit.axis] > 0 ? 3 : 0));
-  const double s = box.texture_scale;
-  const double v = Texture(hit.p[a] * s, hit.p[c] * s, face);
-  const Eigen::Vector3d c0(0.15 + 0.3 * Unit(Mix(face + 1)), 0.15 + 0.3 * Unit(Mix(face + 2)),
-                           0.15 + 0.3 * Unit(Mix(face + 3)));
-  const Eigen::Vector3d c1(0.6 + 0.4 * Unit(Mix(face + 4)), 0.6 + 0.4 * Unit(Mix(face + 5)),
-                           0.6 + 0.4 * Unit(Mix(face + 6)));
-  const Eigen::Vector3d albedo = c0 + v * (c1 - c0);
+  const SurfaceTexture& tex = TextureOf(hit.surface);
+  double u, v;
+  const int nb = 6 * static_cast<int>(boxes_.size());
+  if (hit.surface < nb) {
+    const int axis = (hit.surface % 6) / 2;
+    u = hit.p[(axis + 1) % 3];
+    v = hit.p[(axis + 2) % 3];
+  } else {
+    const TexturedSphere& s = spheres_[hit.surface - nb];
+    const Eigen::Vector3d q = (hit.p - s.center) / s.radius;
+    u = s.radius * std::atan2(q.z(), q.x());
+    v = s.radius * std::acos(std::clamp(q.y(), -1.0, 1.0));
+  }
+  const uint64_t face = MixHash(tex.seed + 7 * static_cast<uint64_t>(hit.surface));
+  const Eigen::Vector3d albedo = TextureColour(tex, face, u, v);
   const Eigen::Vector3d L = light_ - hit.p;
   const double lambert = std::max(0.0, hit.n.dot(L.normalized())) / (1.0 + 0.05 * L.squaredNorm());
   return albedo * (0.45 + 0.9 * lambert);
@@ -137,34 +116,45 @@ RenderedView SceneRenderer::Render(const Eigen::Matrix3d& R, const Eigen::Vector
   RenderedView view;
   view.image.create(height, width, CV_8UC3);
   view.depth.create(height, width, CV_32F);
+  view.surface.create(height, width, CV_32S);
   const Eigen::Matrix3d Rt = R.transpose();
   const Eigen::Vector3d origin = -Rt * t;  // camera centre in the world
   const int ss = options.supersample;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      for (int sy = 0; sy < ss; ++sy)
-        for (int sx = 0; sx < ss; ++sx) {
-          const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
-          const Eigen::Vector3d dir =
-              Rt * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
-          Hit hit;
-          if (Intersect(origin, dir, &hit)) sum += Shade(hit);
-        }
-      Eigen::Vector3d rgb = sum / (ss * ss) * options.exposure;
-      const uint64_t h = Mix(options.noise_seed ^ Mix(uint64_t(y) * 100003ULL + x));
-      // Box-Muller from two hashed uniforms: deterministic whatever the threading.
-      const double n =
-          std::sqrt(-2.0 * std::log(std::max(1e-12, Unit(h)))) * std::cos(2 * M_PI * Unit(Mix(h)));
-      cv::Vec3b& px = view.image.at<cv::Vec3b>(y, x);
-      for (int k = 0; k < 3; ++k)
-        px[2 - k] = cv::saturate_cast<uchar>(255.0 * rgb[k] + options.noise_sigma * n);
-      const Eigen::Vector3d dir =
-          Rt * Eigen::Vector3d((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
-      Hit hit;
-      view.depth.at<float>(y, x) = Intersect(origin, dir, &hit) ? static_cast<float>(hit.t) : 0.0f;
-    }
-  }
+  auto rows = [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y)
+      for (int x = 0; x < width; ++x) {
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        for (int sy = 0; sy < ss; ++sy)
+          for (int sx = 0; sx < ss; ++sx) {
+            const double u = x - 0.5 + (sx + 0.5) / ss, v = y - 0.5 + (sy + 0.5) / ss;
+            const Eigen::Vector3d dir =
+                Rt * Eigen::Vector3d((u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0);
+            Hit hit;
+            if (Intersect(origin, dir, &hit)) sum += Shade(hit);
+          }
+        const Eigen::Vector3d rgb = sum / (ss * ss) * options.exposure;
+        const uint64_t h = MixHash(options.noise_seed ^ MixHash(uint64_t(y) * 100003ULL + x));
+        // Box-Muller from two hashed uniforms: deterministic whatever the threading.
+        const double n = std::sqrt(-2.0 * std::log(std::max(1e-12, HashUnit(h)))) *
+                         std::cos(2 * M_PI * HashUnit(MixHash(h)));
+        cv::Vec3b& px = view.image.at<cv::Vec3b>(y, x);
+        for (int k = 0; k < 3; ++k)
+          px[2 - k] = cv::saturate_cast<uchar>(255.0 * rgb[k] + options.noise_sigma * n);
+        const Eigen::Vector3d dir =
+            Rt * Eigen::Vector3d((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
+        Hit hit;
+        const bool any = Intersect(origin, dir, &hit);
+        view.depth.at<float>(y, x) = any ? static_cast<float>(hit.t) : 0.0f;  // dir has z = 1
+        view.surface.at<int>(y, x) = any ? hit.surface : -1;
+      }
+  };
+  const int nt = std::min(options.num_threads, height);
+  std::vector<std::thread> pool;
+  for (int k = 1; k < nt; ++k) pool.emplace_back(rows, k * height / nt, (k + 1) * height / nt);
+  rows(0, height / nt);
+  for (auto& th : pool) th.join();
+  if (options.blur_sigma > 0.0)
+    cv::GaussianBlur(view.image, view.image, cv::Size(), options.blur_sigma);
   return view;
 }
 

@@ -64,6 +64,7 @@ nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
   j["median_parallax_deg"] = JsonNumber(r.median_parallax_deg);
   j["inlier_sigma_px"] = JsonNumber(r.inlier_sigma_px);
   j["reselect_rounds"] = r.reselect_rounds;
+  j["planar_alternative_taken"] = r.planar_alternative_taken;
   const auto& b = r.ba_report;
   j["ba"] = {{"converged", b.converged},
              {"termination", b.termination},

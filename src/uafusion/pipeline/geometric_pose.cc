@@ -107,7 +107,8 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
   return static_cast<double>(cv::countNonZero(hmask)) / a.size();
 }
 
-std::vector<double> ParallaxDeg(const RelativePose& pose, const std::vector<Eigen::Vector3d>& points) {
+std::vector<double> ParallaxDeg(const RelativePose& pose,
+                                const std::vector<Eigen::Vector3d>& points) {
   const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
   std::vector<double> out;
   for (const auto& X : points) {
@@ -199,6 +200,26 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   const double focal = 0.5 * (camera0.MeanFocal() + camera1.MeanFocal());
   const double keep = options.keep_low_parallax_behind ? 1.0 : 0.0;
   double noise_parallax_deg = keep * options.ransac.threshold_px / focal * 180.0 / M_PI;
+  // On a plane RANSAC's E may be the wrong twin, and re-selecting from it gathers matches that
+  // fit the wrong one: settle the twin on RANSAC's own inliers first.
+  if (options.resolve_planar_ambiguity) {
+    std::vector<bool> m0 = mask;
+    std::vector<Eigen::Vector3d> pts =
+        TriangulateMasked(matches, camera0, camera1, pose, noise_parallax_deg, &m0, nullptr);
+    Eigen::Matrix3d H0 = Eigen::Matrix3d::Identity();
+    const double thr0 =
+        std::max(options.min_reselect_threshold_px, std::sqrt(2.0) * options.ransac.threshold_px);
+    if (Count(m0) >= options.min_inliers &&
+        HomographyInlierRatio(matches, m0, thr0, &H0) >= options.planar_h_ratio) {
+      const Correspondences in0 = matches.Select(m0);
+      const TwoViewBAResult ba0 = RefineTwoView(in0, camera0, camera1, theta, pts, options.ba);
+      auto alt =
+          BestPlanarAlternative(in0, camera0, camera1, H0, ba0, noise_parallax_deg, options.ba);
+      theta = alt ? alt->theta : ba0.theta;
+      pose = PoseFromTheta(theta);
+      res.planar_alternative_taken = alt.has_value();
+    }
+  }
   for (int round = 0; round <= options.reselect_iterations; ++round) {
     std::vector<Eigen::Vector3d> pts =
         TriangulateMasked(matches, camera0, camera1, pose, noise_parallax_deg, &mask, &parallax);
@@ -264,7 +285,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     auto alt = BestPlanarAlternative(matches.Select(mask), camera0, camera1, H, ba,
                                      noise_parallax_deg, options.ba);
     if (alt) {
-      res.planar_alternative_taken = true;
+      res.planar_alternative_taken = true;  // (also set when the twin was settled before)
       res.ba_report = alt->report;
       res.theta = alt->theta;
       res.pose = PoseFromTheta(alt->theta);

@@ -1,0 +1,247 @@
+#include "uafusion/data/scene_presets.h"
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include <stdexcept>
+#include "uafusion/data/procedural_texture.h"
+
+namespace uafusion {
+
+std::optional<ScenePreset> ScenePresetFromString(const std::string& s) {
+  if (s == "indoor") return ScenePreset::kIndoor;
+  if (s == "object") return ScenePreset::kObject;
+  if (s == "shapes") return ScenePreset::kShapes;
+  if (s == "planar") return ScenePreset::kPlanar;
+  return std::nullopt;
+}
+
+std::optional<CameraMotion> CameraMotionFromString(const std::string& s) {
+  if (s == "general") return CameraMotion::kGeneral;
+  if (s == "forward") return CameraMotion::kForward;
+  if (s == "sideways") return CameraMotion::kSideways;
+  if (s == "rotation") return CameraMotion::kRotation;
+  return std::nullopt;
+}
+
+std::string ToString(ScenePreset p) {
+  switch (p) {
+    case ScenePreset::kIndoor:
+      return "indoor";
+    case ScenePreset::kObject:
+      return "object";
+    case ScenePreset::kShapes:
+      return "shapes";
+    case ScenePreset::kPlanar:
+      return "planar";
+  }
+  return "?";
+}
+
+std::string ToString(CameraMotion m) {
+  switch (m) {
+    case CameraMotion::kGeneral:
+      return "general";
+    case CameraMotion::kForward:
+      return "forward";
+    case CameraMotion::kSideways:
+      return "sideways";
+    case CameraMotion::kRotation:
+      return "rotation";
+  }
+  return "?";
+}
+
+void ViewPairOptions::Check() const {
+  if (width < 32 || height < 32)
+    throw std::invalid_argument("ViewPairOptions: image smaller than 32 px");
+  if (!(fov_deg > 1.0 && fov_deg < 170.0))
+    throw std::invalid_argument("ViewPairOptions: fov_deg in (1, 170)");
+  if (!(baseline >= 0.0) || !(max_rotation_deg >= 0.0))
+    throw std::invalid_argument("ViewPairOptions: baseline and max_rotation_deg must be >= 0");
+}
+
+namespace {
+
+using Rng = std::mt19937_64;
+
+double U(Rng& rng, double lo, double hi) {
+  return std::uniform_real_distribution<double>(lo, hi)(rng);
+}
+
+Eigen::Vector3d RandomUnit(Rng& rng) {
+  std::normal_distribution<double> g;
+  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+}
+
+// Mostly rich noise; some stripes, gradients and flat colours, so low-texture views occur.
+SurfaceTexture RandomTexture(Rng& rng, double scale_lo, double scale_hi) {
+  SurfaceTexture t;
+  const double p = U(rng, 0, 1);
+  t.pattern = p < 0.65  ? TexturePattern::kNoise
+              : p < 0.8 ? TexturePattern::kStripes
+              : p < 0.9 ? TexturePattern::kGradient
+                        : TexturePattern::kFlat;
+  t.seed = rng();
+  t.scale = U(rng, scale_lo, scale_hi);
+  t.richness = t.pattern == TexturePattern::kFlat ? 0.0 : U(rng, 0.5, 1.0);
+  return t;
+}
+
+void AddRoom(SceneRenderer* s, Rng& rng) {
+  s->AddBox({{-3, -1.5, -3}, {3, 1.5, 3}, true, RandomTexture(rng, 3, 6)});
+  for (int b = 0; b < 4; ++b) {
+    const double cx = U(rng, -2, 2), cz = U(rng, -0.5, 2), sx = U(rng, 0.3, 0.8),
+                 sz = U(rng, 0.3, 0.8);
+    const double sy = U(rng, 0.4, 1.4);
+    s->AddBox(
+        {{cx - sx, 1.5 - sy, cz - sz}, {cx + sx, 1.5, cz + sz}, false, RandomTexture(rng, 2, 6)});
+  }
+  s->SetLight({U(rng, -0.5, 0.5), -1.2, U(rng, -0.5, 0.5)});
+}
+
+void AddObjectCluster(SceneRenderer* s, Rng& rng) {
+  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(rng, 0.5, 1.5)});  // backdrop
+  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(rng, 1, 3)});  // ground, top at y = 0
+  const int n = 3 + static_cast<int>(rng() % 3);
+  for (int k = 0; k < n; ++k) {
+    const double x = U(rng, -0.8, 0.8), z = U(rng, -0.8, 0.8);
+    if (rng() % 2) {
+      const double r = U(rng, 0.2, 0.45);
+      s->AddSphere({{x, -r, z}, r, RandomTexture(rng, 4, 10)});
+    } else {
+      const double w = U(rng, 0.15, 0.4), h = U(rng, 0.3, 0.9);
+      s->AddBox({{x - w, -h, z - w}, {x + w, 0, z + w}, false, RandomTexture(rng, 4, 10)});
+    }
+  }
+  s->SetLight({1.0, -4.0, -1.0});
+}
+
+void AddFloatingShapes(SceneRenderer* s, Rng& rng) {
+  s->AddBox({{-20, -20, -20}, {20, 20, 20}, true, RandomTexture(rng, 0.5, 2)});
+  const int n = 6 + static_cast<int>(rng() % 5);
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d c(U(rng, -2.5, 2.5), U(rng, -1.8, 1.8), U(rng, 2.5, 9));
+    if (rng() % 2) {
+      s->AddSphere({c, U(rng, 0.3, 1.0), RandomTexture(rng, 3, 8)});
+    } else {
+      const Eigen::Vector3d h(U(rng, 0.2, 0.9), U(rng, 0.2, 0.9), U(rng, 0.2, 0.9));
+      s->AddBox({c - h, c + h, false, RandomTexture(rng, 3, 8)});
+    }
+  }
+  s->SetLight({0.0, -3.0, 0.0});
+}
+
+void AddPlane(SceneRenderer* s, Rng& rng, double depth) {
+  SurfaceTexture t = RandomTexture(rng, 1.5, 4);
+  if (t.pattern == TexturePattern::kFlat || t.pattern == TexturePattern::kGradient)
+    t.pattern = TexturePattern::kNoise;
+  t.richness = std::max(t.richness, 0.6);
+  s->AddBox({{-30, -30, depth}, {30, 30, depth + 0.5}, false, t});
+  s->SetLight({0.0, -1.0, 0.5 * depth});
+}
+
+}  // namespace
+
+SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t seed,
+                               const ViewPairOptions& o) {
+  o.Check();
+  Rng rng(MixHash(seed));
+  SyntheticViewPair p;
+  p.preset = preset;
+  p.motion = motion;
+  const double f = 0.5 * o.width / std::tan(0.5 * o.fov_deg * M_PI / 180.0);
+  p.camera = Camera{f, f, 0.5 * (o.width - 1), 0.5 * (o.height - 1)};
+
+  Eigen::Vector3d c0;
+  Eigen::Matrix3d world_from_cam0;
+  double baseline = o.baseline, max_rot = o.max_rotation_deg;
+  switch (preset) {
+    case ScenePreset::kIndoor:
+      AddRoom(&p.scene, rng);
+      c0 = {U(rng, -1.2, 1.2), U(rng, -0.3, 0.3), U(rng, -2.4, -1.6)};
+      world_from_cam0 = (Eigen::AngleAxisd(U(rng, -0.4, 0.4), Eigen::Vector3d::UnitY()) *
+                         Eigen::AngleAxisd(U(rng, -0.15, 0.15), Eigen::Vector3d::UnitX()))
+                            .toRotationMatrix();
+      if (baseline == 0) baseline = U(rng, 0.1, 0.4);
+      if (max_rot == 0) max_rot = 10;
+      break;
+    case ScenePreset::kObject: {
+      AddObjectCluster(&p.scene, rng);
+      // On a ring around the cluster, looking at its centre.
+      const double az = U(rng, -M_PI, M_PI), el = U(rng, 0.25, 0.55), r = U(rng, 2.8, 3.8);
+      c0 = Eigen::Vector3d(r * std::cos(el) * std::sin(az), -r * std::sin(el),
+                           -r * std::cos(el) * std::cos(az));
+      const Eigen::Vector3d z = (Eigen::Vector3d(0, -0.3, 0) - c0).normalized();
+      const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
+      world_from_cam0.col(0) = x;
+      world_from_cam0.col(1) = z.cross(x);
+      world_from_cam0.col(2) = z;
+      if (baseline == 0) baseline = r * U(rng, 0.2, 0.45);  // an orbit step of 11 to 26 degrees
+      if (max_rot == 0) max_rot = 20;
+      break;
+    }
+    case ScenePreset::kShapes:
+      AddFloatingShapes(&p.scene, rng);
+      c0 = Eigen::Vector3d::Zero();
+      world_from_cam0 = Eigen::AngleAxisd(U(rng, -0.1, 0.1), RandomUnit(rng)).toRotationMatrix();
+      if (baseline == 0) baseline = U(rng, 0.3, 0.8);
+      if (max_rot == 0) max_rot = 15;
+      break;
+    case ScenePreset::kPlanar:
+      AddPlane(&p.scene, rng, U(rng, 3, 6));
+      c0 = Eigen::Vector3d::Zero();
+      world_from_cam0 = Eigen::AngleAxisd(U(rng, 0.0, 0.35), RandomUnit(rng)).toRotationMatrix();
+      if (baseline == 0) baseline = U(rng, 0.3, 0.8);
+      if (max_rot == 0) max_rot = 10;
+      break;
+  }
+  Eigen::Vector3d dir = Eigen::Vector3d::UnitZ();  // in camera 0's frame
+  double rot_scale = 1.0;
+  switch (motion) {
+    case CameraMotion::kGeneral:
+      dir = RandomUnit(rng);
+      break;
+    case CameraMotion::kForward:
+      dir = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnit(rng)).normalized();
+      break;
+    case CameraMotion::kSideways:
+      dir = ((rng() % 2 ? 1.0 : -1.0) * Eigen::Vector3d::UnitX() + 0.1 * RandomUnit(rng))
+                .normalized();
+      break;
+    case CameraMotion::kRotation:
+      dir = RandomUnit(rng);
+      baseline /= 50.0;
+      rot_scale = 1.5;
+      break;
+  }
+  if (preset == ScenePreset::kObject && motion == CameraMotion::kGeneral) {
+    // Orbit: move along the ring and turn back towards the centre.
+    dir = Eigen::Vector3d(1, 0, 0.15 * U(rng, -1, 1)).normalized() * (rng() % 2 ? 1.0 : -1.0);
+  }
+  const Eigen::Vector3d c1 = c0 + baseline * (world_from_cam0 * dir);
+  Eigen::Matrix3d rel =
+      Eigen::AngleAxisd(U(rng, 0, rot_scale * max_rot) * M_PI / 180.0, RandomUnit(rng))
+          .toRotationMatrix();
+  if (preset == ScenePreset::kObject && motion == CameraMotion::kGeneral) {
+    // Look back at the cluster from the new position.
+    const Eigen::Vector3d z = (Eigen::Vector3d(0, -0.3, 0) - c1).normalized();
+    const Eigen::Vector3d x = Eigen::Vector3d::UnitY().cross(z).normalized();
+    Eigen::Matrix3d w1;
+    w1.col(0) = x;
+    w1.col(1) = z.cross(x);
+    w1.col(2) = z;
+    rel = world_from_cam0.transpose() * w1;
+  }
+  const Eigen::Matrix3d world_from_cam1 = world_from_cam0 * rel;
+  p.R0 = world_from_cam0.transpose();
+  p.R1 = world_from_cam1.transpose();
+  p.t0 = -p.R0 * c0;
+  p.t1 = -p.R1 * c1;
+  p.baseline = (c1 - c0).norm();
+  p.rotation_deg =
+      Eigen::AngleAxisd(Eigen::Matrix3d(p.R1 * p.R0.transpose())).angle() * 180.0 / M_PI;
+  return p;
+}
+
+}  // namespace uafusion
