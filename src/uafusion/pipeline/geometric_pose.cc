@@ -100,7 +100,7 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
     }
   if (a.size() < 4) return 0.0;
   cv::Mat hmask;
-  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, thr, hmask, 2000, 0.999);
+  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, thr, hmask, 500, 0.99);
   if (H.empty()) return 0.0;
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) (*H_out)(r, k) = H.at<double>(r, k);
