@@ -101,16 +101,16 @@ void AddRoom(SceneRenderer* s, Rng& rng) {
 }
 
 void AddObjectCluster(SceneRenderer* s, Rng& rng) {
-  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(rng, 0.5, 1.5)});  // backdrop
-  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(rng, 1, 3)});  // ground, top at y = 0
+  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(rng, 2, 4)});  // backdrop
+  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(rng, 3, 6)});  // ground, top at y = 0
   const int n = 3 + static_cast<int>(rng() % 3);
   for (int k = 0; k < n; ++k) {
     const double x = U(rng, -0.8, 0.8), z = U(rng, -0.8, 0.8);
     if (rng() % 2) {
-      const double r = U(rng, 0.2, 0.45);
+      const double r = U(rng, 0.25, 0.55);
       s->AddSphere({{x, -r, z}, r, RandomTexture(rng, 4, 10)});
     } else {
-      const double w = U(rng, 0.15, 0.4), h = U(rng, 0.3, 0.9);
+      const double w = U(rng, 0.2, 0.5), h = U(rng, 0.4, 1.0);
       s->AddBox({{x - w, -h, z - w}, {x + w, 0, z + w}, false, RandomTexture(rng, 4, 10)});
     }
   }
@@ -118,7 +118,7 @@ void AddObjectCluster(SceneRenderer* s, Rng& rng) {
 }
 
 void AddFloatingShapes(SceneRenderer* s, Rng& rng) {
-  s->AddBox({{-20, -20, -20}, {20, 20, 20}, true, RandomTexture(rng, 0.5, 2)});
+  s->AddBox({{-20, -20, -20}, {20, 20, 20}, true, RandomTexture(rng, 2, 4)});
   const int n = 6 + static_cast<int>(rng() % 5);
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector3d c(U(rng, -2.5, 2.5), U(rng, -1.8, 1.8), U(rng, 2.5, 9));
@@ -169,7 +169,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
     case ScenePreset::kObject: {
       AddObjectCluster(&p.scene, rng);
       // On a ring around the cluster, looking at its centre.
-      const double az = U(rng, -M_PI, M_PI), el = U(rng, 0.25, 0.55), r = U(rng, 2.8, 3.8);
+      const double az = U(rng, -M_PI, M_PI), el = U(rng, 0.25, 0.55), r = U(rng, 2.0, 2.8);
       c0 = Eigen::Vector3d(r * std::cos(el) * std::sin(az), -r * std::sin(el),
                            -r * std::cos(el) * std::cos(az));
       const Eigen::Vector3d z = (Eigen::Vector3d(0, -0.3, 0) - c0).normalized();
