@@ -56,6 +56,8 @@ nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
   j["uncertainty"] = {{"valid", u.valid},
                       {"rank_deficient", u.rank_deficient},
                       {"ill_conditioned", u.ill_conditioned},
+                      {"points_ill_conditioned", u.points_ill_conditioned},
+                      {"full_condition_estimate", JsonNumber(u.full_condition_estimate)},
                       {"condition_number", JsonNumber(u.condition_number)},
                       {"residual_variance_px2", JsonNumber(u.residual_variance)},
                       {"dof", u.dof}};
