@@ -5,6 +5,7 @@
 
 #include <stdexcept>
 #include "uafusion/data/procedural_texture.h"
+#include "uafusion/data/random_util.h"
 
 namespace uafusion {
 
@@ -67,11 +68,6 @@ using Rng = std::mt19937_64;
 
 double U(Rng& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
-
-Eigen::Vector3d RandomUnit(Rng& rng) {
-  std::normal_distribution<double> g;
-  return Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
 }
 
 // Mostly rich noise; some stripes, gradients and flat colours, so low-texture views occur.
@@ -184,14 +180,16 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
     case ScenePreset::kShapes:
       AddFloatingShapes(&p.scene, rng);
       c0 = Eigen::Vector3d::Zero();
-      world_from_cam0 = Eigen::AngleAxisd(U(rng, -0.1, 0.1), RandomUnit(rng)).toRotationMatrix();
+      world_from_cam0 =
+          Eigen::AngleAxisd(U(rng, -0.1, 0.1), RandomUnitVector(rng)).toRotationMatrix();
       if (baseline == 0) baseline = U(rng, 0.3, 0.8);
       if (max_rot == 0) max_rot = 15;
       break;
     case ScenePreset::kPlanar:
       AddPlane(&p.scene, rng, U(rng, 3, 6));
       c0 = Eigen::Vector3d::Zero();
-      world_from_cam0 = Eigen::AngleAxisd(U(rng, 0.0, 0.35), RandomUnit(rng)).toRotationMatrix();
+      world_from_cam0 =
+          Eigen::AngleAxisd(U(rng, 0.0, 0.35), RandomUnitVector(rng)).toRotationMatrix();
       if (baseline == 0) baseline = U(rng, 0.3, 0.8);
       if (max_rot == 0) max_rot = 10;
       break;
@@ -200,17 +198,17 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
   double rot_scale = 1.0;
   switch (motion) {
     case CameraMotion::kGeneral:
-      dir = RandomUnit(rng);
+      dir = RandomUnitVector(rng);
       break;
     case CameraMotion::kForward:
-      dir = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnit(rng)).normalized();
+      dir = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnitVector(rng)).normalized();
       break;
     case CameraMotion::kSideways:
-      dir = ((rng() % 2 ? 1.0 : -1.0) * Eigen::Vector3d::UnitX() + 0.1 * RandomUnit(rng))
+      dir = ((rng() % 2 ? 1.0 : -1.0) * Eigen::Vector3d::UnitX() + 0.1 * RandomUnitVector(rng))
                 .normalized();
       break;
     case CameraMotion::kRotation:
-      dir = RandomUnit(rng);
+      dir = RandomUnitVector(rng);
       baseline /= 50.0;
       rot_scale = 1.5;
       break;
@@ -221,7 +219,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
   }
   const Eigen::Vector3d c1 = c0 + baseline * (world_from_cam0 * dir);
   Eigen::Matrix3d rel =
-      Eigen::AngleAxisd(U(rng, 0, rot_scale * max_rot) * M_PI / 180.0, RandomUnit(rng))
+      Eigen::AngleAxisd(U(rng, 0, rot_scale * max_rot) * M_PI / 180.0, RandomUnitVector(rng))
           .toRotationMatrix();
   if (preset == ScenePreset::kObject && motion == CameraMotion::kGeneral) {
     // Look back at the cluster from the new position.

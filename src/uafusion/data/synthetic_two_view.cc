@@ -4,6 +4,8 @@
 #include <random>
 #include <stdexcept>
 
+#include "uafusion/data/random_util.h"
+
 namespace uafusion {
 
 void SyntheticTwoViewOptions::Check() const {
@@ -20,15 +22,7 @@ void SyntheticTwoViewOptions::Check() const {
     throw std::invalid_argument("SyntheticTwoViewOptions: planar_fraction must be in [0, 1]");
 }
 
-namespace {
-
-Eigen::Vector3d RandomUnit(std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::Vector3d v(g(rng), g(rng), g(rng));
-  return v.normalized();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   o.Check();
@@ -41,20 +35,20 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   // Rotation: random axis, angle in [0, max]; the baseline direction from the motion type, in
   // camera 0's frame (camera centre c1), then t = -R c1.
   const double angle = U(rng) * o.max_rotation_deg * M_PI / 180.0;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, RandomUnit(rng)).toRotationMatrix();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, RandomUnitVector(rng)).toRotationMatrix();
   Eigen::Vector3d c1;
   switch (o.motion) {
     case SyntheticMotion::kGeneral:
-      c1 = RandomUnit(rng);
+      c1 = RandomUnitVector(rng);
       break;
     case SyntheticMotion::kForward:
-      c1 = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnit(rng)).normalized();
+      c1 = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnitVector(rng)).normalized();
       break;
     case SyntheticMotion::kSideways:
-      c1 = (Eigen::Vector3d::UnitX() + 0.1 * RandomUnit(rng)).normalized();
+      c1 = (Eigen::Vector3d::UnitX() + 0.1 * RandomUnitVector(rng)).normalized();
       break;
     case SyntheticMotion::kRotationOnly:
-      c1 = 0.02 * RandomUnit(rng);
+      c1 = 0.02 * RandomUnitVector(rng);
       break;
   }
   p.cam1_from_cam0.R = R;
@@ -63,7 +57,8 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   p.t_metric = t;
 
   // A random plane facing camera 0 for the planar share.
-  const Eigen::Vector3d plane_n = (Eigen::Vector3d::UnitZ() + 0.3 * RandomUnit(rng)).normalized();
+  const Eigen::Vector3d plane_n =
+      (Eigen::Vector3d::UnitZ() + 0.3 * RandomUnitVector(rng)).normalized();
   const double plane_d = 0.5 * (o.min_depth + o.max_depth);
 
   const int n_out = static_cast<int>(std::round(o.outlier_ratio * o.num_points));

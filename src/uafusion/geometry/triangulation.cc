@@ -6,6 +6,13 @@
 
 namespace uafusion {
 
+double ParallaxDeg(const RelativePose& pose, const Eigen::Vector3d& X) {
+  // Rays from camera 0's centre (the origin) and from camera 1's centre c1 = -R^T t.
+  const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
+  const Eigen::Vector3d r0 = X.normalized(), r1 = (X - c1).normalized();
+  return std::atan2(r0.cross(r1).norm(), r0.dot(r1)) * 180.0 / M_PI;
+}
+
 std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& pose,
                                                           const Eigen::Vector2d& n0,
                                                           const Eigen::Vector2d& n1,
@@ -32,12 +39,9 @@ std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& po
     X = kFar * ray;
   }
   const Eigen::Vector3d X1 = pose.R * X + pose.t;
-  // Ray from camera 0's centre (origin) and from camera 1's centre c1 = -R^T t.
-  const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
-  const Eigen::Vector3d r0 = X.normalized(), r1 = (X - c1).normalized();
   TriangulatedPoint out;
   out.X = X;
-  out.parallax_deg = std::atan2(r0.cross(r1).norm(), r0.dot(r1)) * 180.0 / M_PI;
+  out.parallax_deg = ParallaxDeg(pose, X);
   out.in_front = X.z() > min_depth && X1.z() > min_depth;
   return out;
 }

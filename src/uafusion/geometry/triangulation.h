@@ -15,6 +15,9 @@ struct TriangulatedPoint {
   bool in_front = true;       // depth > min_depth in both cameras
 };
 
+// Angle between the viewing rays of X (camera 0 frame) from both camera centres, degrees.
+double ParallaxDeg(const RelativePose& cam1_from_cam0, const Eigen::Vector3d& X);
+
 // Linear (DLT) triangulation. nullopt when the point is not in front of both cameras
 // (depth <= min_depth in either, in units of |t|) or the rays are parallel.
 std::optional<TriangulatedPoint> TriangulatePoint(const RelativePose& cam1_from_cam0,

@@ -109,12 +109,8 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
 
 std::vector<double> ParallaxDeg(const RelativePose& pose,
                                 const std::vector<Eigen::Vector3d>& points) {
-  const Eigen::Vector3d c1 = -pose.R.transpose() * pose.t;
   std::vector<double> out;
-  for (const auto& X : points) {
-    const Eigen::Vector3d r0 = X.normalized(), r1 = (X - c1).normalized();
-    out.push_back(std::atan2(r0.cross(r1).norm(), r0.dot(r1)) * 180.0 / M_PI);
-  }
+  for (const auto& X : points) out.push_back(ParallaxDeg(pose, X));
   return out;
 }
 
