@@ -2,8 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <random>
-
 #include <stdexcept>
+
 #include "uafusion/data/procedural_texture.h"
 #include "uafusion/data/random_util.h"
 
