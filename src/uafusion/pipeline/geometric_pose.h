@@ -49,9 +49,9 @@ struct GeometricPoseOptions {
   double planar_h_ratio = 0.8;             // configuration: planar at or above this H inlier ratio
                                            // (COLMAP's max_H_inlier_ratio)
   double low_parallax_deg = 1.0;           // configuration: low parallax below this median angle
-  bool keep_low_parallax_behind = false;  // keep points behind a camera whose parallax is
-                                          // below the noise. Off: on planar scenes it admits
-                                          // near-rotation fits with lower cost than the truth
+  bool keep_low_parallax_behind = false;   // keep points behind a camera whose parallax is
+                                           // below the noise. Off: on planar scenes it admits
+                                           // near-rotation fits with lower cost than the truth
   bool resolve_planar_ambiguity = true;    // planar: also refine the homography's other
                                            // decompositions and keep the best fit
 
