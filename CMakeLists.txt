@@ -20,6 +20,9 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
+pkg_check_modules(LIBWEBP REQUIRED IMPORTED_TARGET libwebp)
+pkg_check_modules(LIBLZ4 REQUIRED IMPORTED_TARGET liblz4)
 
 if(UAFUSION_WITH_TORCH)
   find_package(Torch QUIET)
@@ -52,22 +55,31 @@ add_library(uafusion_core
   src/uafusion/data/synthetic_two_view.cc
   src/uafusion/data/scene_renderer.cc
   src/uafusion/data/procedural_texture.cc
+  src/uafusion/data/image_texture.cc
   src/uafusion/data/scene_presets.cc
+  src/uafusion/data/training_cache.cc
+  src/uafusion/data/prepare_cache.cc
   src/uafusion/eval/pose_metrics.cc
   src/uafusion/io/pairs_file.cc
   src/uafusion/io/result_json.cc
   src/uafusion/io/dataset_readers.cc
+  src/uafusion/io/hdf5_file.cc
+  src/uafusion/io/demon_h5.cc
+  src/uafusion/io/scannet_banet.cc
+  src/uafusion/io/pair_images.cc
 )
 target_include_directories(uafusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(uafusion_core PRIVATE ${UAFUSION_WARNINGS})
 target_link_libraries(uafusion_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres
-  nlohmann_json::nlohmann_json PRIVATE PkgConfig::LIBZIP)
+  nlohmann_json::nlohmann_json PkgConfig::HDF5 PRIVATE PkgConfig::LIBZIP PkgConfig::LIBWEBP
+  PkgConfig::LIBLZ4)
 
 add_executable(uafusion
   src/cli/main.cc
   src/cli/geometric_command.cc
   src/cli/eval_command.cc
   src/cli/synth_command.cc
+  src/cli/prepare_command.cc
   src/cli/progress_bar.cc
   src/cli/pipeline_flags.cc
 )

@@ -4,6 +4,7 @@ set -euo pipefail
 PKGS=(build-essential cmake pkg-config git
       libopencv-dev libceres-dev libeigen3-dev
       libcli11-dev nlohmann-json3-dev libfmt-dev libzip-dev
+      libhdf5-dev libwebp-dev liblz4-dev
       libgtest-dev libgmock-dev libbenchmark-dev)
 missing=()
 for p in "${PKGS[@]}"; do

@@ -16,7 +16,10 @@ set(UAFUSION_TESTS
   eval/pose_metrics_test
   io/pairs_file_test
   io/dataset_readers_test
+  io/demon_h5_test
+  io/scannet_banet_test
   data/scene_renderer_test
+  data/training_cache_test
   cli/cli_test
 )
 foreach(t ${UAFUSION_TESTS})
@@ -29,6 +32,8 @@ foreach(t ${UAFUSION_TESTS})
 endforeach()
 # The npz test writes its own archives.
 target_link_libraries(match_import_test PRIVATE PkgConfig::LIBZIP)
+# The DeMoN test writes its own WebP and LZ4 payloads.
+target_link_libraries(demon_h5_test PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBLZ4)
 
 # The CLI tests run the real binary.
 add_dependencies(cli_test uafusion)

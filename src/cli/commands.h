@@ -14,5 +14,6 @@ struct CommandError : std::runtime_error {
 void AddGeometricCommand(CLI::App& app, int* exit_code);
 void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddSynthCommand(CLI::App& app, int* exit_code);
+void AddPrepareCommand(CLI::App& app, int* exit_code);
 
 }  // namespace uafusion::cli

@@ -12,6 +12,7 @@
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/features/image_loading.h"
 #include "uafusion/io/dataset_readers.h"
+#include "uafusion/io/pair_images.h"
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
 
@@ -26,11 +27,6 @@ struct EvalArgs {
   ImagePairOptions options;
   PipelineFlags flags;
 };
-
-Eigen::Matrix3d Orthonormalize(const Eigen::Matrix3d& R) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  return svd.matrixU() * svd.matrixV().transpose();
-}
 
 std::vector<std::string> SplitMethods(const std::string& s) {
   std::vector<std::string> out;
@@ -79,11 +75,10 @@ int Run(EvalArgs& a) {
     std::map<std::string, nlohmann::json> lines;
     for (const auto& m : methods)
       lines[m] = {{"img0", p.image0}, {"img1", p.image1}, {"method", m}, {"line", p.line}};
-    const RelativePose gt_raw = RotatePoseInplane(p.T_0to1, p.rot0, p.rot1);
-    RelativePose gt{Orthonormalize(gt_raw.R), gt_raw.t};
-    auto img0 = ReadImage(p.image0, &err);
+    const RelativePose gt = GroundTruthPose(p);
+    auto img0 = ReadPairImage(p, 0, &err);
     std::optional<cv::Mat> img1;
-    if (img0) img1 = ReadImage(p.image1, &err);
+    if (img0) img1 = ReadPairImage(p, 1, &err);
     std::map<std::string, std::optional<RelativePose>> est;
     if (!img0 || !img1) {
       for (const auto& m : methods) lines[m].update({{"status", "image_error"}, {"message", err}});
@@ -170,7 +165,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       app.add_subcommand("eval", "Evaluate on a SuperGlue-format pairs file with ground truth");
   sub->add_option("--pairs", args->pairs, "img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] per line");
   sub->add_option("--dataset", args->dataset,
-                  "tum:DIR | kitti:SEQDIR | colmap:MODELDIR | pairs:FILE, options after commas "
+                  "tum:DIR | kitti:SEQDIR | colmap:MODELDIR | pairs:FILE | demon-h5:FILE | "
+                  "scannet-banet:LIST,root=DIR, options after commas "
                   "(see io/dataset_readers.h)");
   sub->add_option("--method", args->method,
                   "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose)")

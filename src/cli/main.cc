@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   uafusion::cli::AddGeometricCommand(app, &exit_code);
   uafusion::cli::AddEvalCommand(app, &exit_code);
   uafusion::cli::AddSynthCommand(app, &exit_code);
+  uafusion::cli::AddPrepareCommand(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -22,6 +22,13 @@ void ProgressBar::Advance(const std::string& status) {
   Draw(done_ == total_);
 }
 
+void ProgressBar::Set(size_t done, size_t total, const std::string& status) {
+  done_ = done;
+  total_ = total;
+  status_ = status;
+  Draw(done_ == total_);
+}
+
 void ProgressBar::Finish() {
   if (finished_ || !enabled_) return;
   finished_ = true;

@@ -12,6 +12,7 @@ class ProgressBar {
   ProgressBar(size_t total, std::string label, bool enabled = true);
   ~ProgressBar();
   void Advance(const std::string& status = "");
+  void Set(size_t done, size_t total, const std::string& status = "");  // when work resumes
   void Finish();
 
  private:

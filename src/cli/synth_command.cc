@@ -13,6 +13,7 @@
 
 #include "commands.h"
 #include "progress_bar.h"
+#include "uafusion/data/image_texture.h"
 #include "uafusion/data/procedural_texture.h"
 #include "uafusion/data/scene_presets.h"
 
@@ -30,12 +31,24 @@ struct SynthArgs {
   double blur = 0.0;
   bool quiet = false;
   bool no_depth = false;
+  std::string depth_format = "png16";
+  std::string textures;
+  int texture_max_side = 512;
 };
 
-void WriteDepth(const std::string& path, const cv::Mat& depth) {
-  cv::Mat mm;
-  depth.convertTo(mm, CV_16U, 1000.0);  // 16-bit PNG in millimetres, 0 = no depth
-  if (!cv::imwrite(path, mm)) throw CommandError("cannot write " + path);
+// png16: 16-bit PNG in millimetres (saturating at 65.535 m), 0 = no depth. tiff: 32-bit float
+// TIFF in scene units, exact.
+void WriteDepth(const std::string& stem, const cv::Mat& depth, const std::string& format) {
+  const std::string path = stem + (format == "png16" ? ".png" : ".tiff");
+  bool ok;
+  if (format == "png16") {
+    cv::Mat mm;
+    depth.convertTo(mm, CV_16U, 1000.0);
+    ok = cv::imwrite(path, mm);
+  } else {
+    ok = cv::imwrite(path, depth);
+  }
+  if (!ok) throw CommandError("cannot write " + path);
 }
 
 // Share of view 0's pixels on its largest flat face, and on textured surfaces.
@@ -81,6 +94,16 @@ int Run(SynthArgs& a) {
       "--preset", a.preset, {"indoor", "object", "shapes", "planar"}, ScenePresetFromString);
   const auto motions = Choices<CameraMotion>(
       "--motion", a.motion, {"general", "forward", "sideways", "rotation"}, CameraMotionFromString);
+  if (a.depth_format != "png16" && a.depth_format != "tiff")
+    throw CommandError("--depth-format must be png16 or tiff");
+  std::shared_ptr<const std::vector<cv::Mat>> textures;
+  if (!a.textures.empty()) {
+    std::string err;
+    auto t = LoadImageTextures(a.textures, a.texture_max_side, &err);
+    if (!t) throw CommandError("--textures: " + err);
+    textures = *t;
+    a.view.num_image_textures = static_cast<int>(textures->size());
+  }
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(a.out) / "images");
   std::ofstream pairs(fs::path(a.out) / "pairs_with_gt.txt");
@@ -100,7 +123,8 @@ int Run(SynthArgs& a) {
     const uint64_t pair_seed = MixHash(a.seed * 1000003ULL + i);
     const ScenePreset preset = presets[MixHash(pair_seed + 1) % presets.size()];
     const CameraMotion motion = motions[MixHash(pair_seed + 2) % motions.size()];
-    const SyntheticViewPair p = MakeViewPair(preset, motion, pair_seed, a.view);
+    SyntheticViewPair p = MakeViewPair(preset, motion, pair_seed, a.view);
+    if (textures) p.scene.SetImageTextures(textures);
     const Camera& cam = p.camera;
     const Eigen::Matrix3d R = p.R1 * p.R0.transpose();
     const Eigen::Vector3d t = p.t1 - R * p.t0;
@@ -116,8 +140,8 @@ int Run(SynthArgs& a) {
       if (!cv::imwrite((fs::path(a.out) / names[v]).string(), view.image))
         throw CommandError("cannot write " + names[v]);
       if (!a.no_depth)
-        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:05d}_{}_depth.png", i, v)).string(),
-                   view.depth);
+        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:05d}_{}_depth", i, v)).string(),
+                   view.depth, a.depth_format);
       if (v == 0) shares = SurfaceShares(p.scene, view.surface);
     }
     pairs << names[0] << " " << names[1] << " 0 0";
@@ -174,6 +198,17 @@ void AddSynthCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   sub->add_option("--threads", args->threads, "Rendering threads")->capture_default_str();
   sub->add_flag("--no-depth", args->no_depth, "Do not write the depth maps");
+  sub->add_option("--depth-format", args->depth_format,
+                  "png16 (16-bit PNG, millimetres) | tiff (32-bit float, scene units)")
+      ->capture_default_str();
+  sub->add_option("--textures", args->textures,
+                  "Folder of images to use as textures, beside the procedural ones");
+  sub->add_option("--texture-share", args->view.image_texture_share,
+                  "Share of surfaces given a --textures image")
+      ->capture_default_str();
+  sub->add_option("--texture-max-side", args->texture_max_side,
+                  "Shrink --textures images to at most this many pixels a side")
+      ->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   sub->callback([args, exit_code] { *exit_code = Run(*args); });
 }

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "render_util.h"
 
@@ -76,6 +78,56 @@ TEST(SceneRenderer, PlanarPresetPointsSatisfyOneHomography) {
       worst = std::max(worst, (via_depth - via_h).norm());
     }
   EXPECT_LT(worst, 0.05);  // pixels; the depth map is float
+}
+
+// A cylinder (side and cap) and a box with a user image texture before a noise backdrop.
+RenderedPair CylinderAndImageScene(bool with_images) {
+  RenderedPair p;
+  SceneRenderer& s = p.pair.scene;
+  s.AddBox({{-20, -20, -20}, {20, 20, 20}, true, {TexturePattern::kNoise, 1, 2.0, 1.0}});
+  s.AddCylinder({{-0.6, 4.0}, 0.7, -0.8, 0.6, {TexturePattern::kNoise, 2, 5.0, 1.0}});
+  SurfaceTexture image_tex{TexturePattern::kImage, 3, 0.5, 1.0, 0};
+  s.AddBox({{0.4, -0.5, 3.5}, {1.4, 0.5, 4.5}, false, image_tex});
+  if (with_images) {
+    cv::Mat img(64, 48, CV_32FC3);
+    cv::randu(img, 0.0, 1.0);
+    cv::GaussianBlur(img, img, cv::Size(), 1.0);
+    s.SetImageTextures(std::make_shared<const std::vector<cv::Mat>>(1, img));
+  }
+  p.camera = Camera{150, 150, 79.5, 59.5};
+  // Camera 0 at the origin looking down +z and a little down at the cylinder's top cap.
+  p.pair.R0 = Eigen::AngleAxisd(0.25, Eigen::Vector3d::UnitX()).toRotationMatrix().transpose();
+  p.pair.t0 = Eigen::Vector3d(0, 0.9, 0);
+  p.pair.R1 = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix() * p.pair.R0;
+  p.pair.t1 = p.pair.t0 + Eigen::Vector3d(-0.3, 0.05, 0.1);
+  return p;
+}
+
+TEST(SceneRenderer, CylindersAndImageTexturesAgreeAcrossViews) {
+  RenderedPair p = CylinderAndImageScene(true);
+  RenderOptions o;
+  o.noise_sigma = 0.0;
+  p.view0 = p.pair.scene.Render(p.pair.R0, p.pair.t0, p.camera, 160, 120, o);
+  o.exposure = 1.05;
+  p.view1 = p.pair.scene.Render(p.pair.R1, p.pair.t1, p.camera, 160, 120, o);
+  p.cam1_from_cam0.R = p.pair.R1 * p.pair.R0.transpose();
+  p.t_metric = p.pair.t1 - p.cam1_from_cam0.R * p.pair.t0;
+  ExpectViewsConsistent(p, "cylinder + image texture");
+  // The side, a cap and the image box are all in view; the side is curved, the cap flat.
+  std::set<int> seen(p.view0.surface.begin<int>(), p.view0.surface.end<int>());
+  const int side = 6 * 2, cap_top = side + 1;
+  EXPECT_TRUE(seen.count(side));
+  EXPECT_TRUE(seen.count(cap_top));
+  EXPECT_TRUE(seen.count(6 + 4));  // the image box's face at z = 3.5
+  EXPECT_FALSE(p.pair.scene.IsFlat(side));
+  EXPECT_TRUE(p.pair.scene.IsFlat(cap_top));
+  EXPECT_TRUE(p.pair.scene.IsTextured(6 + 4));
+}
+
+TEST(SceneRenderer, ImageTextureWithoutImagesIsAProgrammerError) {
+  const RenderedPair p = CylinderAndImageScene(false);
+  EXPECT_THROW(p.pair.scene.Render(p.pair.R0, p.pair.t0, p.camera, 32, 32, RenderOptions()),
+               std::invalid_argument);
 }
 
 TEST(SceneRenderer, SameSeedSameBytesWhateverTheThreads) {

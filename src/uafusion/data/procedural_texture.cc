@@ -60,6 +60,7 @@ Eigen::Vector3d TextureColour(const SurfaceTexture& tex, uint64_t face, double u
       x = 0.5 + 0.5 * std::tanh(0.3 * (u - v) * s);
       break;
     case TexturePattern::kFlat:
+    case TexturePattern::kImage:  // sampled by SampleImageTexture; flat if it reaches here
       x = 0.5;
       break;
   }

@@ -60,6 +60,9 @@ void ViewPairOptions::Check() const {
     throw std::invalid_argument("ViewPairOptions: fov_deg in (1, 170)");
   if (!(baseline >= 0.0) || !(max_rotation_deg >= 0.0))
     throw std::invalid_argument("ViewPairOptions: baseline and max_rotation_deg must be >= 0");
+  if (num_image_textures < 0 || !(image_texture_share >= 0.0 && image_texture_share <= 1.0))
+    throw std::invalid_argument(
+        "ViewPairOptions: num_image_textures >= 0 and image_texture_share in [0, 1]");
 }
 
 namespace {
@@ -70,9 +73,24 @@ double U(Rng& rng, double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng);
 }
 
-// Mostly rich noise; some stripes, gradients and flat colours, so low-texture views occur.
-SurfaceTexture RandomTexture(Rng& rng, double scale_lo, double scale_hi) {
+// Mostly rich noise; some stripes, gradients and flat colours, so low-texture views occur. With
+// user images, a share of the surfaces takes one of them instead.
+struct TextureSource {
+  Rng& rng;
+  int num_images = 0;
+  double image_share = 0.0;
+};
+
+SurfaceTexture RandomTexture(TextureSource& src, double scale_lo, double scale_hi) {
+  Rng& rng = src.rng;
   SurfaceTexture t;
+  if (src.num_images > 0 && U(rng, 0, 1) < src.image_share) {
+    t.pattern = TexturePattern::kImage;
+    t.image = static_cast<int>(rng() % src.num_images);
+    t.scale = U(rng, scale_lo, scale_hi) / 6.0;  // tiles per unit: a tile spans many features
+    t.richness = 1.0;
+    return t;
+  }
   const double p = U(rng, 0, 1);
   t.pattern = p < 0.65  ? TexturePattern::kNoise
               : p < 0.8 ? TexturePattern::kStripes
@@ -84,52 +102,63 @@ SurfaceTexture RandomTexture(Rng& rng, double scale_lo, double scale_hi) {
   return t;
 }
 
-void AddRoom(SceneRenderer* s, Rng& rng) {
-  s->AddBox({{-3, -1.5, -3}, {3, 1.5, 3}, true, RandomTexture(rng, 3, 6)});
+void AddRoom(SceneRenderer* s, TextureSource& ts) {
+  Rng& rng = ts.rng;
+  s->AddBox({{-3, -1.5, -3}, {3, 1.5, 3}, true, RandomTexture(ts, 3, 6)});
   for (int b = 0; b < 4; ++b) {
     const double cx = U(rng, -2, 2), cz = U(rng, -0.5, 2), sx = U(rng, 0.3, 0.8),
                  sz = U(rng, 0.3, 0.8);
     const double sy = U(rng, 0.4, 1.4);
     s->AddBox(
-        {{cx - sx, 1.5 - sy, cz - sz}, {cx + sx, 1.5, cz + sz}, false, RandomTexture(rng, 2, 6)});
+        {{cx - sx, 1.5 - sy, cz - sz}, {cx + sx, 1.5, cz + sz}, false, RandomTexture(ts, 2, 6)});
   }
   s->SetLight({U(rng, -0.5, 0.5), -1.2, U(rng, -0.5, 0.5)});
 }
 
-void AddObjectCluster(SceneRenderer* s, Rng& rng) {
-  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(rng, 2, 4)});  // backdrop
-  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(rng, 3, 6)});  // ground, top at y = 0
+void AddObjectCluster(SceneRenderer* s, TextureSource& ts) {
+  Rng& rng = ts.rng;
+  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(ts, 2, 4)});  // backdrop
+  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(ts, 3, 6)});  // ground, top at y = 0
   const int n = 3 + static_cast<int>(rng() % 3);
   for (int k = 0; k < n; ++k) {
     const double x = U(rng, -0.8, 0.8), z = U(rng, -0.8, 0.8);
-    if (rng() % 2) {
+    const uint64_t kind = rng() % 3;
+    if (kind == 0) {
       const double r = U(rng, 0.25, 0.55);
-      s->AddSphere({{x, -r, z}, r, RandomTexture(rng, 4, 10)});
+      s->AddSphere({{x, -r, z}, r, RandomTexture(ts, 4, 10)});
+    } else if (kind == 1) {
+      const double r = U(rng, 0.15, 0.4), h = U(rng, 0.4, 1.1);
+      s->AddCylinder({{x, z}, r, -h, 0.0, RandomTexture(ts, 4, 10)});
     } else {
       const double w = U(rng, 0.2, 0.5), h = U(rng, 0.4, 1.0);
-      s->AddBox({{x - w, -h, z - w}, {x + w, 0, z + w}, false, RandomTexture(rng, 4, 10)});
+      s->AddBox({{x - w, -h, z - w}, {x + w, 0, z + w}, false, RandomTexture(ts, 4, 10)});
     }
   }
   s->SetLight({1.0, -4.0, -1.0});
 }
 
-void AddFloatingShapes(SceneRenderer* s, Rng& rng) {
-  s->AddBox({{-20, -20, -20}, {20, 20, 20}, true, RandomTexture(rng, 2, 4)});
+void AddFloatingShapes(SceneRenderer* s, TextureSource& ts) {
+  Rng& rng = ts.rng;
+  s->AddBox({{-20, -20, -20}, {20, 20, 20}, true, RandomTexture(ts, 2, 4)});
   const int n = 6 + static_cast<int>(rng() % 5);
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector3d c(U(rng, -2.5, 2.5), U(rng, -1.8, 1.8), U(rng, 2.5, 9));
-    if (rng() % 2) {
-      s->AddSphere({c, U(rng, 0.3, 1.0), RandomTexture(rng, 3, 8)});
+    const uint64_t kind = rng() % 3;
+    if (kind == 0) {
+      s->AddSphere({c, U(rng, 0.3, 1.0), RandomTexture(ts, 3, 8)});
+    } else if (kind == 1) {
+      const double r = U(rng, 0.2, 0.7), h = U(rng, 0.3, 1.0);
+      s->AddCylinder({{c.x(), c.z()}, r, c.y() - h, c.y() + h, RandomTexture(ts, 3, 8)});
     } else {
       const Eigen::Vector3d h(U(rng, 0.2, 0.9), U(rng, 0.2, 0.9), U(rng, 0.2, 0.9));
-      s->AddBox({c - h, c + h, false, RandomTexture(rng, 3, 8)});
+      s->AddBox({c - h, c + h, false, RandomTexture(ts, 3, 8)});
     }
   }
   s->SetLight({0.0, -3.0, 0.0});
 }
 
-void AddPlane(SceneRenderer* s, Rng& rng, double depth) {
-  SurfaceTexture t = RandomTexture(rng, 1.5, 4);
+void AddPlane(SceneRenderer* s, TextureSource& ts, double depth) {
+  SurfaceTexture t = RandomTexture(ts, 1.5, 4);
   if (t.pattern == TexturePattern::kFlat || t.pattern == TexturePattern::kGradient)
     t.pattern = TexturePattern::kNoise;
   t.richness = std::max(t.richness, 0.6);
@@ -143,6 +172,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
                                const ViewPairOptions& o) {
   o.Check();
   Rng rng(MixHash(seed));
+  TextureSource ts{rng, o.num_image_textures, o.image_texture_share};
   SyntheticViewPair p;
   p.preset = preset;
   p.motion = motion;
@@ -154,7 +184,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
   double baseline = o.baseline, max_rot = o.max_rotation_deg;
   switch (preset) {
     case ScenePreset::kIndoor:
-      AddRoom(&p.scene, rng);
+      AddRoom(&p.scene, ts);
       c0 = {U(rng, -1.2, 1.2), U(rng, -0.3, 0.3), U(rng, -2.4, -1.6)};
       world_from_cam0 = (Eigen::AngleAxisd(U(rng, -0.4, 0.4), Eigen::Vector3d::UnitY()) *
                          Eigen::AngleAxisd(U(rng, -0.15, 0.15), Eigen::Vector3d::UnitX()))
@@ -163,7 +193,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
       if (max_rot == 0) max_rot = 10;
       break;
     case ScenePreset::kObject: {
-      AddObjectCluster(&p.scene, rng);
+      AddObjectCluster(&p.scene, ts);
       // On a ring around the cluster, looking at its centre.
       const double az = U(rng, -M_PI, M_PI), el = U(rng, 0.25, 0.55), r = U(rng, 2.0, 2.8);
       c0 = Eigen::Vector3d(r * std::cos(el) * std::sin(az), -r * std::sin(el),
@@ -178,7 +208,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
       break;
     }
     case ScenePreset::kShapes:
-      AddFloatingShapes(&p.scene, rng);
+      AddFloatingShapes(&p.scene, ts);
       c0 = Eigen::Vector3d::Zero();
       world_from_cam0 =
           Eigen::AngleAxisd(U(rng, -0.1, 0.1), RandomUnitVector(rng)).toRotationMatrix();
@@ -186,7 +216,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
       if (max_rot == 0) max_rot = 15;
       break;
     case ScenePreset::kPlanar:
-      AddPlane(&p.scene, rng, U(rng, 3, 6));
+      AddPlane(&p.scene, ts, U(rng, 3, 6));
       c0 = Eigen::Vector3d::Zero();
       world_from_cam0 =
           Eigen::AngleAxisd(U(rng, 0.0, 0.35), RandomUnitVector(rng)).toRotationMatrix();

@@ -1,9 +1,9 @@
 // Seeded scene presets and camera motions for `uafusion synth`, resembling the paper's datasets
 // and its hard cases (Sec. 4.3):
 //   indoor  a room with furniture boxes, handheld motion (SUN3D / RGB-D / ScanNet-like)
-//   object  an object cluster on a ground plane, orbited with a larger baseline (MVS-like)
-//   shapes  random textured boxes and spheres floating in front of a far backdrop (Scenes11-like)
-//   planar  one dominant textured plane (the homography degeneracy)
+//   object  a cluster of boxes, spheres and cylinders on a ground plane, orbited with a larger
+//   baseline (MVS-like) shapes  random textured boxes, spheres and cylinders floating in front of a
+//   far backdrop (Scenes11-like) planar  one dominant textured plane (the homography degeneracy)
 // Motions, relative to camera 0: general, forward (along the optical axis), sideways (along x),
 // rotation (a baseline 50x shorter: near pure rotation).
 #pragma once
@@ -29,6 +29,8 @@ struct ViewPairOptions {
   double fov_deg = 60.0;          // horizontal field of view
   double baseline = 0.0;          // camera baseline, scene units (0: the preset's default)
   double max_rotation_deg = 0.0;  // largest relative rotation (0: the preset's default)
+  int num_image_textures = 0;     // user images the scene may use (SceneRenderer::SetImageTextures)
+  double image_texture_share = 0.5;  // share of surfaces given a user image, when there are any
 
   void Check() const;
 };

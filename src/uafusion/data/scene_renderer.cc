@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "uafusion/data/image_texture.h"
 #include "uafusion/data/procedural_texture.h"
 
 namespace uafusion {
@@ -21,7 +22,17 @@ void RenderOptions::Check() const {
 
 const SurfaceTexture& SceneRenderer::TextureOf(int surface) const {
   const int nb = 6 * static_cast<int>(boxes_.size());
-  return surface < nb ? boxes_[surface / 6].texture : spheres_[surface - nb].texture;
+  const int ns = nb + static_cast<int>(spheres_.size());
+  if (surface < nb) return boxes_[surface / 6].texture;
+  if (surface < ns) return spheres_[surface - nb].texture;
+  return cylinders_[(surface - ns) / 3].texture;
+}
+
+bool SceneRenderer::IsFlat(int surface) const {
+  const int nb = 6 * static_cast<int>(boxes_.size());
+  const int ns = nb + static_cast<int>(spheres_.size());
+  if (surface < 0) return false;
+  return surface < nb || (surface >= ns && (surface - ns) % 3 != 0);
 }
 
 bool SceneRenderer::IsTextured(int surface) const {
@@ -76,9 +87,48 @@ bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d
       sphere_hit = static_cast<int>(s);
     }
   }
+  const int ns = nb + static_cast<int>(spheres_.size());
+  int cylinder_hit = -1;
+  for (size_t c = 0; c < cylinders_.size(); ++c) {
+    const TexturedCylinder& cy = cylinders_[c];
+    // The side: |(o + t d)_xz - centre| = r, within [y0, y1]; the caps: planes y = y0, y1.
+    const double ox = o.x() - cy.center.x(), oz = o.z() - cy.center.y();
+    const double a = d.x() * d.x() + d.z() * d.z(), bq = ox * d.x() + oz * d.z(),
+                 cq = ox * ox + oz * oz - cy.radius * cy.radius;
+    const double disc = bq * bq - a * cq;
+    if (a > 1e-12 && disc >= 0) {
+      const double t = (-bq - std::sqrt(disc)) / a;
+      const double y = o.y() + t * d.y();
+      if (t > 1e-6 && t < hit->t && y >= cy.y0 && y <= cy.y1) {
+        hit->t = t;
+        hit->surface = ns + 3 * static_cast<int>(c);
+        cylinder_hit = static_cast<int>(c);
+        sphere_hit = -1;
+      }
+    }
+    if (std::abs(d.y()) > 1e-12)
+      for (int k = 0; k < 2; ++k) {
+        const double t = ((k ? cy.y1 : cy.y0) - o.y()) / d.y();
+        const double px = ox + t * d.x(), pz = oz + t * d.z();
+        if (t > 1e-6 && t < hit->t && px * px + pz * pz <= cy.radius * cy.radius) {
+          hit->t = t;
+          hit->surface = ns + 3 * static_cast<int>(c) + 1 + k;
+          cylinder_hit = static_cast<int>(c);
+          sphere_hit = -1;
+        }
+      }
+  }
   if (hit->surface < 0) return false;
   hit->p = o + hit->t * d;
-  if (sphere_hit >= 0) {
+  if (cylinder_hit >= 0 && hit->surface >= ns) {
+    const TexturedCylinder& cy = cylinders_[cylinder_hit];
+    const int k = (hit->surface - ns) % 3;
+    if (k == 0)
+      hit->n =
+          Eigen::Vector3d(hit->p.x() - cy.center.x(), 0, hit->p.z() - cy.center.y()).normalized();
+    else
+      hit->n = Eigen::Vector3d(0, k == 1 ? -1.0 : 1.0, 0);
+  } else if (sphere_hit >= 0) {
     hit->n = (hit->p - spheres_[sphere_hit].center).normalized();
   } else {
     hit->n = Eigen::Vector3d::Zero();
@@ -91,18 +141,30 @@ Eigen::Vector3d SceneRenderer::Shade(const Hit& hit) const {
   const SurfaceTexture& tex = TextureOf(hit.surface);
   double u, v;
   const int nb = 6 * static_cast<int>(boxes_.size());
+  const int ns = nb + static_cast<int>(spheres_.size());
   if (hit.surface < nb) {
     const int axis = (hit.surface % 6) / 2;
     u = hit.p[(axis + 1) % 3];
     v = hit.p[(axis + 2) % 3];
-  } else {
+  } else if (hit.surface < ns) {
     const TexturedSphere& s = spheres_[hit.surface - nb];
     const Eigen::Vector3d q = (hit.p - s.center) / s.radius;
     u = s.radius * std::atan2(q.z(), q.x());
     v = s.radius * std::acos(std::clamp(q.y(), -1.0, 1.0));
+  } else {
+    const TexturedCylinder& c = cylinders_[(hit.surface - ns) / 3];
+    if ((hit.surface - ns) % 3 == 0) {  // arc length round the side, and height
+      u = c.radius * std::atan2(hit.p.z() - c.center.y(), hit.p.x() - c.center.x());
+      v = hit.p.y();
+    } else {
+      u = hit.p.x();
+      v = hit.p.z();
+    }
   }
   const uint64_t face = MixHash(tex.seed + 7 * static_cast<uint64_t>(hit.surface));
-  const Eigen::Vector3d albedo = TextureColour(tex, face, u, v);
+  const Eigen::Vector3d albedo = tex.pattern == TexturePattern::kImage
+                                     ? SampleImageTexture(images_->at(tex.image), tex, u, v)
+                                     : TextureColour(tex, face, u, v);
   const Eigen::Vector3d L = light_ - hit.p;
   const double lambert = std::max(0.0, hit.n.dot(L.normalized())) / (1.0 + 0.05 * L.squaredNorm());
   return albedo * (0.45 + 0.9 * lambert);
@@ -113,6 +175,14 @@ RenderedView SceneRenderer::Render(const Eigen::Matrix3d& R, const Eigen::Vector
                                    const RenderOptions& options) const {
   options.Check();
   camera.Check();
+  const int num_images = images_ ? static_cast<int>(images_->size()) : 0;
+  auto check = [&](const SurfaceTexture& t) {
+    if (t.pattern == TexturePattern::kImage && (t.image < 0 || t.image >= num_images))
+      throw std::invalid_argument("SceneRenderer: an image texture index with no image set");
+  };
+  for (const auto& b : boxes_) check(b.texture);
+  for (const auto& s : spheres_) check(s.texture);
+  for (const auto& c : cylinders_) check(c.texture);
   RenderedView view;
   view.image.create(height, width, CV_8UC3);
   view.depth.create(height, width, CV_32F);

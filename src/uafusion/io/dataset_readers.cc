@@ -1,5 +1,8 @@
 #include "uafusion/io/dataset_readers.h"
 
+#include "uafusion/io/demon_h5.h"
+#include "uafusion/io/scannet_banet.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <filesystem>
@@ -339,10 +342,15 @@ std::optional<std::vector<PairRecord>> ReadColmap(const std::string& model_dir,
 
 // --------------------------------------------------------------------------------------- spec
 
+namespace {
+constexpr const char* kDatasetKinds = "tum, kitti, colmap, pairs, demon-h5, scannet-banet";
+}  // namespace
+
 std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std::string* error) {
   const size_t colon = spec.find(':');
   if (colon == std::string::npos) {
-    if (error) *error = "dataset '" + spec + "' must be KIND:PATH (tum, kitti, colmap, pairs)";
+    if (error)
+      *error = "dataset '" + spec + "' must be KIND:PATH (" + std::string(kDatasetKinds) + ")";
     return std::nullopt;
   }
   const std::string kind = spec.substr(0, colon);
@@ -412,8 +420,18 @@ std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std:
     if (kv.count("pairs")) o.pairs_file = kv["pairs"], kv.erase("pairs");
     if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
     out = ReadColmap(parts[0], o, error);
+  } else if (kind == "demon-h5") {
+    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
+    out = ReadDemonH5(parts[0], error);
+  } else if (kind == "scannet-banet") {
+    ScannetBanetOptions o;
+    if (!take_int("width", &o.width) || !take_int("height", &o.height))
+      return bad("width/height must be integers");
+    if (kv.count("root")) o.root = kv["root"], kv.erase("root");
+    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
+    out = ReadScannetBanet(parts[0], o, error);
   } else {
-    return bad("unknown kind '" + kind + "' (tum, kitti, colmap, pairs)");
+    return bad("unknown kind '" + kind + "' (" + kDatasetKinds + ")");
   }
   return out;
 }

@@ -5,6 +5,9 @@
 //   kitti:SEQDIR[,gap=N][,stride=N][,poses=FILE]             calib.txt, image_0/, poses
 //   colmap:MODELDIR[,images=DIR][,min_covisible=N][,pairs=FILE]   cameras.txt + images.txt
 //   pairs:FILE                                               the SuperGlue pairs file
+//   demon-h5:FILE                                            DeMoN's test h5 (io/demon_h5.h)
+//   scannet-banet:LIST,root=DIR[,width=W][,height=H]         BA-Net's ScanNet split
+//                                                            (io/scannet_banet.h)
 #pragma once
 
 #include <optional>

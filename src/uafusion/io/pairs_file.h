@@ -22,6 +22,10 @@ struct PairRecord {
   Camera camera0, camera1;
   bool has_ground_truth = false;
   Eigen::Matrix4d T_0to1 = Eigen::Matrix4d::Identity();  // cam1_from_cam0
+  // Non-empty: image0/image1 are view groups inside this HDF5 file (the DeMoN h5 layout).
+  std::string container;
+  // Non-zero: resize the image to this size before use; K0/K1 refer to the resized image.
+  int resize_width = 0, resize_height = 0;
 };
 
 // nullopt with *error "FILE:LINE: why" on the first malformed line (never a partial list).

@@ -1,0 +1,352 @@
+#include "uafusion/io/hdf5_file.h"
+
+#include <mutex>
+
+namespace uafusion::h5 {
+
+namespace {
+
+template <typename T>
+hid_t NativeType();
+template <>
+hid_t NativeType<uint8_t>() {
+  return H5T_NATIVE_UINT8;
+}
+template <>
+hid_t NativeType<int8_t>() {
+  return H5T_NATIVE_INT8;
+}
+template <>
+hid_t NativeType<int32_t>() {
+  return H5T_NATIVE_INT32;
+}
+template <>
+hid_t NativeType<int64_t>() {
+  return H5T_NATIVE_INT64;
+}
+template <>
+hid_t NativeType<float>() {
+  return H5T_NATIVE_FLOAT;
+}
+template <>
+hid_t NativeType<double>() {
+  return H5T_NATIVE_DOUBLE;
+}
+
+Handle StringType() {
+  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(t.get(), H5T_VARIABLE);
+  H5Tset_cset(t.get(), H5T_CSET_UTF8);
+  return t;
+}
+
+// The dataset's shape, rows first.
+std::vector<hsize_t> Shape(hid_t dataset) {
+  Handle space(H5Dget_space(dataset), H5Sclose);
+  if (!space.valid()) return {};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank <= 0) return {};
+  std::vector<hsize_t> dims(rank);
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+// A hyperslab of `count` rows from `begin`, with its memory space.
+bool SelectRows(hid_t dataset, hsize_t begin, hsize_t count, Handle* file_space,
+                Handle* mem_space) {
+  std::vector<hsize_t> dims = Shape(dataset);
+  if (dims.empty() || begin + count > dims[0]) return false;
+  *file_space = Handle(H5Dget_space(dataset), H5Sclose);
+  std::vector<hsize_t> start(dims.size(), 0), n = dims;
+  start[0] = begin;
+  n[0] = count;
+  if (H5Sselect_hyperslab(file_space->get(), H5S_SELECT_SET, start.data(), nullptr, n.data(),
+                          nullptr) < 0)
+    return false;
+  *mem_space = Handle(H5Screate_simple(static_cast<int>(n.size()), n.data(), nullptr), H5Sclose);
+  return mem_space->valid();
+}
+
+}  // namespace
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    Reset();
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = H5I_INVALID_HID;
+  }
+  return *this;
+}
+
+void Handle::Reset() {
+  if (id_ >= 0 && close_) close_(id_);
+  id_ = H5I_INVALID_HID;
+}
+
+void QuietErrors() {
+  static std::once_flag once;
+  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+}
+
+Handle OpenFile(const std::string& path, bool writable) {
+  QuietErrors();
+  if (H5Fis_hdf5(path.c_str()) <= 0) return {};
+  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT),
+                H5Fclose);
+}
+
+Handle CreateFile(const std::string& path) {
+  QuietErrors();
+  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+}
+
+bool Exists(hid_t loc, const std::string& path) {
+  // H5Lexists needs every intermediate link to exist, so walk the path.
+  size_t pos = 0;
+  while (true) {
+    const size_t next = path.find('/', pos);
+    const std::string prefix = path.substr(0, next);
+    if (!prefix.empty() && H5Lexists(loc, prefix.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (next == std::string::npos) return true;
+    pos = next + 1;
+  }
+}
+
+Handle OpenGroup(hid_t loc, const std::string& path) {
+  if (!Exists(loc, path)) return {};
+  return Handle(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), H5Gclose);
+}
+
+Handle OpenDataset(hid_t loc, const std::string& path) {
+  if (!Exists(loc, path)) return {};
+  return Handle(H5Dopen2(loc, path.c_str(), H5P_DEFAULT), H5Dclose);
+}
+
+Handle CreateGroup(hid_t loc, const std::string& path) {
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  return Handle(H5Gcreate2(loc, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+}
+
+std::vector<std::string> ChildNames(hid_t group) {
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
+    static_cast<std::vector<std::string>*>(data)->push_back(name);
+    return 0;
+  };
+  hsize_t idx = 0;
+  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, &idx, collect, &names);
+  return names;
+}
+
+template <typename T>
+std::optional<std::vector<T>> ReadAll(hid_t loc, const std::string& path,
+                                      std::vector<hsize_t>* dims) {
+  const Handle ds = OpenDataset(loc, path);
+  if (!ds.valid()) return std::nullopt;
+  const std::vector<hsize_t> shape = Shape(ds.get());
+  if (shape.empty()) return std::nullopt;
+  hsize_t n = 1;
+  for (hsize_t d : shape) n *= d;
+  std::vector<T> out(n);
+  if (n > 0 && H5Dread(ds.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    return std::nullopt;
+  if (dims) *dims = shape;
+  return out;
+}
+
+namespace {
+
+template <typename T>
+std::optional<std::vector<T>> ReadAttribute(hid_t obj, const std::string& name) {
+  if (H5Aexists(obj, name.c_str()) <= 0) return std::nullopt;
+  const Handle attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
+  const Handle space(H5Aget_space(attr.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) return std::nullopt;
+  std::vector<T> out(n);
+  const Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_INTEGER && H5Tget_class(type.get()) != H5T_FLOAT)
+    return std::nullopt;
+  if (H5Aread(attr.get(), NativeType<T>(), out.data()) < 0) return std::nullopt;
+  return out;
+}
+
+}  // namespace
+
+std::optional<std::vector<int64_t>> ReadIntAttribute(hid_t obj, const std::string& name) {
+  return ReadAttribute<int64_t>(obj, name);
+}
+
+std::optional<std::vector<double>> ReadDoubleAttribute(hid_t obj, const std::string& name) {
+  return ReadAttribute<double>(obj, name);
+}
+
+std::optional<std::string> ReadStringAttribute(hid_t obj, const std::string& name) {
+  if (H5Aexists(obj, name.c_str()) <= 0) return std::nullopt;
+  const Handle attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
+  const Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) return std::nullopt;
+  if (H5Tis_variable_str(type.get()) > 0) {
+    char* s = nullptr;
+    const Handle mem = StringType();
+    if (H5Aread(attr.get(), mem.get(), &s) < 0 || !s) return std::nullopt;
+    std::string out(s);
+    H5free_memory(s);
+    return out;
+  }
+  const size_t size = H5Tget_size(type.get());
+  std::string out(size, '\0');
+  const Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem.get(), size);
+  if (H5Aread(attr.get(), mem.get(), out.data()) < 0) return std::nullopt;
+  out.resize(out.find('\0') == std::string::npos ? size : out.find('\0'));
+  return out;
+}
+
+bool WriteStringAttribute(hid_t obj, const std::string& name, const std::string& value) {
+  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  const Handle type = StringType();
+  const Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  const Handle attr(
+      H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const char* s = value.c_str();
+  return attr.valid() && H5Awrite(attr.get(), type.get(), &s) >= 0;
+}
+
+bool WriteIntAttribute(hid_t obj, const std::string& name, const std::vector<int64_t>& values) {
+  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  const hsize_t n = values.size();
+  const Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  const Handle attr(
+      H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose);
+  return attr.valid() && H5Awrite(attr.get(), H5T_NATIVE_INT64, values.data()) >= 0;
+}
+
+template <typename T>
+bool WriteAll(hid_t loc, const std::string& path, const std::vector<hsize_t>& dims, const T* data) {
+  const Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                     H5Sclose);
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  const Handle ds(H5Dcreate2(loc, path.c_str(), NativeType<T>(), space.get(), lcpl.get(),
+                             H5P_DEFAULT, H5P_DEFAULT),
+                  H5Dclose);
+  return ds.valid() &&
+         H5Dwrite(ds.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0;
+}
+
+namespace {
+
+Handle CreateExtendible(hid_t loc, const std::string& path, hid_t type,
+                        const std::vector<hsize_t>& row_shape, hsize_t chunk_rows, int deflate) {
+  std::vector<hsize_t> dims{0}, max{H5S_UNLIMITED}, chunk{std::max<hsize_t>(1, chunk_rows)};
+  for (hsize_t d : row_shape) {
+    dims.push_back(d);
+    max.push_back(d);
+    chunk.push_back(d);
+  }
+  const Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max.data()),
+                     H5Sclose);
+  const Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data());
+  if (deflate > 0) {
+    H5Pset_shuffle(dcpl.get());
+    H5Pset_deflate(dcpl.get(), deflate);
+  }
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  return Handle(
+      H5Dcreate2(loc, path.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
+      H5Dclose);
+}
+
+// Grows the dataset by `rows` and selects the new rows.
+bool Grow(hid_t dataset, hsize_t rows, Handle* file_space, Handle* mem_space) {
+  std::vector<hsize_t> dims = Shape(dataset);
+  if (dims.empty()) return false;
+  const hsize_t begin = dims[0];
+  dims[0] += rows;
+  if (H5Dset_extent(dataset, dims.data()) < 0) return false;
+  return SelectRows(dataset, begin, rows, file_space, mem_space);
+}
+
+}  // namespace
+
+template <typename T>
+Handle CreateRows(hid_t loc, const std::string& path, const std::vector<hsize_t>& row_shape,
+                  hsize_t chunk_rows, int deflate) {
+  return CreateExtendible(loc, path, NativeType<T>(), row_shape, chunk_rows, deflate);
+}
+
+hsize_t NumRows(hid_t dataset) {
+  const std::vector<hsize_t> dims = Shape(dataset);
+  return dims.empty() ? 0 : dims[0];
+}
+
+std::vector<hsize_t> RowShape(hid_t dataset) {
+  std::vector<hsize_t> dims = Shape(dataset);
+  if (!dims.empty()) dims.erase(dims.begin());
+  return dims;
+}
+
+template <typename T>
+bool AppendRows(hid_t dataset, const T* data, hsize_t rows) {
+  if (rows == 0) return true;
+  Handle fs, ms;
+  return Grow(dataset, rows, &fs, &ms) &&
+         H5Dwrite(dataset, NativeType<T>(), ms.get(), fs.get(), H5P_DEFAULT, data) >= 0;
+}
+
+template <typename T>
+bool ReadRows(hid_t dataset, hsize_t begin, hsize_t count, T* out) {
+  if (count == 0) return true;
+  Handle fs, ms;
+  return SelectRows(dataset, begin, count, &fs, &ms) &&
+         H5Dread(dataset, NativeType<T>(), ms.get(), fs.get(), H5P_DEFAULT, out) >= 0;
+}
+
+Handle CreateStringRows(hid_t loc, const std::string& path, hsize_t chunk_rows) {
+  const Handle type = StringType();
+  return CreateExtendible(loc, path, type.get(), {}, chunk_rows, 0);
+}
+
+bool AppendString(hid_t dataset, const std::string& value) {
+  Handle fs, ms;
+  const Handle type = StringType();
+  const char* s = value.c_str();
+  return Grow(dataset, 1, &fs, &ms) &&
+         H5Dwrite(dataset, type.get(), ms.get(), fs.get(), H5P_DEFAULT, &s) >= 0;
+}
+
+std::optional<std::string> ReadString(hid_t dataset, hsize_t row) {
+  Handle fs, ms;
+  if (!SelectRows(dataset, row, 1, &fs, &ms)) return std::nullopt;
+  const Handle type = StringType();
+  char* s = nullptr;
+  if (H5Dread(dataset, type.get(), ms.get(), fs.get(), H5P_DEFAULT, &s) < 0 || !s)
+    return std::nullopt;
+  std::string out(s);
+  H5free_memory(s);
+  return out;
+}
+
+#define UAFUSION_H5_INSTANTIATE(T)                                                               \
+  template std::optional<std::vector<T>> ReadAll<T>(hid_t, const std::string&,                   \
+                                                    std::vector<hsize_t>*);                      \
+  template bool WriteAll<T>(hid_t, const std::string&, const std::vector<hsize_t>&, const T*);   \
+  template Handle CreateRows<T>(hid_t, const std::string&, const std::vector<hsize_t>&, hsize_t, \
+                                int);                                                            \
+  template bool AppendRows<T>(hid_t, const T*, hsize_t);                                         \
+  template bool ReadRows<T>(hid_t, hsize_t, hsize_t, T*);
+UAFUSION_H5_INSTANTIATE(uint8_t)
+UAFUSION_H5_INSTANTIATE(int8_t)
+UAFUSION_H5_INSTANTIATE(int32_t)
+UAFUSION_H5_INSTANTIATE(int64_t)
+UAFUSION_H5_INSTANTIATE(float)
+UAFUSION_H5_INSTANTIATE(double)
+#undef UAFUSION_H5_INSTANTIATE
+
+}  // namespace uafusion::h5

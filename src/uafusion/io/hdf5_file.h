@@ -1,0 +1,82 @@
+// A thin RAII layer over the HDF5 C API (Debian's libhdf5, built thread-safe): handles that close
+// themselves, typed reads that return nullopt instead of printing HDF5's error stack, and
+// extendible, chunked 2-D-or-more datasets that grow one block of rows at a time (the training
+// cache). Reads and writes are row blocks (hyperslabs), so nothing is ever loaded whole.
+#pragma once
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace uafusion::h5 {
+
+// An owned hid_t, closed with the matching H5*close.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer close) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = H5I_INVALID_HID; }
+  Handle& operator=(Handle&& o) noexcept;
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { Reset(); }
+  void Reset();
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer close_ = nullptr;
+};
+
+// Silences HDF5's default error printing, once per process.
+void QuietErrors();
+
+// Files. Invalid handle on failure (not HDF5, missing, no permission).
+Handle OpenFile(const std::string& path, bool writable);
+Handle CreateFile(const std::string& path);  // truncates
+
+bool Exists(hid_t loc, const std::string& path);  // every link on the path exists
+Handle OpenGroup(hid_t loc, const std::string& path);
+Handle OpenDataset(hid_t loc, const std::string& path);
+Handle CreateGroup(hid_t loc, const std::string& path);
+// Names of the links in a group, in increasing name order (as h5py's keys()).
+std::vector<std::string> ChildNames(hid_t group);
+
+// The whole of a small dataset, converted to T; *dims gets its shape.
+template <typename T>
+std::optional<std::vector<T>> ReadAll(hid_t loc, const std::string& path,
+                                      std::vector<hsize_t>* dims = nullptr);
+
+// Attributes on an object (a file, group or dataset).
+std::optional<std::string> ReadStringAttribute(hid_t obj, const std::string& name);
+std::optional<std::vector<int64_t>> ReadIntAttribute(hid_t obj, const std::string& name);
+std::optional<std::vector<double>> ReadDoubleAttribute(hid_t obj, const std::string& name);
+bool WriteStringAttribute(hid_t obj, const std::string& name, const std::string& value);
+bool WriteIntAttribute(hid_t obj, const std::string& name, const std::vector<int64_t>& values);
+
+// A fixed-size dataset written at once (small metadata).
+template <typename T>
+bool WriteAll(hid_t loc, const std::string& path, const std::vector<hsize_t>& dims, const T* data);
+
+// Extendible datasets: shape [rows, row_shape...], chunked by chunk_rows rows, deflated at
+// `deflate` (0: none).
+template <typename T>
+Handle CreateRows(hid_t loc, const std::string& path, const std::vector<hsize_t>& row_shape,
+                  hsize_t chunk_rows, int deflate);
+hsize_t NumRows(hid_t dataset);
+std::vector<hsize_t> RowShape(hid_t dataset);  // the shape after the first dimension
+template <typename T>
+bool AppendRows(hid_t dataset, const T* data, hsize_t rows);
+template <typename T>
+bool ReadRows(hid_t dataset, hsize_t begin, hsize_t count, T* out);
+// Variable-length UTF-8 strings, one a row.
+Handle CreateStringRows(hid_t loc, const std::string& path, hsize_t chunk_rows);
+bool AppendString(hid_t dataset, const std::string& value);
+std::optional<std::string> ReadString(hid_t dataset, hsize_t row);
+
+}  // namespace uafusion::h5
