@@ -60,6 +60,7 @@ add_library(uafusion_core
   src/uafusion/data/training_cache.cc
   src/uafusion/data/prepare_cache.cc
   src/uafusion/eval/pose_metrics.cc
+  src/uafusion/eval/grouped_summary.cc
   src/uafusion/io/pairs_file.cc
   src/uafusion/io/result_json.cc
   src/uafusion/io/dataset_readers.cc
@@ -71,7 +72,7 @@ add_library(uafusion_core
 target_include_directories(uafusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(uafusion_core PRIVATE ${UAFUSION_WARNINGS})
 target_link_libraries(uafusion_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres
-  nlohmann_json::nlohmann_json PkgConfig::HDF5 PRIVATE PkgConfig::LIBZIP PkgConfig::LIBWEBP
+  nlohmann_json::nlohmann_json PkgConfig::HDF5 PRIVATE fmt::fmt PkgConfig::LIBZIP PkgConfig::LIBWEBP
   PkgConfig::LIBLZ4)
 
 add_executable(uafusion

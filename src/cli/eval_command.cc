@@ -1,7 +1,7 @@
 // uafusion eval --pairs FILE [--method geometric[,opencv]] [--out results.jsonl] [--summary s.json]
 #include <fmt/format.h>
 
-#include <Eigen/SVD>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "pipeline_flags.h"
 #include "progress_bar.h"
+#include "uafusion/eval/grouped_summary.h"
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/features/image_loading.h"
 #include "uafusion/io/dataset_readers.h"
@@ -22,6 +23,7 @@ namespace {
 
 struct EvalArgs {
   std::string pairs, dataset, method = "geometric", out, summary;
+  std::string group_by, metadata, report_md, report_csv;
   int max_pairs = 0;
   bool quiet = false;
   ImagePairOptions options;
@@ -37,6 +39,53 @@ std::vector<std::string> SplitMethods(const std::string& s) {
     out.push_back(m);
   }
   if (out.empty()) throw CommandError("--method is empty");
+  return out;
+}
+
+// `uafusion synth`'s metadata.jsonl, by resolved img0 path.
+std::map<std::string, nlohmann::json> ReadMetadata(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CommandError("cannot read " + path + " (give --metadata)");
+  std::map<std::string, nlohmann::json> out;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  int line_no = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++line_no;
+    if (line.empty()) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      out[(dir / j.at("img0").get<std::string>()).lexically_normal().string()] = j;
+    } catch (const std::exception& e) {
+      throw CommandError(fmt::format("{}:{}: {}", path, line_no, e.what()));
+    }
+  }
+  return out;
+}
+
+// The subset of one pair: its metadata fields joined by '/'. texture and plane are buckets.
+std::string GroupOf(const nlohmann::json& meta, const std::vector<std::string>& keys) {
+  std::string g;
+  for (const std::string& k : keys) {
+    std::string v;
+    if (k == "texture")
+      v = meta.value("textured_fraction", 1.0) < 0.5 ? "low-texture" : "textured";
+    else if (k == "plane")
+      v = meta.value("dominant_plane_fraction", 0.0) > 0.6 ? "near-planar" : "3d";
+    else
+      v = meta.value(k, std::string("?"));
+    g += (g.empty() ? "" : "/") + v;
+  }
+  return g;
+}
+
+std::vector<std::string> SplitKeys(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string k; std::getline(ss, k, ',');) {
+    if (k != "preset" && k != "motion" && k != "texture" && k != "plane")
+      throw CommandError("unknown --group-by key '" + k + "' (preset, motion, texture, plane)");
+    out.push_back(k);
+  }
   return out;
 }
 
@@ -62,6 +111,17 @@ int Run(EvalArgs& a) {
           fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", source, p.line));
   if (pairs->empty()) throw CommandError(source + ": no pairs");
   if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
+  std::vector<std::string> group_keys;
+  std::map<std::string, nlohmann::json> metadata;
+  if (!a.group_by.empty()) {
+    group_keys = SplitKeys(a.group_by);
+    if (a.metadata.empty()) {
+      if (a.pairs.empty()) throw CommandError("--group-by with --dataset needs --metadata");
+      a.metadata = (std::filesystem::path(a.pairs).parent_path() / "metadata.jsonl").string();
+    }
+    metadata = ReadMetadata(a.metadata);
+  }
+  std::vector<GroupedResult> grouped;
 
   std::ofstream out;
   if (!a.out.empty()) {
@@ -122,6 +182,14 @@ int Run(EvalArgs& a) {
       else
         ++failures[m];
       errors[m].push_back(e);
+      if (!group_keys.empty()) {
+        const auto it = metadata.find(std::filesystem::path(p.image0).lexically_normal().string());
+        if (it == metadata.end())
+          throw CommandError(fmt::format("{}:{}: {} is not in {}", source, p.line, p.image0,
+                                         a.metadata));
+        grouped.push_back({GroupOf(it->second, group_keys), m, e, !est[m],
+                           lines[m].value("inliers", 0)});
+      }
       lines[m]["err_R"] = JsonNumber(e.rot_deg);
       lines[m]["err_t"] = JsonNumber(e.trans_deg);
       if (out) out << lines[m].dump() << "\n";
@@ -144,6 +212,18 @@ int Run(EvalArgs& a) {
   }
   std::cout
       << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
+  if (!group_keys.empty()) {
+    const std::vector<GroupSummary> rows = SummarizeGroups(grouped);
+    std::cout << "\nby " << a.group_by << ":\n" << GroupTableMarkdown(rows);
+    auto write = [](const std::string& path, const std::string& text) {
+      if (path.empty()) return;
+      std::ofstream f(path);
+      if (!f) throw CommandError("cannot write " + path);
+      f << text;
+    };
+    write(a.report_md, GroupTableMarkdown(rows));
+    write(a.report_csv, GroupTableCsv(rows));
+  }
   if (!a.summary.empty()) {
     // The first method's keys at the top level, every method under "methods".
     nlohmann::json top = summary["methods"][methods.front()];
@@ -174,6 +254,13 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--out", args->out, "Write one JSON line per pair and method");
   sub->add_option("--summary", args->summary, "Write the summary as JSON");
   sub->add_option("--max-pairs", args->max_pairs, "Evaluate at most this many pairs (0: all)");
+  sub->add_option("--group-by", args->group_by,
+                  "Also report per subset: comma-separated preset, motion, texture, plane "
+                  "(from uafusion synth's metadata.jsonl)");
+  sub->add_option("--metadata", args->metadata,
+                  "metadata.jsonl for --group-by (default: beside the pairs file)");
+  sub->add_option("--report-md", args->report_md, "Write the per-subset table as Markdown");
+  sub->add_option("--report-csv", args->report_csv, "Write the per-subset table as CSV");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   AddPipelineFlags(sub, &args->options, &args->flags);
   sub->callback([args, exit_code] { *exit_code = Run(*args); });

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "pipeline_flags.h"
 #include "progress_bar.h"
+#include "resource_usage.h"
 #include "uafusion/data/prepare_cache.h"
 #include "uafusion/io/dataset_readers.h"
 
@@ -83,10 +84,12 @@ int Run(PrepareArgs& a) {
   if (!report) throw CommandError(err);
   std::cout << fmt::format(
       "{}: {} pairs in shard {}/{}; {} done before, {} solved now ({} with geometry failed, "
-      "kept with lambda_g = 0) in {:.1f} s ({:.2f} pairs/s); the cache holds {} pairs\n",
+      "kept with lambda_g = 0) in {:.1f} s ({:.2f} pairs/s); the cache holds {} pairs; peak RSS "
+      "{:.0f} MiB\n",
       a.out, report->in_shard, a.options.shard, a.options.num_shards, report->already_done,
       report->processed, report->geometry_failed, report->seconds,
-      report->seconds > 0 ? report->processed / report->seconds : 0.0, report->cache_pairs);
+      report->seconds > 0 ? report->processed / report->seconds : 0.0, report->cache_pairs,
+      PeakRssMiB());
   if (report->image_errors > 0)
     throw CommandError(
         fmt::format("{} pairs not cached, their images did not read (first: {}); "

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -13,6 +14,7 @@
 
 #include "commands.h"
 #include "progress_bar.h"
+#include "resource_usage.h"
 #include "uafusion/data/image_texture.h"
 #include "uafusion/data/procedural_texture.h"
 #include "uafusion/data/scene_presets.h"
@@ -119,6 +121,7 @@ int Run(SynthArgs& a) {
   ro.num_threads = a.threads;
   ro.blur_sigma = a.blur;
   ProgressBar bar(a.pairs, "synth", !a.quiet);
+  const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < a.pairs; ++i) {
     const uint64_t pair_seed = MixHash(a.seed * 1000003ULL + i);
     const ScenePreset preset = presets[MixHash(pair_seed + 1) % presets.size()];
@@ -165,7 +168,10 @@ int Run(SynthArgs& a) {
     bar.Advance();
   }
   bar.Finish();
-  std::cout << fmt::format("wrote {} pairs to {}\n", a.pairs, a.out);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << fmt::format("wrote {} pairs to {} in {:.1f} s ({:.2f} pairs/s), peak RSS {:.0f} MiB\n",
+                           a.pairs, a.out, seconds, a.pairs / seconds, PeakRssMiB());
   return 0;
 }
 

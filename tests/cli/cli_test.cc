@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
@@ -227,3 +229,70 @@ TEST(Cli, EvalOnEverySharedDataSet) {
 }
 
 }  // namespace
+
+namespace {
+
+int CountParts(const fs::path& parts) {
+  if (!fs::exists(parts)) return 0;
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(parts)) n += e.path().extension() == ".h5";
+  return n;
+}
+
+}  // namespace
+
+TEST(Cli, PrepareSurvivesAKillAndShardsMerge) {
+  const fs::path d = Tmp("prepare");
+  ASSERT_EQ(Cli("synth --out '" + (d / "set").string() +
+                "' --pairs 6 --width 256 --height 192 --seed 16 --no-depth --quiet")
+                .rc,
+            0);
+  const std::string pairs = "--pairs '" + (d / "set/pairs_with_gt.txt").string() + "'";
+  const fs::path cache = d / "cache.h5";
+  // A real SIGKILL once some pairs are finished (or at the end, on a fast machine).
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(UAFUSION_CLI, UAFUSION_CLI, "prepare", "--pairs",
+          (d / "set/pairs_with_gt.txt").c_str(), "--out", cache.c_str(), "--threads", "1",
+          "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 400 && CountParts(d / "cache.h5.parts") < 2; ++i) usleep(25000);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const int finished = CountParts(d / "cache.h5.parts");
+  const CliRun resumed = Cli("prepare " + pairs + " --out '" + cache.string() + "' --quiet");
+  ASSERT_EQ(resumed.rc, 0) << resumed.err;
+  if (finished > 0) {  // killed before the end: every finished part counts as done
+    EXPECT_NE(resumed.out.find(std::to_string(finished) + " done before"), std::string::npos)
+        << resumed.out;
+  }
+  EXPECT_NE(resumed.out.find("the cache holds 6 pairs"), std::string::npos) << resumed.out;
+
+  for (int k = 0; k < 2; ++k) {
+    const CliRun r = Cli("prepare " + pairs + " --shard " + std::to_string(k) + "/2 --out '" +
+                         (d / ("s" + std::to_string(k) + ".h5")).string() + "' --quiet");
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_NE(r.out.find("the cache holds 3 pairs"), std::string::npos) << r.out;
+  }
+  const CliRun m = Cli("prepare --merge --out '" + (d / "merged.h5").string() + "' '" +
+                       (d / "s0.h5").string() + "' '" + (d / "s1.h5").string() + "'");
+  ASSERT_EQ(m.rc, 0) << m.err;
+  EXPECT_NE(m.out.find("6 pairs"), std::string::npos);
+
+  // Bad input: one line each.
+  ExpectOneLineError(Cli("prepare " + pairs + " --out x.h5 --shard 2/2"), "--shard must be K/N");
+  const fs::path junk = d / "junk.h5";
+  std::ofstream(junk) << "not hdf5";
+  ExpectOneLineError(Cli("prepare " + pairs + " --out '" + junk.string() + "' --quiet"),
+                     "not a readable HDF5 file");
+  ExpectOneLineError(Cli("prepare --merge --out '" + (d / "m2.h5").string() + "' '" +
+                         junk.string() + "'"),
+                     "not a readable HDF5 file");
+  ExpectOneLineError(Cli("prepare --merge --out '" + (d / "m3.h5").string() + "' '" +
+                         (d / "s0.h5").string() + "' '" + (d / "s0.h5").string() + "'"),
+                     "overlapping shards");
+  ExpectOneLineError(Cli("prepare " + pairs + " --out '" + cache.string() + "' --width 128"),
+                     "give the same --width/--height");
+}

@@ -117,21 +117,21 @@ void AddRoom(SceneRenderer* s, TextureSource& ts) {
 
 void AddObjectCluster(SceneRenderer* s, TextureSource& ts) {
   Rng& rng = ts.rng;
-  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(ts, 2, 4)});  // backdrop
-  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(ts, 3, 6)});  // ground, top at y = 0
+  s->AddBox({{-15, -15, -15}, {15, 15, 15}, true, RandomTexture(ts, 3, 6)});  // backdrop
+  s->AddBox({{-8, 0, -8}, {8, 0.2, 8}, false, RandomTexture(ts, 8, 14)});  // ground, top at y = 0
   const int n = 3 + static_cast<int>(rng() % 3);
   for (int k = 0; k < n; ++k) {
     const double x = U(rng, -0.8, 0.8), z = U(rng, -0.8, 0.8);
     const uint64_t kind = rng() % 3;
     if (kind == 0) {
       const double r = U(rng, 0.25, 0.55);
-      s->AddSphere({{x, -r, z}, r, RandomTexture(ts, 4, 10)});
+      s->AddSphere({{x, -r, z}, r, RandomTexture(ts, 10, 20)});
     } else if (kind == 1) {
       const double r = U(rng, 0.15, 0.4), h = U(rng, 0.4, 1.1);
-      s->AddCylinder({{x, z}, r, -h, 0.0, RandomTexture(ts, 4, 10)});
+      s->AddCylinder({{x, z}, r, -h, 0.0, RandomTexture(ts, 10, 20)});
     } else {
       const double w = U(rng, 0.2, 0.5), h = U(rng, 0.4, 1.0);
-      s->AddBox({{x - w, -h, z - w}, {x + w, 0, z + w}, false, RandomTexture(ts, 4, 10)});
+      s->AddBox({{x - w, -h, z - w}, {x + w, 0, z + w}, false, RandomTexture(ts, 10, 20)});
     }
   }
   s->SetLight({1.0, -4.0, -1.0});
@@ -203,7 +203,7 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
       world_from_cam0.col(0) = x;
       world_from_cam0.col(1) = z.cross(x);
       world_from_cam0.col(2) = z;
-      if (baseline == 0) baseline = r * U(rng, 0.2, 0.45);  // an orbit step of 11 to 26 degrees
+      if (baseline == 0) baseline = r * U(rng, 0.15, 0.35);  // an orbit step of 9 to 20 degrees
       if (max_rot == 0) max_rot = 20;
       break;
     }
