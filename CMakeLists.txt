@@ -87,6 +87,27 @@ add_executable(uafusion
 target_compile_options(uafusion PRIVATE ${UAFUSION_WARNINGS})
 target_link_libraries(uafusion PRIVATE uafusion_core CLI11::CLI11 fmt::fmt)
 
+# The network, fusion and training: LibTorch lives here and only here.
+if(UAFUSION_WITH_TORCH)
+  add_library(uafusion_torch
+    src/uafusion/net/net_config.cc
+    src/uafusion/net/resnet.cc
+    src/uafusion/net/point_encoders.cc
+    src/uafusion/net/pose_net.cc
+    src/uafusion/net/model_io.cc
+    src/uafusion/fusion/bayes_fusion.cc
+    src/uafusion/train/pose_loss.cc
+    src/uafusion/train/cache_batch.cc
+    src/uafusion/train/pose_step.cc
+    src/uafusion/train/trainer.cc
+  )
+  target_compile_options(uafusion_torch PRIVATE ${UAFUSION_WARNINGS})
+  target_link_libraries(uafusion_torch PUBLIC uafusion_core ${TORCH_LIBRARIES})
+  target_compile_definitions(uafusion_torch PUBLIC UAFUSION_WITH_TORCH=1)
+  target_sources(uafusion PRIVATE src/cli/train_command.cc)
+  target_link_libraries(uafusion PRIVATE uafusion_torch)
+endif()
+
 if(UAFUSION_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -15,7 +15,7 @@ trap 'rm -rf "$WORK"' EXIT
 # Runs a command, prints its wall seconds and peak RSS (MiB) as "SECONDS RSS".
 measure() {
   /usr/bin/time -f "%e %M" -o "$WORK/time.txt" "$@" > /dev/null 2>&1
-  awk '{printf "%s %.0f", $1, $2 / 1024}' "$WORK/time.txt"
+  awk '{printf "%s %.0f\n", $1, $2 / 1024}' "$WORK/time.txt"
 }
 rate() { awk -v n="$1" -v s="$2" 'BEGIN { printf "%.2f", n / s }'; }
 

@@ -19,6 +19,9 @@ int main(int argc, char** argv) {
   uafusion::cli::AddEvalCommand(app, &exit_code);
   uafusion::cli::AddSynthCommand(app, &exit_code);
   uafusion::cli::AddPrepareCommand(app, &exit_code);
+#ifdef UAFUSION_WITH_TORCH
+  uafusion::cli::AddTrainCommand(app, &exit_code);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,144 @@
+// uafusion train --train cache.h5 [--val val.h5] --out DIR [--config cfg.json] [overrides]:
+// trains the network on the training cache (train/trainer.h).
+#include <fmt/format.h>
+
+#include <fstream>
+#include <iostream>
+
+#include "commands.h"
+#include "progress_bar.h"
+#include "resource_usage.h"
+#include "uafusion/train/trainer.h"
+
+namespace uafusion::cli {
+
+namespace {
+
+struct TrainArgs {
+  std::string config, train, val, out;
+  std::vector<std::string> net_overrides;
+  std::optional<int> epochs, batch_size, threads, max_train_pairs, stop_after;
+  std::optional<double> lr;
+  std::optional<uint64_t> seed;
+  bool resume = false, quiet = false;
+};
+
+// A config file: {"train": {...TrainOptions fields...}, "net": {...NetConfig fields...}}.
+void ApplyConfigFile(const std::string& path, TrainOptions* o) {
+  std::ifstream in(path);
+  if (!in) throw CommandError("cannot read config " + path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw CommandError(path + ": not JSON (" + e.what() + ")");
+  }
+  try {
+    for (const auto& [k, v] : j.items()) {
+      if (k == "net") {
+        o->net = NetConfigFromJson(v, o->net);
+      } else if (k == "train") {
+        for (const auto& [tk, tv] : v.items()) {
+          if (tk == "epochs") o->epochs = tv;
+          else if (tk == "batch_size") o->batch_size = tv;
+          else if (tk == "lr") o->lr = tv;
+          else if (tk == "lr_final_ratio") o->lr_final_ratio = tv;
+          else if (tk == "weight_decay") o->weight_decay = tv;
+          else if (tk == "rotation_weight") o->rotation_weight = tv;
+          else if (tk == "seed") o->seed = tv;
+          else if (tk == "threads") o->threads = tv;
+          else if (tk == "max_train_pairs") o->max_train_pairs = tv;
+          else throw CommandError(path + ": unknown train field '" + tk + "'");
+        }
+      } else {
+        throw CommandError(path + ": unknown section '" + k + "' (train, net)");
+      }
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw CommandError(path + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(path + ": " + e.what());
+  }
+}
+
+int Run(TrainArgs& a) {
+  TrainOptions o;
+  if (!a.config.empty()) ApplyConfigFile(a.config, &o);
+  o.train_cache = a.train;
+  o.val_cache = a.val;
+  o.out_dir = a.out;
+  if (a.epochs) o.epochs = *a.epochs;
+  if (a.batch_size) o.batch_size = *a.batch_size;
+  if (a.threads) o.threads = *a.threads;
+  if (a.max_train_pairs) o.max_train_pairs = *a.max_train_pairs;
+  if (a.stop_after) o.stop_after_epochs = *a.stop_after;
+  if (a.lr) o.lr = *a.lr;
+  if (a.seed) o.seed = *a.seed;
+  o.resume = a.resume;
+  for (const std::string& kv : a.net_overrides) {
+    const size_t eq = kv.find('=');
+    if (eq == std::string::npos) throw CommandError("--net takes key=value, got '" + kv + "'");
+    nlohmann::json v;
+    try {
+      v = nlohmann::json::parse(kv.substr(eq + 1));
+    } catch (const std::exception&) {
+      v = kv.substr(eq + 1);  // a bare word is a string
+    }
+    try {
+      o.net = NetConfigFromJson({{kv.substr(0, eq), v}}, o.net);
+    } catch (const std::invalid_argument& e) {
+      throw CommandError(std::string("--net ") + kv + ": " + e.what());
+    }
+  }
+  try {
+    o.Check();
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(e.what());
+  }
+  ProgressBar bar(0, "train", !a.quiet);
+  std::string err;
+  int last_epoch = -1;
+  const auto result = Train(
+      o,
+      [&](int epoch, int batch, int batches, double loss) {
+        if (epoch != last_epoch) last_epoch = epoch;
+        bar.Set(size_t(epoch) * batches + batch, size_t(o.epochs) * batches,
+                fmt::format("epoch {}/{} loss {:.4f}", epoch + 1, o.epochs, loss));
+      },
+      &err);
+  bar.Finish();
+  if (!result) throw CommandError(err);
+  for (const EpochResult& e : result->epochs)
+    std::cout << fmt::format("epoch {:3d}  train {:.4f}  val {:.4f}  t_f {:.2f}  R_f {:.2f}{}\n",
+                             e.epoch, e.train_loss, e.val_loss, e.val_err_t_f, e.val_err_R_f,
+                             e.best ? "  best" : "");
+  std::cout << fmt::format("best epoch {} (val loss {:.4f}); model {}; peak RSS {:.0f} MiB\n",
+                           result->best_epoch, result->best_val_loss, result->model_path,
+                           PeakRssMiB());
+  return 0;
+}
+
+}  // namespace
+
+void AddTrainCommand(CLI::App& app, int* exit_code) {
+  auto a = std::make_shared<TrainArgs>();
+  CLI::App* sub = app.add_subcommand("train", "Train the network on a training cache");
+  sub->add_option("--train", a->train, "Training cache (uafusion prepare)")->required();
+  sub->add_option("--val", a->val, "Validation cache (held-out scenes)");
+  sub->add_option("--out", a->out, "Output folder: model.pt, checkpoint.pt, log.jsonl")
+      ->required();
+  sub->add_option("--config", a->config, "JSON config: {\"train\": {...}, \"net\": {...}}");
+  sub->add_option("--net", a->net_overrides, "Network config override key=value (repeatable)");
+  sub->add_option("--epochs", a->epochs, "Epochs");
+  sub->add_option("--batch-size", a->batch_size, "Pairs per step");
+  sub->add_option("--lr", a->lr, "Initial learning rate");
+  sub->add_option("--seed", a->seed, "Seed");
+  sub->add_option("--threads", a->threads, "LibTorch threads");
+  sub->add_option("--max-train-pairs", a->max_train_pairs, "Use the first N pairs only");
+  sub->add_option("--stop-after", a->stop_after, "Stop after N epochs of this run");
+  sub->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt");
+  sub->add_flag("--quiet", a->quiet, "No progress bar");
+  sub->callback([a, exit_code] { *exit_code = Run(*a); });
+}
+
+}  // namespace uafusion::cli

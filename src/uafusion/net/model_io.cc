@@ -1,0 +1,60 @@
+#include "uafusion/net/model_io.h"
+
+#include <filesystem>
+
+namespace uafusion {
+
+bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {
+  const std::string tmp = path + ".tmp";
+  try {
+    torch::serialize::OutputArchive archive;
+    net->save(archive);
+    archive.write("uafusion_config", c10::IValue(ToJson(net->config()).dump()));
+    archive.save_to(tmp);
+  } catch (const std::exception& e) {
+    *error = path + ": cannot write the model (" + std::string(e.what()).substr(0, 200) + ")";
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) *error = path + ": cannot write the model (" + ec.message() + ")";
+  return !ec;
+}
+
+std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
+  if (!std::filesystem::exists(path)) {
+    *error = "model file not found: " + path;
+    return std::nullopt;
+  }
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const std::exception&) {
+    *error = path + ": not a LibTorch archive (is it a uafusion model?)";
+    return std::nullopt;
+  }
+  c10::IValue config_value;
+  if (!archive.try_read("uafusion_config", config_value) || !config_value.isString()) {
+    *error = path + ": no uafusion_config in the archive (not a uafusion model)";
+    return std::nullopt;
+  }
+  NetConfig config;
+  try {
+    config = NetConfigFromJson(nlohmann::json::parse(config_value.toStringRef()));
+  } catch (const std::exception& e) {
+    *error = path + ": " + e.what();
+    return std::nullopt;
+  }
+  PoseNet net(config);
+  try {
+    net->load(archive);
+  } catch (const std::exception& e) {
+    *error = path + ": parameters do not fit the model's config (" +
+             std::string(e.what()).substr(0, 160) + ")";
+    return std::nullopt;
+  }
+  net->eval();
+  return net;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,132 @@
+#include "uafusion/net/net_config.h"
+
+#include <stdexcept>
+
+namespace uafusion {
+
+std::string ToString(PointEncoder v) {
+  switch (v) {
+    case PointEncoder::kAttentionGnn:
+      return "attention_gnn";
+    case PointEncoder::kMeanGnn:
+      return "mean_gnn";
+    case PointEncoder::kPointNet:
+      return "pointnet";
+    case PointEncoder::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+std::string ToString(UncertaintyMode v) {
+  switch (v) {
+    case UncertaintyMode::kFused:
+      return "fused";
+    case UncertaintyMode::kAleatoric:
+      return "aleatoric";
+    case UncertaintyMode::kMedian:
+      return "median";
+    case UncertaintyMode::kNone:
+      return "none";
+  }
+  return "?";
+}
+
+std::string ToString(TranslationOutput v) {
+  return v == TranslationOutput::kVector ? "vector" : "angles";
+}
+
+namespace {
+
+template <typename E>
+E EnumFrom(const std::string& field, const std::string& s, std::initializer_list<E> all) {
+  std::string names;
+  for (E e : all) {
+    if (ToString(e) == s) return e;
+    names += (names.empty() ? "" : ", ") + ToString(e);
+  }
+  throw std::invalid_argument("config field " + field + ": '" + s + "' is not one of " + names);
+}
+
+}  // namespace
+
+void NetConfig::Check() const {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(std::string("NetConfig: ") + what);
+  };
+  need(version == kNetConfigVersion, "version differs from this build's");
+  need(image_width >= 32 && image_height >= 32, "image_width/height >= 32");
+  need(resnet_depth == 18 || resnet_depth == 34, "resnet_depth is 18 or 34");
+  need(resnet_width >= 4 && resnet_width <= 128, "resnet_width in [4, 128]");
+  need(gnn_dim >= 8 && gnn_dim <= 1024, "gnn_dim in [8, 1024]");
+  need(gnn_layers >= 1 && gnn_layers <= 12, "gnn_layers in [1, 12]");
+  need(max_points >= 8, "max_points >= 8");
+  need(head_hidden >= 8, "head_hidden >= 8");
+  need(use_resnet || point_encoder != PointEncoder::kNone, "the network needs an image or a point "
+                                                           "branch");
+  for (double s : image_std) need(s > 0, "image_std > 0");
+}
+
+nlohmann::json ToJson(const NetConfig& c) {
+  return {{"version", c.version},
+          {"image_width", c.image_width},
+          {"image_height", c.image_height},
+          {"use_resnet", c.use_resnet},
+          {"resnet_depth", c.resnet_depth},
+          {"resnet_width", c.resnet_width},
+          {"point_encoder", ToString(c.point_encoder)},
+          {"gnn_dim", c.gnn_dim},
+          {"gnn_layers", c.gnn_layers},
+          {"inlier_input", c.inlier_input},
+          {"max_points", c.max_points},
+          {"head_hidden", c.head_hidden},
+          {"uncertainty", ToString(c.uncertainty)},
+          {"translation", ToString(c.translation)},
+          {"median_log_lambda", c.median_log_lambda},
+          {"image_mean", c.image_mean},
+          {"image_std", c.image_std}};
+}
+
+NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
+  if (!j.is_object()) throw std::invalid_argument("network config must be a JSON object");
+  NetConfig c = base;
+  for (const auto& [key, value] : j.items()) {
+    try {
+      if (key == "version") c.version = value.get<int>();
+      else if (key == "image_width") c.image_width = value.get<int>();
+      else if (key == "image_height") c.image_height = value.get<int>();
+      else if (key == "use_resnet") c.use_resnet = value.get<bool>();
+      else if (key == "resnet_depth") c.resnet_depth = value.get<int>();
+      else if (key == "resnet_width") c.resnet_width = value.get<int>();
+      else if (key == "point_encoder")
+        c.point_encoder = EnumFrom(key, value.get<std::string>(),
+                                   {PointEncoder::kAttentionGnn, PointEncoder::kMeanGnn,
+                                    PointEncoder::kPointNet, PointEncoder::kNone});
+      else if (key == "gnn_dim") c.gnn_dim = value.get<int>();
+      else if (key == "gnn_layers") c.gnn_layers = value.get<int>();
+      else if (key == "inlier_input") c.inlier_input = value.get<bool>();
+      else if (key == "max_points") c.max_points = value.get<int>();
+      else if (key == "head_hidden") c.head_hidden = value.get<int>();
+      else if (key == "uncertainty")
+        c.uncertainty = EnumFrom(key, value.get<std::string>(),
+                                 {UncertaintyMode::kFused, UncertaintyMode::kAleatoric,
+                                  UncertaintyMode::kMedian, UncertaintyMode::kNone});
+      else if (key == "translation")
+        c.translation = EnumFrom(key, value.get<std::string>(),
+                                 {TranslationOutput::kVector, TranslationOutput::kAngles});
+      else if (key == "median_log_lambda") c.median_log_lambda = value.get<std::array<double, 5>>();
+      else if (key == "image_mean") c.image_mean = value.get<std::array<double, 3>>();
+      else if (key == "image_std") c.image_std = value.get<std::array<double, 3>>();
+      else throw std::invalid_argument("unknown network config field '" + key + "'");
+    } catch (const nlohmann::json::exception& e) {
+      throw std::invalid_argument("network config field '" + key + "': " + e.what());
+    }
+  }
+  if (c.version != kNetConfigVersion)
+    throw std::invalid_argument("network config version " + std::to_string(c.version) +
+                                ", this build reads version " + std::to_string(kNetConfigVersion));
+  c.Check();
+  return c;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,64 @@
+// The network's configuration: architecture, input sizes and the Table 3 ablation switches. Plain
+// data (no LibTorch), so it travels as JSON inside every model file and checkpoint, and a model
+// loads with no other file.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace uafusion {
+
+// Bumped when a model file's layout changes; a file of another version is refused with a message.
+inline constexpr int kNetConfigVersion = 1;
+
+enum class PointEncoder {
+  kAttentionGnn,  // the paper's self-attention GNN (Eq. 6-7)
+  kMeanGnn,       // ablation "w/o Attention": messages are the plain mean of the values
+  kPointNet,      // ablation "PointNet": shared MLP + max pooling
+  kNone,          // ablation "w/o GNN"
+};
+enum class UncertaintyMode {
+  kFused,      // ours: learned lambda_d, loss on the fused pose (Eq. 10)
+  kAleatoric,  // ablation: Gaussian NLL on the DNN alone, fused only at inference
+  kMedian,     // ablation: lambda_d fixed to the training set's median lambda_g, loss on the fusion
+  kNone,       // ablation "w/o Uncertainty": regression of the DNN pose, no fusion
+};
+enum class TranslationOutput {
+  kVector,  // predict (tx, ty, tz), normalize, convert to (alpha, beta): continuous
+  kAngles,  // ablation "Discontinuity": predict (alpha, beta) directly
+};
+
+std::string ToString(PointEncoder v);
+std::string ToString(UncertaintyMode v);
+std::string ToString(TranslationOutput v);
+
+struct NetConfig {
+  int version = kNetConfigVersion;
+  int image_width = 128;   // network input width (the paper: 256)
+  int image_height = 96;   // network input height (the paper: 192)
+  bool use_resnet = true;  // false: ablation "w/o ResNet"
+  int resnet_depth = 18;   // 18 or 34 (BasicBlock stages 2-2-2-2 or 3-4-6-3)
+  int resnet_width = 16;   // channels of the first stage (64 in the standard ResNet)
+  PointEncoder point_encoder = PointEncoder::kAttentionGnn;
+  int gnn_dim = 128;         // feature size d of the GNN (the paper: 128)
+  int gnn_layers = 4;        // message-passing layers (the paper: 4)
+  bool inlier_input = true;  // add the geometric inlier flag to each correspondence (n x 5)
+  int max_points = 256;      // correspondences per pair fed to the GNN (a subset when more)
+  int head_hidden = 256;     // hidden width of the pose and uncertainty MLPs
+  UncertaintyMode uncertainty = UncertaintyMode::kFused;
+  TranslationOutput translation = TranslationOutput::kVector;
+  std::array<double, 5> median_log_lambda{};  // kMedian: log of the training set's median lambda_g
+  std::array<double, 3> image_mean{0.45, 0.45, 0.45};  // RGB in [0, 1], subtracted
+  std::array<double, 3> image_std{0.25, 0.25, 0.25};   // and divided by
+
+  int point_channels() const { return inlier_input ? 5 : 4; }
+  void Check() const;  // throws std::invalid_argument
+};
+
+nlohmann::json ToJson(const NetConfig& c);
+// Throws std::invalid_argument naming the field on a bad or missing value, and on a version other
+// than kNetConfigVersion. Fields absent from j keep `base`'s values (config files override).
+NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base = NetConfig());
+
+}  // namespace uafusion

@@ -1,0 +1,50 @@
+// The "new" half (the paper's Fig. 3): a ResNet over the stacked images and a correspondence
+// encoder, their features concatenated into two MLP branches. The pose branch predicts
+// (tx, ty, tz), normalized to the unit t and turned into (alpha, beta) with the conventions of
+// geometry/pose_parameterization.h, plus (yaw, pitch, roll); the uncertainty branch predicts the
+// five log inverse variances, so that its range can meet the geometric ones (many decades).
+#pragma once
+
+#include <torch/torch.h>
+
+#include "uafusion/net/net_config.h"
+#include "uafusion/net/point_encoders.h"
+#include "uafusion/net/resnet.h"
+
+namespace uafusion {
+
+struct PoseNetInput {
+  torch::Tensor images;  // [B, 6, H, W] float, normalized by the config's mean and std
+  torch::Tensor points;  // [B, N, C] float: K-normalized x0 y0 x1 y1 (and the inlier flag)
+  torch::Tensor mask;    // [B, N] bool, true for a real correspondence
+};
+
+struct PoseNetOutput {
+  torch::Tensor theta;       // [B, 5] (alpha, beta, yaw, pitch, roll), radians
+  torch::Tensor log_lambda;  // [B, 5] log inverse variances, log(1/rad^2)
+  torch::Tensor t;           // [B, 3] unit translation (from the vector, or from the angles)
+  torch::Tensor attention;   // [B, N, N] of the last GNN layer, when asked for
+};
+
+class PoseNetImpl : public torch::nn::Module {
+ public:
+  explicit PoseNetImpl(const NetConfig& config);
+  PoseNetOutput forward(const PoseNetInput& input, bool want_attention = false);
+  const NetConfig& config() const { return config_; }
+
+ private:
+  NetConfig config_;
+  ResNet resnet_{nullptr};
+  AttentionGnn gnn_{nullptr};
+  PointNet pointnet_{nullptr};
+  torch::nn::Sequential pose_head_{nullptr}, uncertainty_head_{nullptr};
+};
+TORCH_MODULE(PoseNet);
+
+// (alpha, beta) of unit vectors t [.., 3], differentiable: alpha = atan2(|(ty, tz)|, tx),
+// beta = atan2(tz, ty) (the square root is guarded so the gradient stays finite at the poles).
+torch::Tensor AlphaBetaFromUnitT(const torch::Tensor& t);
+// The unit vector of (alpha, beta) [.., 2]: (cos a, sin a cos b, sin a sin b).
+torch::Tensor UnitTFromAlphaBeta(const torch::Tensor& alpha_beta);
+
+}  // namespace uafusion

@@ -1,0 +1,39 @@
+#include "uafusion/train/pose_step.h"
+
+#include "uafusion/train/pose_loss.h"
+
+namespace uafusion {
+
+PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_attention) {
+  const NetConfig& c = net->config();
+  PoseStep s;
+  s.net = net->forward(b.input, want_attention);
+  if (c.uncertainty == UncertaintyMode::kMedian) {
+    const auto& m = c.median_log_lambda;
+    s.net.log_lambda =
+        torch::tensor({m[0], m[1], m[2], m[3], m[4]}, torch::kFloat32).expand_as(s.net.theta);
+  }
+  switch (c.uncertainty) {
+    case UncertaintyMode::kFused:
+    case UncertaintyMode::kMedian:
+      s.fused = FusePose(b.theta_g, b.log_lambda_g, s.net.theta, s.net.log_lambda);
+      s.theta_output = s.fused.theta;
+      s.loss = PoseLoss(s.fused.theta, b.theta_gt, w);
+      break;
+    case UncertaintyMode::kAleatoric:
+      // Trained on the network alone; fused with geometry only at inference.
+      s.fused = FusePose(b.theta_g, b.log_lambda_g, s.net.theta.detach(),
+                         s.net.log_lambda.detach());
+      s.theta_output = s.fused.theta;
+      s.loss = GaussianNll(s.net.theta, s.net.log_lambda, b.theta_gt);
+      break;
+    case UncertaintyMode::kNone:
+      s.fused = FusedPose{s.net.theta, s.net.log_lambda, torch::zeros_like(s.net.theta)};
+      s.theta_output = s.net.theta;
+      s.loss = PoseLoss(s.net.theta, b.theta_gt, w);
+      break;
+  }
+  return s;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,77 @@
+// `uafusion train`: Adam with a cosine learning-rate schedule on the training cache, streamed a
+// batch at a time; validation each epoch, the best epoch's model kept; checkpoints written
+// atomically at each epoch's end, from which --resume continues exactly (each epoch's order and
+// point subsets are pure functions of the seed and the epoch, and nothing else draws randomness).
+#pragma once
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uafusion/net/net_config.h"
+#include "uafusion/net/pose_net.h"
+
+namespace uafusion {
+
+struct TrainOptions {
+  std::string train_cache;        // from uafusion prepare
+  std::string val_cache;          // held-out pairs (by scene); empty: no validation
+  std::string out_dir;            // checkpoint.pt, model.pt (the best epoch), log.jsonl
+  NetConfig net;                  // architecture and ablation switches
+  int epochs = 20;                // passes over the training cache
+  int batch_size = 16;            // pairs per optimizer step (the global batch)
+  double lr = 1e-3;               // Adam's initial learning rate
+  double lr_final_ratio = 0.05;   // the cosine schedule ends at lr * this
+  double weight_decay = 0.0;      // Adam's L2 penalty
+  double rotation_weight = 1.0;   // w in Eq. 10
+  uint64_t seed = 0;              // initial weights, shuffling, point subsets
+  int threads = 2;                // LibTorch intra-op threads
+  int max_train_pairs = 0;        // use only the first this many cache rows (0: all)
+  int stop_after_epochs = 0;      // stop (as if killed) after this many epochs of this run (0: no)
+  bool resume = false;            // continue from out_dir/checkpoint.pt
+
+  void Check() const;  // throws std::invalid_argument
+};
+
+struct EpochResult {
+  int epoch = 0;
+  double lr = 0.0;
+  double train_loss = 0.0;
+  double val_loss = 0.0;                               // NaN without validation
+  double val_err_t_g = 0, val_err_t_d = 0, val_err_t_f = 0;  // mean translation errors, degrees
+  double val_err_R_g = 0, val_err_R_d = 0, val_err_R_f = 0;  // mean rotation errors, degrees
+  double seconds = 0.0;
+  double pairs_per_second = 0.0;
+  bool best = false;
+  nlohmann::json ToJson() const;
+};
+
+struct TrainResult {
+  std::vector<EpochResult> epochs;  // this run's and, after --resume, the earlier ones
+  int best_epoch = -1;
+  double best_val_loss = 0.0;
+  std::string model_path;
+};
+
+// Data-parallel hooks (train/distributed.h): this process's rank among world_size, and a sum
+// over processes of the gradients and of a few scalars. world_size 1 needs none.
+struct ParallelContext {
+  int rank = 0;
+  int world_size = 1;
+  std::function<void(std::vector<torch::Tensor>&)> all_reduce_sum;
+};
+
+// progress(epoch, batch, batches, running loss) after each step.
+using TrainProgress = std::function<void(int, int, int, double)>;
+
+// nullopt with *error on unreadable caches, a checkpoint that does not match, or a write failure.
+std::optional<TrainResult> Train(const TrainOptions& options, const TrainProgress& progress,
+                                 std::string* error, const ParallelContext& parallel = {});
+
+// The ablation "Median Uncertainty": log of the median lambda_g of the successful pairs.
+std::optional<std::array<double, 5>> MedianLogLambda(const std::string& cache, int max_pairs,
+                                                      std::string* error);
+
+}  // namespace uafusion
