@@ -39,3 +39,15 @@ target_link_libraries(demon_h5_test PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBLZ4
 add_dependencies(cli_test uafusion)
 target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion>"
                                             UAFUSION_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# The network, fusion and training tests, when LibTorch is there.
+if(UAFUSION_WITH_TORCH)
+  foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test)
+    get_filename_component(name ${t} NAME)
+    add_executable(${name} ${t}.cc)
+    target_compile_options(${name} PRIVATE ${UAFUSION_WARNINGS})
+    target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${name} PRIVATE uafusion_torch GTest::gtest_main)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+  endforeach()
+endif()

@@ -1,6 +1,7 @@
 #include "uafusion/net/model_io.h"
 
 #include <filesystem>
+#include <map>
 
 namespace uafusion {
 
@@ -46,6 +47,10 @@ std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
     return std::nullopt;
   }
   PoseNet net(config);
+  // Module::load resizes tensors to whatever the archive holds, so the shapes are checked here.
+  std::map<std::string, std::vector<int64_t>> shapes;
+  for (const auto& p : net->named_parameters()) shapes[p.key()] = p.value().sizes().vec();
+  for (const auto& b : net->named_buffers()) shapes[b.key()] = b.value().sizes().vec();
   try {
     net->load(archive);
   } catch (const std::exception& e) {
@@ -53,6 +58,11 @@ std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
              std::string(e.what()).substr(0, 160) + ")";
     return std::nullopt;
   }
+  for (const auto& p : net->named_parameters())
+    if (p.value().sizes().vec() != shapes[p.key()]) {
+      *error = path + ": parameters do not fit the model's config (" + p.key() + ")";
+      return std::nullopt;
+    }
   net->eval();
   return net;
 }

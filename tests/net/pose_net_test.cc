@@ -1,0 +1,122 @@
+#include "uafusion/net/pose_net.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "torch_util.h"
+#include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/net/model_io.h"
+
+namespace uafusion {
+namespace {
+
+PoseNetInput RandomInput(int B, int N, const NetConfig& c, int seed) {
+  torch::manual_seed(seed);
+  PoseNetInput in;
+  in.images = torch::randn({B, 6, c.image_height, c.image_width});
+  in.points = torch::randn({B, N, c.point_channels()});
+  in.mask = torch::ones({B, N}, torch::kBool);
+  return in;
+}
+
+TEST(PoseNet, PaddingLeavesTheOutputsUnchanged) {
+  for (PointEncoder enc :
+       {PointEncoder::kAttentionGnn, PointEncoder::kMeanGnn, PointEncoder::kPointNet}) {
+    NetConfig c = testing::TinyNet();
+    c.point_encoder = enc;
+    torch::manual_seed(1);
+    PoseNet net(c);
+    net->eval();
+    torch::NoGradGuard no_grad;
+    const PoseNetInput alone = RandomInput(1, 10, c, 2);
+    // The same pair padded to 30 beside a pair with 30 real correspondences.
+    PoseNetInput batch = RandomInput(2, 30, c, 3);
+    batch.images[0] = alone.images[0];
+    batch.points[0].slice(0, 0, 10) = alone.points[0];
+    batch.points[0].slice(0, 10, 30) = 1e3;  // garbage in the padding
+    batch.mask[0].slice(0, 10, 30) = false;
+    const PoseNetOutput a = net->forward(alone), b = net->forward(batch);
+    EXPECT_TRUE(torch::allclose(a.theta[0], b.theta[0], 1e-4, 1e-5)) << ToString(enc);
+    EXPECT_TRUE(torch::allclose(a.log_lambda[0], b.log_lambda[0], 1e-4, 1e-5)) << ToString(enc);
+    EXPECT_EQ(b.theta.sizes(), (std::vector<int64_t>{2, 5}));
+  }
+}
+
+TEST(PoseNet, NoCorrespondencesIsFinite) {
+  const NetConfig c = testing::TinyNet();
+  PoseNet net(c);
+  torch::NoGradGuard no_grad;
+  PoseNetInput in = RandomInput(2, 8, c, 4);
+  in.mask[1] = false;  // one pair with none, in a batch
+  EXPECT_TRUE(torch::isfinite(net->forward(in).theta).all().item<bool>());
+  PoseNetInput empty = RandomInput(2, 0, c, 5);  // a batch with none at all
+  const PoseNetOutput o = net->forward(empty);
+  EXPECT_TRUE(torch::isfinite(o.theta).all().item<bool>());
+  EXPECT_TRUE(torch::isfinite(o.log_lambda).all().item<bool>());
+}
+
+TEST(PoseNet, TranslationAnglesFollowTheConventions) {
+  torch::manual_seed(6);
+  const torch::Tensor t = torch::nn::functional::normalize(
+      torch::randn({50, 3}, torch::kFloat64), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const torch::Tensor ab = AlphaBetaFromUnitT(t);
+  for (int i = 0; i < 50; ++i) {
+    const TranslationAngles ref = TranslationAnglesFromVector(
+        {t[i][0].item<double>(), t[i][1].item<double>(), t[i][2].item<double>()});
+    EXPECT_NEAR(ab[i][0].item<double>(), ref.alpha, 1e-6);
+    EXPECT_NEAR(std::remainder(ab[i][1].item<double>() - ref.beta, 2 * M_PI), 0.0, 1e-6);
+  }
+  EXPECT_TRUE(torch::allclose(UnitTFromAlphaBeta(ab), t, 1e-6, 1e-6));
+}
+
+TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("uafusion_model_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  NetConfig c = testing::TinyNet();
+  c.uncertainty = UncertaintyMode::kMedian;
+  c.median_log_lambda = {1, 2, 3, 4, 5};
+  torch::manual_seed(7);
+  PoseNet net(c);
+  net->eval();
+  std::string err;
+  ASSERT_TRUE(SaveModel(net, (dir / "m.pt").string(), &err)) << err;
+  auto loaded = LoadModel((dir / "m.pt").string(), &err);
+  ASSERT_TRUE(loaded) << err;
+  EXPECT_EQ(ToJson((*loaded)->config()), ToJson(c));
+  torch::NoGradGuard no_grad;
+  const PoseNetInput in = RandomInput(3, 12, c, 8);
+  EXPECT_TRUE(torch::equal(net->forward(in).theta, (*loaded)->forward(in).theta));
+
+  EXPECT_FALSE(LoadModel((dir / "none.pt").string(), &err));
+  EXPECT_NE(err.find("model file not found"), std::string::npos) << err;
+  std::ofstream(dir / "junk.pt") << "junk";
+  EXPECT_FALSE(LoadModel((dir / "junk.pt").string(), &err));
+  EXPECT_NE(err.find("not a LibTorch archive"), std::string::npos) << err;
+  {  // A model written by a build with another config version.
+    torch::serialize::OutputArchive archive;
+    net->save(archive);
+    nlohmann::json j = ToJson(c);
+    j["version"] = kNetConfigVersion + 1;
+    archive.write("uafusion_config", c10::IValue(j.dump()));
+    archive.save_to((dir / "v2.pt").string());
+  }
+  EXPECT_FALSE(LoadModel((dir / "v2.pt").string(), &err));
+  EXPECT_NE(err.find("this build reads version"), std::string::npos) << err;
+  {  // Parameters of a different architecture under a valid config.
+    NetConfig other = c;
+    other.gnn_dim = 8;
+    PoseNet small(other);
+    torch::serialize::OutputArchive archive;
+    small->save(archive);
+    archive.write("uafusion_config", c10::IValue(ToJson(c).dump()));
+    archive.save_to((dir / "mismatch.pt").string());
+  }
+  EXPECT_FALSE(LoadModel((dir / "mismatch.pt").string(), &err));
+  EXPECT_NE(err.find("do not fit"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace uafusion
