@@ -78,11 +78,13 @@ target_link_libraries(uafusion_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::c
 add_executable(uafusion
   src/cli/main.cc
   src/cli/geometric_command.cc
+  src/cli/pose_command.cc
   src/cli/eval_command.cc
   src/cli/synth_command.cc
   src/cli/prepare_command.cc
   src/cli/progress_bar.cc
   src/cli/pipeline_flags.cc
+  src/cli/network_flags.cc
 )
 target_compile_options(uafusion PRIVATE ${UAFUSION_WARNINGS})
 target_link_libraries(uafusion PRIVATE uafusion_core CLI11::CLI11 fmt::fmt)
@@ -100,10 +102,13 @@ if(UAFUSION_WITH_TORCH)
     src/uafusion/train/cache_batch.cc
     src/uafusion/train/pose_step.cc
     src/uafusion/train/trainer.cc
+    src/uafusion/train/distributed.cc
+    src/uafusion/train/inference.cc
   )
   target_compile_options(uafusion_torch PRIVATE ${UAFUSION_WARNINGS})
-  target_link_libraries(uafusion_torch PUBLIC uafusion_core ${TORCH_LIBRARIES})
-  target_compile_definitions(uafusion_torch PUBLIC UAFUSION_WITH_TORCH=1)
+  find_package(Gloo REQUIRED)  # libgloo-dev: the headers ProcessGroupGloo.hpp includes
+  target_link_libraries(uafusion_torch PUBLIC uafusion_core ${TORCH_LIBRARIES} PRIVATE gloo)
+  target_compile_definitions(uafusion_torch PUBLIC UAFUSION_WITH_TORCH=1 PRIVATE USE_C10D_GLOO)
   target_sources(uafusion PRIVATE src/cli/train_command.cc)
   target_link_libraries(uafusion PRIVATE uafusion_torch)
 endif()

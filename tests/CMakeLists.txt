@@ -42,7 +42,7 @@ target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion
 
 # The network, fusion and training tests, when LibTorch is there.
 if(UAFUSION_WITH_TORCH)
-  foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test)
+  foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test train/distributed_test)
     get_filename_component(name ${t} NAME)
     add_executable(${name} ${t}.cc)
     target_compile_options(${name} PRIVATE ${UAFUSION_WARNINGS})
@@ -50,4 +50,10 @@ if(UAFUSION_WITH_TORCH)
     target_link_libraries(${name} PRIVATE uafusion_torch GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
   endforeach()
+  add_dependencies(distributed_test uafusion)
+  if(EXISTS "${PROJECT_SOURCE_DIR}/models/uafusion_default.pt")
+    target_compile_definitions(cli_test PRIVATE
+      UAFUSION_SHIPPED_MODEL="${PROJECT_SOURCE_DIR}/models/uafusion_default.pt")
+  endif()
+  target_compile_definitions(distributed_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion>")
 endif()

@@ -16,6 +16,8 @@
 #include "uafusion/io/pair_images.h"
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
+#include "network_flags.h"
+#include "uafusion/data/prepare_cache.h"
 
 namespace uafusion::cli {
 
@@ -23,19 +25,29 @@ namespace {
 
 struct EvalArgs {
   std::string pairs, dataset, method = "geometric", out, summary;
-  std::string group_by, metadata, report_md, report_csv;
+  std::string group_by, metadata, report_md, report_csv, model;
   int max_pairs = 0;
   bool quiet = false;
   ImagePairOptions options;
   PipelineFlags flags;
 };
 
+#ifdef UAFUSION_WITH_TORCH
+constexpr const char* kMethods = "geometric, opencv, dnn, fused";
+#else
+constexpr const char* kMethods = "geometric, opencv (built without LibTorch: no dnn, fused)";
+#endif
+
 std::vector<std::string> SplitMethods(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
   for (std::string m; std::getline(ss, m, ',');) {
-    if (m != "geometric" && m != "opencv")
-      throw CommandError("unknown --method '" + m + "' (this build has: geometric, opencv)");
+    bool known = m == "geometric" || m == "opencv";
+#ifdef UAFUSION_WITH_TORCH
+    known |= m == "dnn" || m == "fused";
+#endif
+    if (!known)
+      throw CommandError("unknown --method '" + m + "' (this build has: " + kMethods + ")");
     out.push_back(m);
   }
   if (out.empty()) throw CommandError("--method is empty");
@@ -122,6 +134,12 @@ int Run(EvalArgs& a) {
     metadata = ReadMetadata(a.metadata);
   }
   std::vector<GroupedResult> grouped;
+  const bool want_net = std::count(methods.begin(), methods.end(), "dnn") +
+                            std::count(methods.begin(), methods.end(), "fused") > 0;
+#ifdef UAFUSION_WITH_TORCH
+  std::optional<PoseNet> net;
+  if (want_net) net = LoadNetworkOrThrow(a.model);
+#endif
 
   std::ofstream out;
   if (!a.out.empty()) {
@@ -145,10 +163,38 @@ int Run(EvalArgs& a) {
     } else {
       const ImagePairResult r =
           SolveImagePair(*img0, *img1, p.camera0, p.camera1, a.options, nullptr, p.rot0, p.rot1);
+      nlohmann::json net_fields;
+      std::optional<RelativePose> pose_d, pose_f;
+#ifdef UAFUSION_WITH_TORCH
+      if (want_net) {
+        const NetConfig& c = (*net)->config();
+        const CachedPair cp = CachedPairFromSolution(p, p.line, *img0, *img1, r, c.image_width,
+                                                     c.image_height);
+        const NetworkEstimate ne = EstimateWithNetwork(*net, cp);
+        net_fields = NetworkEstimateToJson(r.geometric, ne);
+        pose_d = PoseFromTheta(ne.theta_d);
+        pose_f = PoseFromTheta(ne.theta_f);
+        net_fields["timings_ms"] = {{"match", r.match_ms},
+                                    {"geometric", r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms},
+                                    {"network", ne.ms}};
+        net_fields["time_ms"] = r.match_ms + r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms + ne.ms;
+        const PoseErrors eg = r.geometric.ok() ? ComputePoseErrors(r.geometric.pose, gt) : PoseErrors{};
+        const PoseErrors ed = ComputePoseErrors(*pose_d, gt), ef = ComputePoseErrors(*pose_f, gt);
+        net_fields["err_R_g"] = JsonNumber(eg.rot_deg);
+        net_fields["err_t_g"] = JsonNumber(eg.trans_deg);
+        net_fields["err_R_d"] = JsonNumber(ed.rot_deg);
+        net_fields["err_t_d"] = JsonNumber(ed.trans_deg);
+        net_fields["err_R_f"] = JsonNumber(ef.rot_deg);
+        net_fields["err_t_f"] = JsonNumber(ef.trans_deg);
+      }
+#endif
       for (const auto& m : methods) {
         nlohmann::json& j = lines[m];
         j["keypoints"] = {r.num_keypoints0, r.num_keypoints1};
-        if (m == "geometric") {
+        if (m == "dnn" || m == "fused") {
+          j.update(net_fields);
+          est[m] = m == "dnn" ? pose_d : pose_f;
+        } else if (m == "geometric") {
           j.update(GeometricResultToJson(r.geometric));
           j["timings_ms"]["match"] = r.match_ms;
           j["time_ms"] = j["time_ms"].get<double>() + r.match_ms;
@@ -249,8 +295,11 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "scannet-banet:LIST,root=DIR, options after commas "
                   "(see io/dataset_readers.h)");
   sub->add_option("--method", args->method,
-                  "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose)")
+                  "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose), dnn (the "
+      "network alone), fused (network + geometry)")
       ->capture_default_str();
+  sub->add_option("--model", args->model,
+                  "Model for --method dnn,fused (default: " + DefaultModelPath() + ")");
   sub->add_option("--out", args->out, "Write one JSON line per pair and method");
   sub->add_option("--summary", args->summary, "Write the summary as JSON");
   sub->add_option("--max-pairs", args->max_pairs, "Evaluate at most this many pairs (0: all)");

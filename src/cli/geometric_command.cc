@@ -20,14 +20,6 @@ struct GeometricArgs {
   PipelineFlags flags;
 };
 
-Camera ParseCamera(const std::string& text, const std::string& flag) {
-  const auto c = Camera::Parse(text);
-  if (!c) throw CommandError(flag + " must be fx,fy,cx,cy (got '" + text + "')");
-  if (!c->IsValid())
-    throw CommandError(flag + " needs positive, finite focal lengths (got '" + text + "')");
-  return *c;
-}
-
 void PrintText(const ImagePairResult& r) {
   const GeometricPoseResult& g = r.geometric;
   const auto& u = g.uncertainty;
@@ -62,8 +54,8 @@ void PrintText(const ImagePairResult& r) {
 
 int Run(GeometricArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
-  const Camera c0 = ParseCamera(a.k0, "--K0");
-  const Camera c1 = a.k1.empty() ? c0 : ParseCamera(a.k1, "--K1");
+  const Camera c0 = ParseCameraFlag(a.k0, "--K0");
+  const Camera c1 = a.k1.empty() ? c0 : ParseCameraFlag(a.k1, "--K1");
   std::string err;
   const auto img0 = ReadImage(a.image0, &err);
   if (!img0) throw CommandError(err);

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "uafusion 0.1.0");
   int exit_code = 0;
+  uafusion::cli::AddPoseCommand(app, &exit_code);
   uafusion::cli::AddGeometricCommand(app, &exit_code);
   uafusion::cli::AddEvalCommand(app, &exit_code);
   uafusion::cli::AddSynthCommand(app, &exit_code);
@@ -24,8 +25,16 @@ int main(int argc, char** argv) {
 #endif
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, like every other error.
+    std::fprintf(stderr, "uafusion: error: %s (see --help)\n", e.what());
+    return e.get_exit_code();
   } catch (const uafusion::cli::CommandError& e) {
     std::fprintf(stderr, "uafusion: error: %s\n", e.what());
     return 1;

@@ -1,6 +1,16 @@
 #include "pipeline_flags.h"
 
+#include "commands.h"
+
 namespace uafusion::cli {
+
+Camera ParseCameraFlag(const std::string& text, const std::string& flag) {
+  const auto c = Camera::Parse(text);
+  if (!c) throw CommandError(flag + " must be fx,fy,cx,cy (got '" + text + "')");
+  if (!c->IsValid())
+    throw CommandError(flag + " needs positive, finite focal lengths (got '" + text + "')");
+  return *c;
+}
 
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_option("--max-side", o->max_side, "Resize so the longer side is at most this (0: never)")

@@ -15,6 +15,9 @@ struct PipelineFlags {
   bool unscaled = false;
 };
 
+// fx,fy,cx,cy; throws CommandError naming the flag.
+Camera ParseCameraFlag(const std::string& text, const std::string& flag);
+
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* options, PipelineFlags* flags);
 // Turns the string flags into enums; throws CLI::ValidationError on an unknown name.
 void ResolvePipelineFlags(const PipelineFlags& flags, ImagePairOptions* options);

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "progress_bar.h"
 #include "resource_usage.h"
+#include "uafusion/train/distributed.h"
 #include "uafusion/train/trainer.h"
 
 namespace uafusion::cli {
@@ -21,6 +22,8 @@ struct TrainArgs {
   std::optional<double> lr;
   std::optional<uint64_t> seed;
   bool resume = false, quiet = false;
+  int rank = 0, world_size = 1;
+  std::string rendezvous;
 };
 
 // A config file: {"train": {...TrainOptions fields...}, "net": {...NetConfig fields...}}.
@@ -95,8 +98,15 @@ int Run(TrainArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw CommandError(e.what());
   }
-  ProgressBar bar(0, "train", !a.quiet);
   std::string err;
+  ParallelContext parallel;
+  if (a.world_size > 1) {
+    if (a.rendezvous.empty()) throw CommandError("--world-size > 1 needs --rendezvous");
+    auto ctx = MakeGlooContext(a.rendezvous, a.rank, a.world_size, &err);
+    if (!ctx) throw CommandError(err);
+    parallel = *ctx;
+  }
+  ProgressBar bar(0, "train", !a.quiet && a.rank == 0);
   int last_epoch = -1;
   const auto result = Train(
       o,
@@ -105,7 +115,7 @@ int Run(TrainArgs& a) {
         bar.Set(size_t(epoch) * batches + batch, size_t(o.epochs) * batches,
                 fmt::format("epoch {}/{} loss {:.4f}", epoch + 1, o.epochs, loss));
       },
-      &err);
+      &err, parallel);
   bar.Finish();
   if (!result) throw CommandError(err);
   for (const EpochResult& e : result->epochs)
@@ -137,6 +147,10 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--max-train-pairs", a->max_train_pairs, "Use the first N pairs only");
   sub->add_option("--stop-after", a->stop_after, "Stop after N epochs of this run");
   sub->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt");
+  sub->add_option("--rank", a->rank, "This process's rank (data-parallel training)");
+  sub->add_option("--world-size", a->world_size, "Number of training processes");
+  sub->add_option("--rendezvous", a->rendezvous,
+                  "file:PATH (shared filesystem) or tcp:HOST:PORT, for --world-size > 1");
   sub->add_flag("--quiet", a->quiet, "No progress bar");
   sub->callback([a, exit_code] { *exit_code = Run(*a); });
 }

@@ -296,3 +296,79 @@ TEST(Cli, PrepareSurvivesAKillAndShardsMerge) {
   ExpectOneLineError(Cli("prepare " + pairs + " --out '" + cache.string() + "' --width 128"),
                      "give the same --width/--height");
 }
+
+
+TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
+  const fs::path d = Rendered();
+  const std::string img0 = "'" + (d / "images/pair00000_0.png").string() + "'";
+  const std::string img1 = "'" + (d / "images/pair00000_1.png").string() + "'";
+  const CliRun r = Cli("pose " + img0 + " " + img1 + " " + kK + " --geometric-only --json");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["method"], "geometric");
+  EXPECT_NE(j["note"].get<std::string>().find("geometric pose only"), std::string::npos);
+  EXPECT_EQ(j["theta_g"].size(), 5u);
+  ExpectOneLineError(Cli("pose " + img0 + " " + img1), "--K0 is required");
+  ExpectOneLineError(Cli("pose " + img0 + " " + img1 + " " + kK + " --model /nonexistent/m.pt"),
+                     "model file not found");
+  const fs::path junk = Tmp("pose") / "junk.pt";
+  std::ofstream(junk) << "not a model";
+  ExpectOneLineError(Cli("pose " + img0 + " " + img1 + " " + kK + " --model '" + junk.string() + "'"),
+                     "not a LibTorch archive");
+  ASSERT_EQ(Cli("synth --out '" + Tmp("pose_small").string() +
+                "' --pairs 1 --width 160 --height 120 --seed 16 --quiet")
+                .rc,
+            0);
+  ExpectOneLineError(Cli("pose " + img0 + " '" +
+                         (Tmp("pose_small") / "images/pair00000_1.png").string() + "' " + kK),
+                     "differ in size");
+}
+
+#ifdef UAFUSION_SHIPPED_MODEL
+namespace {
+
+// The rendered pair's ground truth from its pairs file line (T_0to1, row-major).
+std::pair<std::array<double, 9>, std::array<double, 3>> RenderedGroundTruth(int pair) {
+  std::ifstream in(Rendered() / "pairs_with_gt.txt");
+  std::string line;
+  int k = -1;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#' && ++k == pair) break;
+  std::istringstream ss(line);
+  std::string skip;
+  for (int i = 0; i < 4 + 18; ++i) ss >> skip;
+  double T[16];
+  for (double& v : T) ss >> v;
+  std::array<double, 9> R{T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]};
+  const double n = std::sqrt(T[3] * T[3] + T[7] * T[7] + T[11] * T[11]);
+  return {R, {T[3] / n, T[7] / n, T[11] / n}};
+}
+
+}  // namespace
+
+TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
+  const fs::path d = Rendered();
+  const fs::path drawn = Tmp("pose") / "drawn.png";
+  const CliRun r = Cli("pose '" + (d / "images/pair00000_0.png").string() + "' '" +
+                       (d / "images/pair00000_1.png").string() + "' " + kK + " --model '" +
+                       UAFUSION_SHIPPED_MODEL + "' --json --draw '" + drawn.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* k : {"theta_g", "lambda_g", "theta_d", "lambda_d", "theta_f", "lambda_f"})
+    ASSERT_EQ(j.at(k).size(), 5u) << k;
+  ASSERT_EQ(j.at("covariance_f").size(), 5u);
+  EXPECT_EQ(j["method"], "fused");
+  EXPECT_TRUE(fs::exists(drawn));
+  // The fused pose against the ground truth.
+  const auto [R, t] = RenderedGroundTruth(0);
+  double trace = 0, dot = 0;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) trace += j["R"][a][b].get<double>() * R[3 * a + b];
+    dot += j["t"][a].get<double>() * t[a];
+  }
+  const double rot_deg = std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+  const double trans_deg = std::acos(std::clamp(std::abs(dot), 0.0, 1.0)) * 180 / M_PI;
+  EXPECT_LT(rot_deg, 1.0);
+  EXPECT_LT(trans_deg, 5.0);
+}
+#endif

@@ -55,14 +55,20 @@ std::optional<CachedPair> PreparePair(const PairRecord& rec, int64_t index, cons
   if (!img1) return std::nullopt;
   const ImagePairResult r = SolveImagePair(*img0, *img1, rec.camera0, rec.camera1, o.pipeline,
                                            nullptr, rec.rot0, rec.rot1);
+  return CachedPairFromSolution(rec, index, *img0, *img1, r, o.width, o.height);
+}
+
+CachedPair CachedPairFromSolution(const PairRecord& rec, int64_t index, const cv::Mat& img0,
+                                  const cv::Mat& img1, const ImagePairResult& r, int width,
+                                  int height) {
   CachedPair p;
   p.index = index;
   p.image0 = rec.image0;
   p.image1 = rec.image1;
   const GeometricPoseResult& g = r.geometric;
   p.status = static_cast<int>(g.status);
-  ToNetwork(*img0, rec.camera0, rec.rot0, o.width, o.height, &p.net_image0, &p.net_camera0);
-  ToNetwork(*img1, rec.camera1, rec.rot1, o.width, o.height, &p.net_image1, &p.net_camera1);
+  ToNetwork(img0, rec.camera0, rec.rot0, width, height, &p.net_image0, &p.net_camera0);
+  ToNetwork(img1, rec.camera1, rec.rot1, width, height, &p.net_image1, &p.net_camera1);
   p.camera0 = r.camera0;
   p.camera1 = r.camera1;
   if (g.ok()) {

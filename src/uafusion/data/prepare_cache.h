@@ -44,6 +44,12 @@ struct PrepareReport {
   double seconds = 0.0;
 };
 
+// A cache row from a pair already solved (r from SolveImagePair on img0/img1, the images as
+// read, before rot0/rot1).
+CachedPair CachedPairFromSolution(const PairRecord& record, int64_t index, const cv::Mat& img0,
+                                  const cv::Mat& img1, const ImagePairResult& r, int width,
+                                  int height);
+
 // One pair through the pipeline into a cache row. nullopt with *error when an image does not
 // read.
 std::optional<CachedPair> PreparePair(const PairRecord& record, int64_t index,
