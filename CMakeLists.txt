@@ -79,6 +79,7 @@ add_executable(uafusion
   src/cli/main.cc
   src/cli/geometric_command.cc
   src/cli/pose_command.cc
+  src/cli/analyze_command.cc
   src/cli/eval_command.cc
   src/cli/synth_command.cc
   src/cli/prepare_command.cc

@@ -180,6 +180,11 @@ int Run(EvalArgs& a) {
         net_fields["time_ms"] = r.match_ms + r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms + ne.ms;
         const PoseErrors eg = r.geometric.ok() ? ComputePoseErrors(r.geometric.pose, gt) : PoseErrors{};
         const PoseErrors ed = ComputePoseErrors(*pose_d, gt), ef = ComputePoseErrors(*pose_f, gt);
+        net_fields["h_ratio"] = r.geometric.h_ratio;
+        net_fields["configuration"] = ToString(r.geometric.configuration);
+        const PoseVector th_gt = ThetaFromPose(gt);
+        net_fields["theta_gt"] = nlohmann::json::array();
+        for (int i = 0; i < kNumPoseParams; ++i) net_fields["theta_gt"].push_back(th_gt[i]);
         net_fields["err_R_g"] = JsonNumber(eg.rot_deg);
         net_fields["err_t_g"] = JsonNumber(eg.trans_deg);
         net_fields["err_R_d"] = JsonNumber(ed.rot_deg);

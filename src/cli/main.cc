@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   // Ceres logs recoverable solver events (a damped step that failed) through glog; a user of the
   // CLI gets the result's report instead.
   google::InitGoogleLogging(argv[0]);
-  FLAGS_minloglevel = google::GLOG_ERROR;
+  FLAGS_minloglevel = google::GLOG_FATAL;
   FLAGS_logtostderr = true;
   CLI::App app{
       "uafusion: relative camera pose from geometry and learning, each with its uncertainty"};
@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   uafusion::cli::AddEvalCommand(app, &exit_code);
   uafusion::cli::AddSynthCommand(app, &exit_code);
   uafusion::cli::AddPrepareCommand(app, &exit_code);
+  uafusion::cli::AddAnalyzeCommand(app, &exit_code);
 #ifdef UAFUSION_WITH_TORCH
   uafusion::cli::AddTrainCommand(app, &exit_code);
 #endif

@@ -372,3 +372,29 @@ TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
   EXPECT_LT(trans_deg, 5.0);
 }
 #endif
+
+TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
+  const fs::path d = Tmp("analyze");
+  {
+    std::ofstream out(d / "r.jsonl");
+    for (int i = 0; i < 30; ++i) {
+      const double a = 0.1 * i;
+      nlohmann::json j = {{"method", "fused"},  {"theta_d", {1, 1, 0, 0, 0}},
+                          {"lambda_g", {a, 2 * a, 1e4, 1e4, 1e4}},
+                          {"lambda_d", {10, 10, 100, 100, 100}},
+                          {"theta_gt", {1.5, 1.5, 0.01 * i, 0, 0}},
+                          {"err_t_g", 30 - i}, {"err_t_d", 10}, {"err_t_f", 9},
+                          {"err_R_g", 1},      {"err_R_d", 3},  {"err_R_f", 1},
+                          {"h_ratio", 0.03 * i}, {"inliers", 10 * i}};
+      out << j.dump() << "\n";
+    }
+  }
+  const CliRun r = Cli("analyze '" + (d / "r.jsonl").string() + "' --out '" + (d / "fig").string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  for (const char* f : {"fig4_translation.png", "fig4_rotation.png", "fig5_inverse_variances.png",
+                        "fig6a_h_ratio.png", "fig6b_forward.png", "fig6c_inliers.png"})
+    EXPECT_GT(fs::file_size(d / "fig" / f), 1000u) << f;
+  const std::string csv = Slurp(d / "fig" / "fig4.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 31);
+  ExpectOneLineError(Cli("analyze /nonexistent.jsonl --out '" + d.string() + "'"), "cannot read");
+}

@@ -320,23 +320,26 @@ std::optional<CachedPair> TrainingCacheReader::Read(int64_t row, std::string* er
 std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& inputs,
                                            const std::string& output, int deflate,
                                            std::string* error) {
-  std::vector<TrainingCacheReader> readers;
+  // First the indices of every input, with only one file open at a time (there may be tens of
+  // thousands of parts, each with HDF5's chunk caches), then the pairs in index order.
   std::vector<std::tuple<int64_t, size_t, int64_t>> order;  // (pair index, input, row)
-  for (const std::string& in : inputs) {
-    auto r = TrainingCacheReader::Open(in, error);
+  int width = 0, height = 0;
+  std::string source;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    auto r = TrainingCacheReader::Open(inputs[k], error);
     if (!r) return std::nullopt;
-    if (!readers.empty() &&
-        (r->width() != readers[0].width() || r->height() != readers[0].height())) {
-      *error = in + ": image size " + std::to_string(r->width()) + "x" +
+    if (k == 0) {
+      width = r->width(), height = r->height(), source = r->source();
+    } else if (r->width() != width || r->height() != height) {
+      *error = inputs[k] + ": image size " + std::to_string(r->width()) + "x" +
                std::to_string(r->height()) + " differs from " + inputs[0] + "'s";
       return std::nullopt;
     }
     const std::vector<int64_t> idx = r->Indices();
     for (size_t row = 0; row < idx.size(); ++row)
-      order.emplace_back(idx[row], readers.size(), static_cast<int64_t>(row));
-    readers.push_back(std::move(*r));
+      order.emplace_back(idx[row], k, static_cast<int64_t>(row));
   }
-  if (readers.empty()) {
+  if (inputs.empty()) {
     *error = "merge: no input caches";
     return std::nullopt;
   }
@@ -348,11 +351,18 @@ std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& input
                " (overlapping shards?)";
       return std::nullopt;
     }
-  auto writer = TrainingCacheWriter::Create(output, readers[0].width(), readers[0].height(),
-                                            readers[0].source(), deflate, error);
+  auto writer = TrainingCacheWriter::Create(output, width, height, source, deflate, error);
   if (!writer) return std::nullopt;
+  std::optional<TrainingCacheReader> open;
+  size_t open_input = inputs.size();
   for (const auto& [index, input, row] : order) {
-    const auto pair = readers[input].Read(row, error);
+    if (input != open_input) {
+      open.reset();
+      open = TrainingCacheReader::Open(inputs[input], error);
+      if (!open) return std::nullopt;
+      open_input = input;
+    }
+    const auto pair = open->Read(row, error);
     if (!pair) return std::nullopt;
     if (!writer->Append(*pair)) {
       *error = output + ": write failed (disk full?)";

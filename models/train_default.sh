@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Reproduces models/uafusion_default.pt from nothing but this project: renders the sets, builds
+# the training caches, trains with models/default_config.json, and evaluates on the test set.
+#   models/train_default.sh [BUILD_DIR] [WORK_DIR]
+set -euo pipefail
+BUILD=${1:-build}
+WORK=${2:-runs/default}
+BIN="$(cd "$BUILD" && pwd)/uafusion"
+CONFIG="$(cd "$(dirname "$0")" && pwd)/default_config.json"
+mkdir -p "$WORK" && cd "$WORK"
+# Train, validation and test sets from disjoint seeds: every pair is its own scene, so the split is
+# by scene. 320x240 keeps SIFT fast on 2 cores; the network reads 128x96.
+"$BIN" synth --out train --pairs 2400 --preset mix --motion mix --seed 1000 --width 320 --height 240 --no-depth --quiet
+"$BIN" synth --out val --pairs 300 --preset mix --motion mix --seed 2000 --width 320 --height 240 --no-depth --quiet
+"$BIN" synth --out test --pairs 400 --preset mix --motion mix --seed 3000 --width 320 --height 240 --no-depth --quiet
+"$BIN" prepare --pairs train/pairs_with_gt.txt --out train.h5 --width 128 --height 96 --quiet
+"$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 --quiet
+"$BIN" train --train train.h5 --val val.h5 --out run --config "$CONFIG"
+"$BIN" eval --pairs test/pairs_with_gt.txt --method geometric,dnn,fused --model run/model.pt \
+  --group-by preset --out test.jsonl --report-md test.md --report-csv test.csv --quiet
+echo "model: $WORK/run/model.pt (copy it to models/uafusion_default.pt to ship it)"
