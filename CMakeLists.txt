@@ -105,10 +105,11 @@ if(UAFUSION_WITH_TORCH)
     src/uafusion/train/trainer.cc
     src/uafusion/train/distributed.cc
     src/uafusion/train/inference.cc
+    src/uafusion/train/ablation.cc
   )
   target_compile_options(uafusion_torch PRIVATE ${UAFUSION_WARNINGS})
   find_package(Gloo REQUIRED)  # libgloo-dev: the headers ProcessGroupGloo.hpp includes
-  target_link_libraries(uafusion_torch PUBLIC uafusion_core ${TORCH_LIBRARIES} PRIVATE gloo)
+  target_link_libraries(uafusion_torch PUBLIC uafusion_core ${TORCH_LIBRARIES} PRIVATE gloo fmt::fmt)
   target_compile_definitions(uafusion_torch PUBLIC UAFUSION_WITH_TORCH=1 PRIVATE USE_C10D_GLOO)
   target_sources(uafusion PRIVATE src/cli/train_command.cc)
   target_link_libraries(uafusion PRIVATE uafusion_torch)

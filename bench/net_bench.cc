@@ -4,8 +4,8 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "../tests/torch_util.h"
@@ -19,7 +19,7 @@ namespace uafusion {
 namespace {
 
 NetConfig Config(int which) {
-  NetConfig c;  // 0: the default
+  NetConfig c;       // 0: the default
   if (which == 1) {  // the paper's
     c.image_width = 256;
     c.image_height = 192;
@@ -92,7 +92,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs)
       if (r.run_type == Run::RT_Iteration && !r.error_occurred)
-        ms_[r.benchmark_name()] = r.GetAdjustedRealTime();
+        ms_[r.benchmark_name().substr(0, r.benchmark_name().find("/min_time"))] =
+            r.GetAdjustedRealTime();
     ConsoleReporter::ReportRuns(runs);
   }
   void PrintRatios() const {
@@ -107,9 +108,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (int k = 0; k < 2; ++k) {
       const double inf = at("BM_Inference/" + std::to_string(k));
       const double step = at("BM_TrainStep/" + std::to_string(k));
-      std::printf("%s: inference %.1f ms/pair = %.2fx the geometric solver; training %.1f "
-                  "pairs/s (batch 16)\n",
-                  names[k], inf, inf / geo, 16.0 / (step / 1000.0));
+      std::printf(
+          "%s: inference %.1f ms/pair = %.2fx the geometric solver; training %.1f "
+          "pairs/s (batch 16)\n",
+          names[k], inf, inf / geo, 16.0 / (step / 1000.0));
     }
   }
 

@@ -73,12 +73,11 @@ std::vector<Row> ReadRows(const std::string& path) {
       r.inliers = j.value("inliers", 0);
       const RelativePose gt = PoseFromTheta(Vec(j.at("theta_gt")));
       r.forward_deg = std::acos(std::clamp(std::abs(gt.t.z()), 0.0, 1.0)) * 180 / M_PI;
-      r.rot_gt_deg =
-          std::acos(std::clamp((gt.R.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+      r.rot_gt_deg = std::acos(std::clamp((gt.R.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
       rows.push_back(r);
     } catch (const std::exception& e) {
-      throw CommandError(fmt::format("{}:{}: needs the fields of eval --method fused ({})", path,
-                                     n, e.what()));
+      throw CommandError(
+          fmt::format("{}:{}: needs the fields of eval --method fused ({})", path, n, e.what()));
     }
   }
   if (rows.size() < 10)
@@ -160,7 +159,8 @@ int Run(const AnalyzeArgs& a) {
   });
   std::vector<std::vector<double>> series(6);
   for (int i : order)
-    for (int k = 0; k < 3; ++k) series[k].push_back(rows[i].e_t[k]), series[3 + k].push_back(rows[i].e_r[k]);
+    for (int k = 0; k < 3; ++k)
+      series[k].push_back(rows[i].e_t[k]), series[3 + k].push_back(rows[i].e_r[k]);
   for (auto& s : series) s = Smooth(s, w);
   {
     std::ofstream csv(dir / "fig4.csv");
@@ -175,16 +175,17 @@ int Run(const AnalyzeArgs& a) {
   const std::string csv4 = (dir / "fig4.csv").string();
   for (int t = 0; t < 2; ++t)
     Plot(dir, t == 0 ? "fig4_translation" : "fig4_rotation",
-         fmt::format("set xlabel 'pairs sorted by geometric 1/sigma_t^2 (low to high)'\n"
-                     "set ylabel '{} error (deg), moving mean over {}'\nset title 'Fig. 4 ({} pairs)'\n"
-                     "plot '{}' every ::1 using 1:{} with lines title 'geometric', "
-                     "'' every ::1 using 1:{} with lines title 'DNN', "
-                     "'' every ::1 using 1:{} with lines lw 2 title 'fused'\n",
-                     t == 0 ? "translation" : "rotation", w, n, csv4, 3 + 3 * t, 4 + 3 * t,
-                     5 + 3 * t));
+         fmt::format(
+             "set xlabel 'pairs sorted by geometric 1/sigma_t^2 (low to high)'\n"
+             "set ylabel '{} error (deg), moving mean over {}'\nset title 'Fig. 4 ({} pairs)'\n"
+             "plot '{}' every ::1 using 1:{} with lines title 'geometric', "
+             "'' every ::1 using 1:{} with lines title 'DNN', "
+             "'' every ::1 using 1:{} with lines lw 2 title 'fused'\n",
+             t == 0 ? "translation" : "rotation", w, n, csv4, 3 + 3 * t, 4 + 3 * t, 5 + 3 * t));
 
   // Fig. 5: inverse variances per parameter, sorted by E_t,g.
-  std::sort(order.begin(), order.end(), [&](int i, int j) { return rows[i].e_t[0] < rows[j].e_t[0]; });
+  std::sort(order.begin(), order.end(),
+            [&](int i, int j) { return rows[i].e_t[0] < rows[j].e_t[0]; });
   {
     std::ofstream csv(dir / "fig5.csv");
     csv << "rank,e_t_g";
@@ -205,22 +206,25 @@ int Run(const AnalyzeArgs& a) {
   for (int p = 0; p < 5; ++p)
     body += fmt::format(
         "set title '{}'\nplot '{}' every ::1 using 1:{} with points pt 7 ps 0.3 title "
-        "'geometric (0 shown as 1e-3)', '' every ::1 using 1:{} with points pt 7 ps 0.3 title 'DNN'\n",
+        "'geometric (0 shown as 1e-3)', '' every ::1 using 1:{} with points pt 7 ps 0.3 title "
+        "'DNN'\n",
         kPoseParamNames[p], (dir / "fig5.csv").string(), 3 + 2 * p, 4 + 2 * p);
   body += "unset multiplot\n";
   Plot(dir, "fig5_inverse_variances", body);
 
   // Fig. 6.
-  Binned(dir, "fig6a_h_ratio", rows, [](const Row& r) { return r.h_ratio; },
-         "H_ratio (homography inliers / inliers)", 8);
+  Binned(
+      dir, "fig6a_h_ratio", rows, [](const Row& r) { return r.h_ratio; },
+      "H_ratio (homography inliers / inliers)", 8);
   std::vector<Row> translating;
   for (const Row& r : rows)
     if (r.rot_gt_deg < 5.0) translating.push_back(r);
   if (translating.size() >= 10)
-    Binned(dir, "fig6b_forward", translating, [](const Row& r) { return r.forward_deg; },
-           "phi_forward: angle between t and the z-axis (deg); rotation < 5 deg", 8);
-  Binned(dir, "fig6c_inliers", rows, [](const Row& r) { return r.inliers; }, "geometric inliers",
-         8);
+    Binned(
+        dir, "fig6b_forward", translating, [](const Row& r) { return r.forward_deg; },
+        "phi_forward: angle between t and the z-axis (deg); rotation < 5 deg", 8);
+  Binned(
+      dir, "fig6c_inliers", rows, [](const Row& r) { return r.inliers; }, "geometric inliers", 8);
   std::cout << fmt::format("{} pairs; figures and CSVs in {} (smoothing window {})\n", n,
                            dir.string(), w);
   return 0;

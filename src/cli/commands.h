@@ -19,6 +19,7 @@ void AddPoseCommand(CLI::App& app, int* exit_code);
 void AddAnalyzeCommand(CLI::App& app, int* exit_code);
 #ifdef UAFUSION_WITH_TORCH
 void AddTrainCommand(CLI::App& app, int* exit_code);
+void AddAblateCommand(CLI::App& app, int* exit_code);
 #endif
 
 }  // namespace uafusion::cli

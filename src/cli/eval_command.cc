@@ -7,8 +7,10 @@
 #include <sstream>
 
 #include "commands.h"
+#include "network_flags.h"
 #include "pipeline_flags.h"
 #include "progress_bar.h"
+#include "uafusion/data/prepare_cache.h"
 #include "uafusion/eval/grouped_summary.h"
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/features/image_loading.h"
@@ -16,8 +18,6 @@
 #include "uafusion/io/pair_images.h"
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
-#include "network_flags.h"
-#include "uafusion/data/prepare_cache.h"
 
 namespace uafusion::cli {
 
@@ -135,7 +135,8 @@ int Run(EvalArgs& a) {
   }
   std::vector<GroupedResult> grouped;
   const bool want_net = std::count(methods.begin(), methods.end(), "dnn") +
-                            std::count(methods.begin(), methods.end(), "fused") > 0;
+                            std::count(methods.begin(), methods.end(), "fused") >
+                        0;
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;
   if (want_net) net = LoadNetworkOrThrow(a.model);
@@ -168,17 +169,22 @@ int Run(EvalArgs& a) {
 #ifdef UAFUSION_WITH_TORCH
       if (want_net) {
         const NetConfig& c = (*net)->config();
-        const CachedPair cp = CachedPairFromSolution(p, p.line, *img0, *img1, r, c.image_width,
-                                                     c.image_height);
+        const CachedPair cp =
+            CachedPairFromSolution(p, p.line, *img0, *img1, r, c.image_width, c.image_height);
         const NetworkEstimate ne = EstimateWithNetwork(*net, cp);
         net_fields = NetworkEstimateToJson(r.geometric, ne);
         pose_d = PoseFromTheta(ne.theta_d);
         pose_f = PoseFromTheta(ne.theta_f);
-        net_fields["timings_ms"] = {{"match", r.match_ms},
-                                    {"geometric", r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms},
-                                    {"network", ne.ms}};
-        net_fields["time_ms"] = r.match_ms + r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms + ne.ms;
-        const PoseErrors eg = r.geometric.ok() ? ComputePoseErrors(r.geometric.pose, gt) : PoseErrors{};
+        net_fields["timings_ms"] = {
+            {"match", r.match_ms},
+            {"geometric", r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms +
+                              r.geometric.timings.uncertainty_ms},
+            {"network", ne.ms}};
+        net_fields["time_ms"] = r.match_ms + r.geometric.timings.ransac_ms +
+                                r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms +
+                                ne.ms;
+        const PoseErrors eg =
+            r.geometric.ok() ? ComputePoseErrors(r.geometric.pose, gt) : PoseErrors{};
         const PoseErrors ed = ComputePoseErrors(*pose_d, gt), ef = ComputePoseErrors(*pose_f, gt);
         net_fields["h_ratio"] = r.geometric.h_ratio;
         net_fields["configuration"] = ToString(r.geometric.configuration);
@@ -236,10 +242,10 @@ int Run(EvalArgs& a) {
       if (!group_keys.empty()) {
         const auto it = metadata.find(std::filesystem::path(p.image0).lexically_normal().string());
         if (it == metadata.end())
-          throw CommandError(fmt::format("{}:{}: {} is not in {}", source, p.line, p.image0,
-                                         a.metadata));
-        grouped.push_back({GroupOf(it->second, group_keys), m, e, !est[m],
-                           lines[m].value("inliers", 0)});
+          throw CommandError(
+              fmt::format("{}:{}: {} is not in {}", source, p.line, p.image0, a.metadata));
+        grouped.push_back(
+            {GroupOf(it->second, group_keys), m, e, !est[m], lines[m].value("inliers", 0)});
       }
       lines[m]["err_R"] = JsonNumber(e.rot_deg);
       lines[m]["err_t"] = JsonNumber(e.trans_deg);
@@ -299,9 +305,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
                   "tum:DIR | kitti:SEQDIR | colmap:MODELDIR | pairs:FILE | demon-h5:FILE | "
                   "scannet-banet:LIST,root=DIR, options after commas "
                   "(see io/dataset_readers.h)");
-  sub->add_option("--method", args->method,
-                  "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose), dnn (the "
-      "network alone), fused (network + geometry)")
+  sub->add_option(
+         "--method", args->method,
+         "Comma-separated: geometric, opencv (plain findEssentialMat + recoverPose), dnn (the "
+         "network alone), fused (network + geometry)")
       ->capture_default_str();
   sub->add_option("--model", args->model,
                   "Model for --method dnn,fused (default: " + DefaultModelPath() + ")");

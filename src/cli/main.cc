@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   uafusion::cli::AddAnalyzeCommand(app, &exit_code);
 #ifdef UAFUSION_WITH_TORCH
   uafusion::cli::AddTrainCommand(app, &exit_code);
+  uafusion::cli::AddAblateCommand(app, &exit_code);
 #endif
   try {
     app.parse(argc, argv);

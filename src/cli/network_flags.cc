@@ -61,7 +61,8 @@ nlohmann::json NetworkEstimateToJson(const GeometricPoseResult& g, const Network
   j["covariance_f"] = nlohmann::json::array();
   for (int r = 0; r < 5; ++r) {
     nlohmann::json row = nlohmann::json::array();
-    for (int c = 0; c < 5; ++c) row.push_back(r == c && e.lambda_f[r] > 0 ? 1.0 / e.lambda_f[r] : 0.0);
+    for (int c = 0; c < 5; ++c)
+      row.push_back(r == c && e.lambda_f[r] > 0 ? 1.0 / e.lambda_f[r] : 0.0);
     j["covariance_f"].push_back(row);
   }
   return j;

@@ -150,11 +150,11 @@ int Run(PoseArgs& a) {
                            "dominated by");
   const PoseVector lg = g.ok() ? g.uncertainty.inverse_variances : PoseVector::Zero();
   for (int i = 0; i < kNumPoseParams; ++i)
-    std::cout << fmt::format(
-        "{:<6} {:>10.4f} {} | {:>10.4f} {} | {:>10.4f} {} | {} ({:.0f}%)\n", kPoseParamNames[i],
-        g.theta[i] * d, Sigma(lg[i]), e.theta_d[i] * d, Sigma(e.lambda_d[i]), e.theta_f[i] * d,
-        Sigma(e.lambda_f[i]), e.weight_g[i] >= 0.5 ? "geometry" : "network",
-        100.0 * std::max(e.weight_g[i], 1.0 - e.weight_g[i]));
+    std::cout << fmt::format("{:<6} {:>10.4f} {} | {:>10.4f} {} | {:>10.4f} {} | {} ({:.0f}%)\n",
+                             kPoseParamNames[i], g.theta[i] * d, Sigma(lg[i]), e.theta_d[i] * d,
+                             Sigma(e.lambda_d[i]), e.theta_f[i] * d, Sigma(e.lambda_f[i]),
+                             e.weight_g[i] >= 0.5 ? "geometry" : "network",
+                             100.0 * std::max(e.weight_g[i], 1.0 - e.weight_g[i]));
   std::cout << fmt::format(
       "sigma in degrees; inliers {}  time ms: match {:.1f} geometric {:.1f} network {:.1f}\n",
       g.num_inliers, r.match_ms, geo_ms, e.ms);

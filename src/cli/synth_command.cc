@@ -170,8 +170,9 @@ int Run(SynthArgs& a) {
   bar.Finish();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::cout << fmt::format("wrote {} pairs to {} in {:.1f} s ({:.2f} pairs/s), peak RSS {:.0f} MiB\n",
-                           a.pairs, a.out, seconds, a.pairs / seconds, PeakRssMiB());
+  std::cout << fmt::format(
+      "wrote {} pairs to {} in {:.1f} s ({:.2f} pairs/s), peak RSS {:.0f} MiB\n", a.pairs, a.out,
+      seconds, a.pairs / seconds, PeakRssMiB());
   return 0;
 }
 

@@ -2,12 +2,15 @@
 // trains the network on the training cache (train/trainer.h).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
 #include "progress_bar.h"
 #include "resource_usage.h"
+#include "uafusion/train/ablation.h"
 #include "uafusion/train/distributed.h"
 #include "uafusion/train/trainer.h"
 
@@ -42,16 +45,26 @@ void ApplyConfigFile(const std::string& path, TrainOptions* o) {
         o->net = NetConfigFromJson(v, o->net);
       } else if (k == "train") {
         for (const auto& [tk, tv] : v.items()) {
-          if (tk == "epochs") o->epochs = tv;
-          else if (tk == "batch_size") o->batch_size = tv;
-          else if (tk == "lr") o->lr = tv;
-          else if (tk == "lr_final_ratio") o->lr_final_ratio = tv;
-          else if (tk == "weight_decay") o->weight_decay = tv;
-          else if (tk == "rotation_weight") o->rotation_weight = tv;
-          else if (tk == "seed") o->seed = tv;
-          else if (tk == "threads") o->threads = tv;
-          else if (tk == "max_train_pairs") o->max_train_pairs = tv;
-          else throw CommandError(path + ": unknown train field '" + tk + "'");
+          if (tk == "epochs")
+            o->epochs = tv;
+          else if (tk == "batch_size")
+            o->batch_size = tv;
+          else if (tk == "lr")
+            o->lr = tv;
+          else if (tk == "lr_final_ratio")
+            o->lr_final_ratio = tv;
+          else if (tk == "weight_decay")
+            o->weight_decay = tv;
+          else if (tk == "rotation_weight")
+            o->rotation_weight = tv;
+          else if (tk == "seed")
+            o->seed = tv;
+          else if (tk == "threads")
+            o->threads = tv;
+          else if (tk == "max_train_pairs")
+            o->max_train_pairs = tv;
+          else
+            throw CommandError(path + ": unknown train field '" + tk + "'");
         }
       } else {
         throw CommandError(path + ": unknown section '" + k + "' (train, net)");
@@ -64,7 +77,7 @@ void ApplyConfigFile(const std::string& path, TrainOptions* o) {
   }
 }
 
-int Run(TrainArgs& a) {
+TrainOptions OptionsFrom(const TrainArgs& a) {
   TrainOptions o;
   if (!a.config.empty()) ApplyConfigFile(a.config, &o);
   o.train_cache = a.train;
@@ -98,6 +111,11 @@ int Run(TrainArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw CommandError(e.what());
   }
+  return o;
+}
+
+int Run(const TrainArgs& a) {
+  const TrainOptions o = OptionsFrom(a);
   std::string err;
   ParallelContext parallel;
   if (a.world_size > 1) {
@@ -128,15 +146,66 @@ int Run(TrainArgs& a) {
   return 0;
 }
 
+struct AblateArgs {
+  TrainArgs train;
+  std::string test, only;
+};
+
+int RunAblate(AblateArgs& a) {
+  const TrainOptions o = OptionsFrom(a.train);
+  std::vector<std::string> only;
+  std::stringstream ss(a.only);
+  for (std::string k; std::getline(ss, k, ',');) only.push_back(k);
+  ProgressBar bar(0, "ablate", !a.train.quiet);
+  std::string err;
+  const auto rows = RunAblation(
+      o, a.test.empty() ? o.val_cache : a.test, only,
+      [&](int v, int nv, int epoch, int batch, int batches, double loss) {
+        const size_t per = size_t(o.epochs) * batches;
+        bar.Set(v * per + size_t(epoch) * batches + batch, nv * per,
+                fmt::format("variant {}/{} epoch {} loss {:.4f}", v + 1, nv, epoch + 1, loss));
+      },
+      &err);
+  bar.Finish();
+  if (!rows) throw CommandError(err);
+  const std::string md = AblationTableMarkdown(*rows);
+  std::ofstream(std::filesystem::path(o.out_dir) / "ablation.md") << md;
+  std::ofstream(std::filesystem::path(o.out_dir) / "ablation.csv") << AblationTableCsv(*rows);
+  std::cout << md;
+  return 0;
+}
+
 }  // namespace
+
+void AddAblateCommand(CLI::App& app, int* exit_code) {
+  auto a = std::make_shared<AblateArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "ablate", "Train and evaluate the paper's Table 3 variants (resumable per variant)");
+  sub->add_option("--train", a->train.train, "Training cache")->required();
+  sub->add_option("--val", a->train.val, "Validation cache (model selection)");
+  sub->add_option("--test", a->test, "Evaluation cache (default: --val)");
+  sub->add_option("--out", a->train.out, "Output folder: one folder a variant, ablation.md/csv")
+      ->required();
+  sub->add_option("--config", a->train.config, "JSON config of the base model and schedule");
+  sub->add_option("--only", a->only,
+                  "Comma-separated variant keys: ours, aleatoric, no_uncertainty, median, "
+                  "no_attention, discontinuity, no_resnet, no_gnn, pointnet");
+  sub->add_option("--net", a->train.net_overrides, "Base network override key=value");
+  sub->add_option("--epochs", a->train.epochs, "Epochs a variant");
+  sub->add_option("--batch-size", a->train.batch_size, "Pairs per step");
+  sub->add_option("--seed", a->train.seed, "Seed (the same for every variant)");
+  sub->add_option("--threads", a->train.threads, "LibTorch threads");
+  sub->add_option("--max-train-pairs", a->train.max_train_pairs, "Use the first N pairs only");
+  sub->add_flag("--quiet", a->train.quiet, "No progress bar");
+  sub->callback([a, exit_code] { *exit_code = RunAblate(*a); });
+}
 
 void AddTrainCommand(CLI::App& app, int* exit_code) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* sub = app.add_subcommand("train", "Train the network on a training cache");
   sub->add_option("--train", a->train, "Training cache (uafusion prepare)")->required();
   sub->add_option("--val", a->val, "Validation cache (held-out scenes)");
-  sub->add_option("--out", a->out, "Output folder: model.pt, checkpoint.pt, log.jsonl")
-      ->required();
+  sub->add_option("--out", a->out, "Output folder: model.pt, checkpoint.pt, log.jsonl")->required();
   sub->add_option("--config", a->config, "JSON config: {\"train\": {...}, \"net\": {...}}");
   sub->add_option("--net", a->net_overrides, "Network config override key=value (repeatable)");
   sub->add_option("--epochs", a->epochs, "Epochs");

@@ -252,9 +252,8 @@ TEST(Cli, PrepareSurvivesAKillAndShardsMerge) {
   // A real SIGKILL once some pairs are finished (or at the end, on a fast machine).
   const pid_t pid = fork();
   if (pid == 0) {
-    execl(UAFUSION_CLI, UAFUSION_CLI, "prepare", "--pairs",
-          (d / "set/pairs_with_gt.txt").c_str(), "--out", cache.c_str(), "--threads", "1",
-          "--quiet", static_cast<char*>(nullptr));
+    execl(UAFUSION_CLI, UAFUSION_CLI, "prepare", "--pairs", (d / "set/pairs_with_gt.txt").c_str(),
+          "--out", cache.c_str(), "--threads", "1", "--quiet", static_cast<char*>(nullptr));
     _exit(127);
   }
   for (int i = 0; i < 400 && CountParts(d / "cache.h5.parts") < 2; ++i) usleep(25000);
@@ -287,16 +286,15 @@ TEST(Cli, PrepareSurvivesAKillAndShardsMerge) {
   std::ofstream(junk) << "not hdf5";
   ExpectOneLineError(Cli("prepare " + pairs + " --out '" + junk.string() + "' --quiet"),
                      "not a readable HDF5 file");
-  ExpectOneLineError(Cli("prepare --merge --out '" + (d / "m2.h5").string() + "' '" +
-                         junk.string() + "'"),
-                     "not a readable HDF5 file");
+  ExpectOneLineError(
+      Cli("prepare --merge --out '" + (d / "m2.h5").string() + "' '" + junk.string() + "'"),
+      "not a readable HDF5 file");
   ExpectOneLineError(Cli("prepare --merge --out '" + (d / "m3.h5").string() + "' '" +
                          (d / "s0.h5").string() + "' '" + (d / "s0.h5").string() + "'"),
                      "overlapping shards");
   ExpectOneLineError(Cli("prepare " + pairs + " --out '" + cache.string() + "' --width 128"),
                      "give the same --width/--height");
 }
-
 
 TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   const fs::path d = Rendered();
@@ -313,8 +311,9 @@ TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
                      "model file not found");
   const fs::path junk = Tmp("pose") / "junk.pt";
   std::ofstream(junk) << "not a model";
-  ExpectOneLineError(Cli("pose " + img0 + " " + img1 + " " + kK + " --model '" + junk.string() + "'"),
-                     "not a LibTorch archive");
+  ExpectOneLineError(
+      Cli("pose " + img0 + " " + img1 + " " + kK + " --model '" + junk.string() + "'"),
+      "not a LibTorch archive");
   ASSERT_EQ(Cli("synth --out '" + Tmp("pose_small").string() +
                 "' --pairs 1 --width 160 --height 120 --seed 16 --quiet")
                 .rc,
@@ -379,17 +378,24 @@ TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
     std::ofstream out(d / "r.jsonl");
     for (int i = 0; i < 30; ++i) {
       const double a = 0.1 * i;
-      nlohmann::json j = {{"method", "fused"},  {"theta_d", {1, 1, 0, 0, 0}},
+      nlohmann::json j = {{"method", "fused"},
+                          {"theta_d", {1, 1, 0, 0, 0}},
                           {"lambda_g", {a, 2 * a, 1e4, 1e4, 1e4}},
                           {"lambda_d", {10, 10, 100, 100, 100}},
-                          {"theta_gt", {1.5, 1.5, 0.01 * i, 0, 0}},
-                          {"err_t_g", 30 - i}, {"err_t_d", 10}, {"err_t_f", 9},
-                          {"err_R_g", 1},      {"err_R_d", 3},  {"err_R_f", 1},
-                          {"h_ratio", 0.03 * i}, {"inliers", 10 * i}};
+                          {"theta_gt", {1.5, 1.5, 0.002 * i, 0, 0}},
+                          {"err_t_g", 30 - i},
+                          {"err_t_d", 10},
+                          {"err_t_f", 9},
+                          {"err_R_g", 1},
+                          {"err_R_d", 3},
+                          {"err_R_f", 1},
+                          {"h_ratio", 0.03 * i},
+                          {"inliers", 10 * i}};
       out << j.dump() << "\n";
     }
   }
-  const CliRun r = Cli("analyze '" + (d / "r.jsonl").string() + "' --out '" + (d / "fig").string() + "'");
+  const CliRun r =
+      Cli("analyze '" + (d / "r.jsonl").string() + "' --out '" + (d / "fig").string() + "'");
   ASSERT_EQ(r.rc, 0) << r.err;
   for (const char* f : {"fig4_translation.png", "fig4_rotation.png", "fig5_inverse_variances.png",
                         "fig6a_h_ratio.png", "fig6b_forward.png", "fig6c_inliers.png"})

@@ -57,7 +57,8 @@ TEST(BayesFusion, EqualsTheDoubleReference) {
 TEST(BayesFusion, CircularCasesNearPi) {
   // beta, yaw, pitch, roll on either side of +-pi, equal weights: the mean is at pi, not at 0.
   const double e = 0.02;
-  torch::Tensor tg = torch::tensor({{1.0, M_PI - e, M_PI - e, -M_PI + e, M_PI - 2 * e}}, torch::kFloat64);
+  torch::Tensor tg =
+      torch::tensor({{1.0, M_PI - e, M_PI - e, -M_PI + e, M_PI - 2 * e}}, torch::kFloat64);
   torch::Tensor td = torch::tensor({{2.0, -M_PI + e, -M_PI + e, M_PI - e, -M_PI}}, torch::kFloat64);
   const torch::Tensor l = torch::zeros({1, 5}, torch::kFloat64);
   const FusedPose f = FusePose(tg, l, td, l);
@@ -75,7 +76,8 @@ TEST(BayesFusion, LimitsGiveOneSideOrTheOther) {
   const torch::Tensor td = torch::tensor({{1.4, 0.9, -0.1, 0.2, 0.0}}, torch::kFloat64);
   const torch::Tensor ld = torch::full({1, 5}, std::log(50.0), torch::kFloat64);
   // Geometry failed: lambda_g = 0 and the network passes through.
-  const FusedPose none = FusePose(tg, LogInverseVariance(torch::zeros({1, 5}, torch::kFloat64)), td, ld);
+  const FusedPose none =
+      FusePose(tg, LogInverseVariance(torch::zeros({1, 5}, torch::kFloat64)), td, ld);
   EXPECT_TRUE(torch::allclose(none.theta, td, 0, 1e-30));
   EXPECT_TRUE(torch::allclose(none.log_lambda, ld, 0, 1e-30));
   // lambda_d -> 0: geometry's pose.
@@ -86,7 +88,8 @@ TEST(BayesFusion, LimitsGiveOneSideOrTheOther) {
 TEST(BayesFusion, GradientsReachBothBranchesAndMatchFiniteDifferences) {
   torch::Tensor tg = torch::tensor({{1.0, 3.0, 0.1, -0.2, 3.1}}, torch::kFloat64);
   torch::Tensor lg = torch::tensor({{2.0, 1.0, 3.0, 0.5, 1.5}}, torch::kFloat64);
-  torch::Tensor td = torch::tensor({{1.3, -3.0, -0.1, 0.2, -3.1}}, torch::kFloat64).requires_grad_();
+  torch::Tensor td =
+      torch::tensor({{1.3, -3.0, -0.1, 0.2, -3.1}}, torch::kFloat64).requires_grad_();
   torch::Tensor ld = torch::tensor({{1.0, 2.0, 2.5, 1.0, 0.0}}, torch::kFloat64).requires_grad_();
   const torch::Tensor w = torch::tensor({{0.3, -0.7, 1.1, 0.4, -0.9}}, torch::kFloat64);
   auto objective = [&](const torch::Tensor& a, const torch::Tensor& b) {

@@ -19,15 +19,15 @@ int RunCli(const std::string& args) {
 }
 
 TEST(Distributed, TwoGlooProcessesEqualOne) {
-  const fs::path d =
-      fs::temp_directory_path() / ("uafusion_dist_test_" + std::to_string(getpid()));
+  const fs::path d = fs::temp_directory_path() / ("uafusion_dist_test_" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 12);
   {
     std::ofstream cfg(d / "cfg.json");
     cfg << nlohmann::json{{"net", ToJson(testing::TinyNet())},
-                          {"train", {{"epochs", 2}, {"batch_size", 6}, {"threads", 1}, {"seed", 3}}}}
+                          {"train",
+                           {{"epochs", 2}, {"batch_size", 6}, {"threads", 1}, {"seed", 3}}}}
                .dump();
   }
   const std::string common =
@@ -35,7 +35,8 @@ TEST(Distributed, TwoGlooProcessesEqualOne) {
   ASSERT_EQ(RunCli(common + "--out '" + (d / "one").string() + "'"), 0);
   const std::string rdv = "--world-size 2 --rendezvous file:" + (d / "store").string();
   int rc1 = -1;
-  std::thread second([&] { rc1 = RunCli(common + "--out '" + (d / "two").string() + "' --rank 1 " + rdv); });
+  std::thread second(
+      [&] { rc1 = RunCli(common + "--out '" + (d / "two").string() + "' --rank 1 " + rdv); });
   const int rc0 = RunCli(common + "--out '" + (d / "two").string() + "' --rank 0 " + rdv);
   second.join();
   ASSERT_EQ(rc0, 0);

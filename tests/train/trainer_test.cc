@@ -70,7 +70,8 @@ TEST(Trainer, OverfitsSixteenPairs) {
   o.lr = 3e-3;
   std::vector<double> losses;
   std::string err;
-  const auto r = Train(o, [&](int, int, int, double loss) { losses.push_back(loss); }, &err);
+  const auto r = Train(
+      o, [&](int, int, int, double loss) { losses.push_back(loss); }, &err);
   ASSERT_TRUE(r) << err;
   ASSERT_EQ(losses.size(), 150u);
   EXPECT_LT(losses.back(), 0.2 * losses.front()) << losses.front() << " -> " << losses.back();
@@ -103,8 +104,7 @@ TEST(Trainer, ResumeAfterAStopMatchesAnUninterruptedRun) {
   na->load(ma);
   nb->load(mb);
   const auto pa = na->named_parameters(), pb = nb->named_parameters();
-  for (const auto& item : pa)
-    EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  for (const auto& item : pa) EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
 }
 
 }  // namespace

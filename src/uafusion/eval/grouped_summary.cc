@@ -47,7 +47,8 @@ std::string GroupTableMarkdown(const std::vector<GroupSummary>& rows) {
   for (const GroupSummary& r : rows) {
     const ErrorSummary& e = r.errors;
     s += fmt::format(
-        "| {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.1f} | {:.0f} "
+        "| {} | {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {:.1f} | "
+        "{:.0f} "
         "|\n",
         r.group, r.method, e.pairs, e.failures, e.rot_err_mean, e.rot_err_median, e.trans_err_mean,
         e.trans_err_median, e.auc5, e.auc10, e.auc20, r.inliers_median);

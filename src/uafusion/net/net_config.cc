@@ -62,8 +62,9 @@ void NetConfig::Check() const {
   need(gnn_layers >= 1 && gnn_layers <= 12, "gnn_layers in [1, 12]");
   need(max_points >= 8, "max_points >= 8");
   need(head_hidden >= 8, "head_hidden >= 8");
-  need(use_resnet || point_encoder != PointEncoder::kNone, "the network needs an image or a point "
-                                                           "branch");
+  need(use_resnet || point_encoder != PointEncoder::kNone,
+       "the network needs an image or a point "
+       "branch");
   for (double s : image_std) need(s > 0, "image_std > 0");
 }
 
@@ -92,21 +93,32 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
   NetConfig c = base;
   for (const auto& [key, value] : j.items()) {
     try {
-      if (key == "version") c.version = value.get<int>();
-      else if (key == "image_width") c.image_width = value.get<int>();
-      else if (key == "image_height") c.image_height = value.get<int>();
-      else if (key == "use_resnet") c.use_resnet = value.get<bool>();
-      else if (key == "resnet_depth") c.resnet_depth = value.get<int>();
-      else if (key == "resnet_width") c.resnet_width = value.get<int>();
+      if (key == "version")
+        c.version = value.get<int>();
+      else if (key == "image_width")
+        c.image_width = value.get<int>();
+      else if (key == "image_height")
+        c.image_height = value.get<int>();
+      else if (key == "use_resnet")
+        c.use_resnet = value.get<bool>();
+      else if (key == "resnet_depth")
+        c.resnet_depth = value.get<int>();
+      else if (key == "resnet_width")
+        c.resnet_width = value.get<int>();
       else if (key == "point_encoder")
         c.point_encoder = EnumFrom(key, value.get<std::string>(),
                                    {PointEncoder::kAttentionGnn, PointEncoder::kMeanGnn,
                                     PointEncoder::kPointNet, PointEncoder::kNone});
-      else if (key == "gnn_dim") c.gnn_dim = value.get<int>();
-      else if (key == "gnn_layers") c.gnn_layers = value.get<int>();
-      else if (key == "inlier_input") c.inlier_input = value.get<bool>();
-      else if (key == "max_points") c.max_points = value.get<int>();
-      else if (key == "head_hidden") c.head_hidden = value.get<int>();
+      else if (key == "gnn_dim")
+        c.gnn_dim = value.get<int>();
+      else if (key == "gnn_layers")
+        c.gnn_layers = value.get<int>();
+      else if (key == "inlier_input")
+        c.inlier_input = value.get<bool>();
+      else if (key == "max_points")
+        c.max_points = value.get<int>();
+      else if (key == "head_hidden")
+        c.head_hidden = value.get<int>();
       else if (key == "uncertainty")
         c.uncertainty = EnumFrom(key, value.get<std::string>(),
                                  {UncertaintyMode::kFused, UncertaintyMode::kAleatoric,
@@ -114,10 +126,14 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
       else if (key == "translation")
         c.translation = EnumFrom(key, value.get<std::string>(),
                                  {TranslationOutput::kVector, TranslationOutput::kAngles});
-      else if (key == "median_log_lambda") c.median_log_lambda = value.get<std::array<double, 5>>();
-      else if (key == "image_mean") c.image_mean = value.get<std::array<double, 3>>();
-      else if (key == "image_std") c.image_std = value.get<std::array<double, 3>>();
-      else throw std::invalid_argument("unknown network config field '" + key + "'");
+      else if (key == "median_log_lambda")
+        c.median_log_lambda = value.get<std::array<double, 5>>();
+      else if (key == "image_mean")
+        c.image_mean = value.get<std::array<double, 3>>();
+      else if (key == "image_std")
+        c.image_std = value.get<std::array<double, 3>>();
+      else
+        throw std::invalid_argument("unknown network config field '" + key + "'");
     } catch (const nlohmann::json::exception& e) {
       throw std::invalid_argument("network config field '" + key + "': " + e.what());
     }

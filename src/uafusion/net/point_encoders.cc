@@ -51,7 +51,7 @@ torch::Tensor AttentionGnnImpl::forward(const torch::Tensor& points, const torch
   torch::Tensor f = embed_->forward(points) * keep;
   // Keys that are padding get -inf; a pair with no valid key would give NaN, so its row is
   // masked to 0 logits and its message zeroed by `keep` instead.
-  const torch::Tensor any = valid.any(1, true).unsqueeze(-1);  // [B, 1, 1]
+  const torch::Tensor any = valid.any(1, true).unsqueeze(-1);                     // [B, 1, 1]
   const torch::Tensor key_ok = valid.unsqueeze(1).logical_or(any.logical_not());  // [B, 1, N]
   for (size_t l = 0; l < q_->size(); ++l) {
     const torch::Tensor V = v_[l]->as<nn::Linear>()->forward(f);

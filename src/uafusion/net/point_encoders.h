@@ -1,7 +1,7 @@
 // Encoders of a padded batch of correspondences, [B, N, C] with a validity mask [B, N]:
 //   AttentionGnn  the paper's self-attention GNN (Sec. 3.2, Eq. 6-7): an MLP embeds each
-//                 correspondence to d, then L layers of f <- f + MLP([f, softmax(Q K^T / sqrt(d)) V])
-//                 over the valid correspondences, an output MLP, and masked average pooling;
+//                 correspondence to d, then L layers of f <- f + MLP([f, softmax(Q K^T / sqrt(d))
+//                 V]) over the valid correspondences, an output MLP, and masked average pooling;
 //                 with attention off ("w/o Attention") the message is the mean of V instead.
 //   PointNet      a shared per-point MLP and masked max pooling (the PointNet ablation).
 // Padding is exact: masked keys get no weight and masked rows are left out of the pooling, so a

@@ -38,10 +38,10 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
       break;
   }
   const int out = c.translation == TranslationOutput::kVector ? 6 : 5;
-  pose_head_ = register_module(
-      "pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
-                                  nn::Linear(c.head_hidden, c.head_hidden), nn::ReLU(),
-                                  nn::Linear(c.head_hidden, out)));
+  pose_head_ =
+      register_module("pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
+                                                  nn::Linear(c.head_hidden, c.head_hidden),
+                                                  nn::ReLU(), nn::Linear(c.head_hidden, out)));
   uncertainty_head_ = register_module(
       "uncertainty_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
                                          nn::Linear(c.head_hidden, c.head_hidden), nn::ReLU(),
@@ -59,7 +59,8 @@ PoseNetOutput PoseNetImpl::forward(const PoseNetInput& in, bool want_attention) 
   std::vector<torch::Tensor> feats;
   PoseNetOutput out;
   if (resnet_) feats.push_back(resnet_->forward(in.images));
-  if (gnn_) feats.push_back(gnn_->forward(in.points, in.mask, want_attention ? &out.attention : nullptr));
+  if (gnn_)
+    feats.push_back(gnn_->forward(in.points, in.mask, want_attention ? &out.attention : nullptr));
   if (pointnet_) feats.push_back(pointnet_->forward(in.points, in.mask));
   const torch::Tensor f = torch::cat(feats, 1);
   const torch::Tensor raw = pose_head_->forward(f);

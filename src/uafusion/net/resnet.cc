@@ -15,12 +15,12 @@ BasicBlockImpl::BasicBlockImpl(int in, int out, int stride) {
   conv1_ = register_module(
       "conv1", nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1).bias(false)));
   bn1_ = register_module("bn1", Norm(out));
-  conv2_ = register_module("conv2",
-                           nn::Conv2d(nn::Conv2dOptions(out, out, 3).padding(1).bias(false)));
+  conv2_ =
+      register_module("conv2", nn::Conv2d(nn::Conv2dOptions(out, out, 3).padding(1).bias(false)));
   bn2_ = register_module("bn2", Norm(out));
   if (stride != 1 || in != out) {
-    down_ = register_module(
-        "down", nn::Conv2d(nn::Conv2dOptions(in, out, 1).stride(stride).bias(false)));
+    down_ = register_module("down",
+                            nn::Conv2d(nn::Conv2dOptions(in, out, 1).stride(stride).bias(false)));
     down_bn_ = register_module("down_bn", Norm(out));
   }
 }
@@ -36,7 +36,8 @@ ResNetImpl::ResNetImpl(int in_channels, int depth, int width) : width_(width) {
   const int blocks18[4] = {2, 2, 2, 2}, blocks34[4] = {3, 4, 6, 3};
   const int* blocks = depth == 18 ? blocks18 : blocks34;
   stem_ = register_module(
-      "stem", nn::Conv2d(nn::Conv2dOptions(in_channels, width, 7).stride(2).padding(3).bias(false)));
+      "stem",
+      nn::Conv2d(nn::Conv2dOptions(in_channels, width, 7).stride(2).padding(3).bias(false)));
   stem_bn_ = register_module("stem_bn", Norm(width));
   stages_ = nn::Sequential();
   int in = width;

@@ -34,10 +34,12 @@ torch::Tensor ImageTensor(const cv::Mat& rgb, const NetConfig& c) {
   img.convertTo(f, CV_32FC3, 1.0 / 255.0);
   torch::Tensor t = torch::from_blob(f.data, {f.rows, f.cols, 3}, torch::kFloat32).clone();
   t = t.permute({2, 0, 1});
-  const torch::Tensor mean = torch::tensor({c.image_mean[0], c.image_mean[1], c.image_mean[2]},
-                                           torch::kFloat32).view({3, 1, 1});
-  const torch::Tensor sd = torch::tensor({c.image_std[0], c.image_std[1], c.image_std[2]},
-                                          torch::kFloat32).view({3, 1, 1});
+  const torch::Tensor mean =
+      torch::tensor({c.image_mean[0], c.image_mean[1], c.image_mean[2]}, torch::kFloat32)
+          .view({3, 1, 1});
+  const torch::Tensor sd =
+      torch::tensor({c.image_std[0], c.image_std[1], c.image_std[2]}, torch::kFloat32)
+          .view({3, 1, 1});
   return (t - mean) / sd;
 }
 

@@ -22,8 +22,8 @@ PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_atten
       break;
     case UncertaintyMode::kAleatoric:
       // Trained on the network alone; fused with geometry only at inference.
-      s.fused = FusePose(b.theta_g, b.log_lambda_g, s.net.theta.detach(),
-                         s.net.log_lambda.detach());
+      s.fused =
+          FusePose(b.theta_g, b.log_lambda_g, s.net.theta.detach(), s.net.log_lambda.detach());
       s.theta_output = s.fused.theta;
       s.loss = GaussianNll(s.net.theta, s.net.log_lambda, b.theta_gt);
       break;

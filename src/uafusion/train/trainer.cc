@@ -51,7 +51,7 @@ nlohmann::json EpochResult::ToJson() const {
 }
 
 std::optional<std::array<double, 5>> MedianLogLambda(const std::string& path, int max_pairs,
-                                                      std::string* error) {
+                                                     std::string* error) {
   auto cache = TrainingCacheReader::Open(path, error);
   if (!cache) return std::nullopt;
   std::array<std::vector<double>, 5> logs;
@@ -139,6 +139,40 @@ std::optional<Validation> Validate(PoseNet& net, const TrainingCacheReader& cach
   v.R_g = R[0] / n, v.R_d = R[1] / n, v.R_f = R[2] / n;
   return v;
 }
+
+}  // namespace
+
+std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& path,
+                                               int batch_size, std::string* error) {
+  auto cache = TrainingCacheReader::Open(path, error);
+  if (!cache) return std::nullopt;
+  torch::NoGradGuard no_grad;
+  net->eval();
+  CacheEvaluation ev;
+  for (int64_t begin = 0; begin < cache->size(); begin += batch_size) {
+    std::vector<int64_t> rows;
+    for (int64_t r = begin; r < std::min<int64_t>(cache->size(), begin + batch_size); ++r)
+      rows.push_back(r);
+    const auto pairs = ReadRows(*cache, rows, error);
+    if (!pairs) return std::nullopt;
+    const PoseBatch b = MakePoseBatch(*pairs, net->config(), nullptr);
+    const PoseStep s = RunPoseStep(net, b);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const CachedPair& p = (*pairs)[i];
+      const PoseErrors e[3] = {p.geometry_ok() ? ErrorsOf(b.theta_g[i], p.theta_gt) : PoseErrors{},
+                               ErrorsOf(s.net.theta[i], p.theta_gt),
+                               ErrorsOf(s.theta_output[i], p.theta_gt)};
+      for (int k = 0; k < 3; ++k) {
+        ev.err_t[k].push_back(e[k].trans_deg);
+        ev.err_R[k].push_back(e[k].rot_deg);
+      }
+      ev.geometry_ok.push_back(p.geometry_ok());
+    }
+  }
+  return ev;
+}
+
+namespace {
 
 bool SaveCheckpoint(PoseNet& net, torch::optim::Adam& adam, const nlohmann::json& state,
                     const std::string& path, std::string* error) {
@@ -263,13 +297,15 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
     EpochResult er;
     er.epoch = epoch;
     for (int64_t b = 0; b < batches; ++b) {
-      const int64_t begin = b * o.batch_size, end = std::min<int64_t>(n_train, begin + o.batch_size);
+      const int64_t begin = b * o.batch_size,
+                    end = std::min<int64_t>(n_train, begin + o.batch_size);
       // This process's slice of the global batch.
       const int64_t n = end - begin;
       const int64_t lo = begin + n * par.rank / par.world_size,
                     hi = begin + n * (par.rank + 1) / par.world_size;
       const double lr = CosineLr(o, epoch * batches + b, total_steps);
-      for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      for (auto& g : adam.param_groups())
+        static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       er.lr = lr;
       adam.zero_grad();
       double local_loss = 0;
@@ -299,8 +335,9 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
       }
       adam.step();
       loss_sum += local_loss;
-      if (progress) progress(epoch, static_cast<int>(b + 1), static_cast<int>(batches),
-                             loss_sum / double(b + 1));
+      if (progress)
+        progress(epoch, static_cast<int>(b + 1), static_cast<int>(batches),
+                 loss_sum / double(b + 1));
     }
     er.train_loss = loss_sum / double(batches);
     if (val) {

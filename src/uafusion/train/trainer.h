@@ -16,21 +16,21 @@
 namespace uafusion {
 
 struct TrainOptions {
-  std::string train_cache;        // from uafusion prepare
-  std::string val_cache;          // held-out pairs (by scene); empty: no validation
-  std::string out_dir;            // checkpoint.pt, model.pt (the best epoch), log.jsonl
-  NetConfig net;                  // architecture and ablation switches
-  int epochs = 20;                // passes over the training cache
-  int batch_size = 16;            // pairs per optimizer step (the global batch)
-  double lr = 1e-3;               // Adam's initial learning rate
-  double lr_final_ratio = 0.05;   // the cosine schedule ends at lr * this
-  double weight_decay = 0.0;      // Adam's L2 penalty
-  double rotation_weight = 1.0;   // w in Eq. 10
-  uint64_t seed = 0;              // initial weights, shuffling, point subsets
-  int threads = 2;                // LibTorch intra-op threads
-  int max_train_pairs = 0;        // use only the first this many cache rows (0: all)
-  int stop_after_epochs = 0;      // stop (as if killed) after this many epochs of this run (0: no)
-  bool resume = false;            // continue from out_dir/checkpoint.pt
+  std::string train_cache;       // from uafusion prepare
+  std::string val_cache;         // held-out pairs (by scene); empty: no validation
+  std::string out_dir;           // checkpoint.pt, model.pt (the best epoch), log.jsonl
+  NetConfig net;                 // architecture and ablation switches
+  int epochs = 20;               // passes over the training cache
+  int batch_size = 16;           // pairs per optimizer step (the global batch)
+  double lr = 1e-3;              // Adam's initial learning rate
+  double lr_final_ratio = 0.05;  // the cosine schedule ends at lr * this
+  double weight_decay = 0.0;     // Adam's L2 penalty
+  double rotation_weight = 1.0;  // w in Eq. 10
+  uint64_t seed = 0;             // initial weights, shuffling, point subsets
+  int threads = 2;               // LibTorch intra-op threads
+  int max_train_pairs = 0;       // use only the first this many cache rows (0: all)
+  int stop_after_epochs = 0;     // stop (as if killed) after this many epochs of this run (0: no)
+  bool resume = false;           // continue from out_dir/checkpoint.pt
 
   void Check() const;  // throws std::invalid_argument
 };
@@ -39,7 +39,7 @@ struct EpochResult {
   int epoch = 0;
   double lr = 0.0;
   double train_loss = 0.0;
-  double val_loss = 0.0;                               // NaN without validation
+  double val_loss = 0.0;                                     // NaN without validation
   double val_err_t_g = 0, val_err_t_d = 0, val_err_t_f = 0;  // mean translation errors, degrees
   double val_err_R_g = 0, val_err_R_d = 0, val_err_R_f = 0;  // mean rotation errors, degrees
   double seconds = 0.0;
@@ -70,8 +70,17 @@ using TrainProgress = std::function<void(int, int, int, double)>;
 std::optional<TrainResult> Train(const TrainOptions& options, const TrainProgress& progress,
                                  std::string* error, const ParallelContext& parallel = {});
 
+// Errors of a model on every pair of a cache: geometry (180 where it failed), the network alone,
+// and the model's output (fused, or the network without fusion), in degrees.
+struct CacheEvaluation {
+  std::vector<double> err_t[3], err_R[3];  // [0] geometric, [1] network, [2] output
+  std::vector<bool> geometry_ok;
+};
+std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& cache,
+                                               int batch_size, std::string* error);
+
 // The ablation "Median Uncertainty": log of the median lambda_g of the successful pairs.
 std::optional<std::array<double, 5>> MedianLogLambda(const std::string& cache, int max_pairs,
-                                                      std::string* error);
+                                                     std::string* error);
 
 }  // namespace uafusion

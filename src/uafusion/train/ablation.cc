@@ -1,0 +1,147 @@
+#include "uafusion/train/ablation.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+
+#include "uafusion/eval/pose_metrics.h"
+#include "uafusion/net/model_io.h"
+
+namespace uafusion {
+
+namespace fs = std::filesystem;
+
+std::vector<AblationVariant> Table3Variants() {
+  return {
+      {"DNN-Fusion (ours)", "ours", [](NetConfig&) {}},
+      {"Aleatoric Uncertainty", "aleatoric",
+       [](NetConfig& c) { c.uncertainty = UncertaintyMode::kAleatoric; }},
+      {"w/o Uncertainty", "no_uncertainty",
+       [](NetConfig& c) { c.uncertainty = UncertaintyMode::kNone; }},
+      {"Median Uncertainty", "median",
+       [](NetConfig& c) { c.uncertainty = UncertaintyMode::kMedian; }},
+      {"w/o Attention", "no_attention",
+       [](NetConfig& c) { c.point_encoder = PointEncoder::kMeanGnn; }},
+      {"Discontinuity", "discontinuity",
+       [](NetConfig& c) { c.translation = TranslationOutput::kAngles; }},
+      {"w/o ResNet", "no_resnet", [](NetConfig& c) { c.use_resnet = false; }},
+      {"w/o GNN", "no_gnn", [](NetConfig& c) { c.point_encoder = PointEncoder::kNone; }},
+      {"PointNet", "pointnet", [](NetConfig& c) { c.point_encoder = PointEncoder::kPointNet; }},
+  };
+}
+
+namespace {
+
+double Mean(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+}
+
+nlohmann::json ToJson(const AblationResult& r) {
+  return {{"name", r.name},
+          {"key", r.key},
+          {"t_mean", r.t_mean},
+          {"t_median", r.t_median},
+          {"R_mean", r.R_mean},
+          {"R_median", r.R_median},
+          {"t_mean_dnn", r.t_mean_dnn},
+          {"R_mean_dnn", r.R_mean_dnn},
+          {"pairs", r.pairs}};
+}
+
+AblationResult FromJson(const nlohmann::json& j) {
+  AblationResult r;
+  r.name = j.at("name");
+  r.key = j.at("key");
+  r.t_mean = j.at("t_mean");
+  r.t_median = j.at("t_median");
+  r.R_mean = j.at("R_mean");
+  r.R_median = j.at("R_median");
+  r.t_mean_dnn = j.at("t_mean_dnn");
+  r.R_mean_dnn = j.at("R_mean_dnn");
+  r.pairs = j.at("pairs");
+  return r;
+}
+
+}  // namespace
+
+std::optional<std::vector<AblationResult>> RunAblation(
+    const TrainOptions& base, const std::string& test_cache, const std::vector<std::string>& only,
+    const std::function<void(int, int, int, int, int, double)>& progress, std::string* error) {
+  std::vector<AblationVariant> variants;
+  for (const AblationVariant& v : Table3Variants())
+    if (only.empty() || std::find(only.begin(), only.end(), v.key) != only.end())
+      variants.push_back(v);
+  if (variants.empty()) {
+    *error = "no such ablation variant";
+    return std::nullopt;
+  }
+  std::vector<AblationResult> out;
+  for (size_t k = 0; k < variants.size(); ++k) {
+    const AblationVariant& v = variants[k];
+    const fs::path dir = fs::path(base.out_dir) / v.key;
+    const fs::path done = dir / "result.json";
+    if (fs::exists(done)) {
+      try {
+        std::ifstream in(done);
+        out.push_back(FromJson(nlohmann::json::parse(in)));
+        continue;
+      } catch (const std::exception&) {
+        // A damaged result: train and evaluate again.
+      }
+    }
+    TrainOptions o = base;
+    o.out_dir = dir.string();
+    v.edit(o.net);
+    o.resume = fs::exists(dir / "checkpoint.pt");
+    const auto trained = Train(
+        o,
+        [&](int epoch, int batch, int batches, double loss) {
+          if (progress)
+            progress(static_cast<int>(k), static_cast<int>(variants.size()), epoch, batch, batches,
+                     loss);
+        },
+        error);
+    if (!trained) return std::nullopt;
+    auto net = LoadModel(trained->model_path, error);
+    if (!net) return std::nullopt;
+    const auto ev = EvaluateOnCache(*net, test_cache, base.batch_size, error);
+    if (!ev) return std::nullopt;
+    AblationResult r;
+    r.name = v.name;
+    r.key = v.key;
+    r.t_mean = Mean(ev->err_t[2]);
+    r.t_median = Median(ev->err_t[2]);
+    r.R_mean = Mean(ev->err_R[2]);
+    r.R_median = Median(ev->err_R[2]);
+    r.t_mean_dnn = Mean(ev->err_t[1]);
+    r.R_mean_dnn = Mean(ev->err_R[1]);
+    r.pairs = static_cast<int>(ev->err_t[2].size());
+    std::ofstream(done) << ToJson(r).dump(2) << "\n";
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::string AblationTableMarkdown(const std::vector<AblationResult>& rows) {
+  std::string s =
+      "| variant | pairs | t mean | t median | R mean | R median | DNN t mean | DNN R mean |\n"
+      "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const AblationResult& r : rows)
+    s += fmt::format("| {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", r.name,
+                     r.pairs, r.t_mean, r.t_median, r.R_mean, r.R_median, r.t_mean_dnn,
+                     r.R_mean_dnn);
+  return s;
+}
+
+std::string AblationTableCsv(const std::vector<AblationResult>& rows) {
+  std::string s = "variant,key,pairs,t_mean,t_median,R_mean,R_median,t_mean_dnn,R_mean_dnn\n";
+  for (const AblationResult& r : rows)
+    s += fmt::format("\"{}\",{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", r.name, r.key,
+                     r.pairs, r.t_mean, r.t_median, r.R_mean, r.R_median, r.t_mean_dnn,
+                     r.R_mean_dnn);
+  return s;
+}
+
+}  // namespace uafusion
