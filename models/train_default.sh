@@ -15,6 +15,7 @@ mkdir -p "$WORK" && cd "$WORK"
 "$BIN" synth --out test --pairs 400 --preset mix --motion mix --seed 3000 --width 320 --height 240 --no-depth --quiet
 "$BIN" prepare --pairs train/pairs_with_gt.txt --out train.h5 --width 128 --height 96 --quiet
 "$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 --quiet
+"$BIN" prepare --pairs test/pairs_with_gt.txt --out test.h5 --width 128 --height 96 --quiet  # for ablate
 "$BIN" train --train train.h5 --val val.h5 --out run --config "$CONFIG"
 "$BIN" eval --pairs test/pairs_with_gt.txt --method geometric,dnn,fused --model run/model.pt \
   --group-by preset --out test.jsonl --report-md test.md --report-csv test.csv --quiet
