@@ -172,25 +172,15 @@ int Run(EvalArgs& a) {
         const CachedPair cp =
             CachedPairFromSolution(p, p.line, *img0, *img1, r, c.image_width, c.image_height);
         const NetworkEstimate ne = EstimateWithNetwork(*net, cp);
-        net_fields = NetworkEstimateToJson(r.geometric, ne);
+        net_fields = NetworkEstimateToJson(r, ne);
         pose_d = PoseFromTheta(ne.theta_d);
         pose_f = PoseFromTheta(ne.theta_f);
-        net_fields["timings_ms"] = {
-            {"match", r.match_ms},
-            {"geometric", r.geometric.timings.ransac_ms + r.geometric.timings.refine_ms +
-                              r.geometric.timings.uncertainty_ms},
-            {"network", ne.ms}};
-        net_fields["time_ms"] = r.match_ms + r.geometric.timings.ransac_ms +
-                                r.geometric.timings.refine_ms + r.geometric.timings.uncertainty_ms +
-                                ne.ms;
         const PoseErrors eg =
             r.geometric.ok() ? ComputePoseErrors(r.geometric.pose, gt) : PoseErrors{};
         const PoseErrors ed = ComputePoseErrors(*pose_d, gt), ef = ComputePoseErrors(*pose_f, gt);
         net_fields["h_ratio"] = r.geometric.h_ratio;
         net_fields["configuration"] = ToString(r.geometric.configuration);
-        const PoseVector th_gt = ThetaFromPose(gt);
-        net_fields["theta_gt"] = nlohmann::json::array();
-        for (int i = 0; i < kNumPoseParams; ++i) net_fields["theta_gt"].push_back(th_gt[i]);
+        net_fields["theta_gt"] = PoseVectorToJson(ThetaFromPose(gt));
         net_fields["err_R_g"] = JsonNumber(eg.rot_deg);
         net_fields["err_t_g"] = JsonNumber(eg.trans_deg);
         net_fields["err_R_d"] = JsonNumber(ed.rot_deg);
@@ -224,9 +214,7 @@ int Run(EvalArgs& a) {
           j["time_ms"] = ms + r.match_ms;
           if (cv.success) {
             est[m] = cv.pose;
-            j["theta"] = {};
-            const PoseVector th = ThetaFromPose(cv.pose);
-            for (int i = 0; i < kNumPoseParams; ++i) j["theta"].push_back(th[i]);
+            j["theta"] = PoseVectorToJson(ThetaFromPose(cv.pose));
           }
         }
       }

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "uafusion/io/result_json.h"
 
 namespace uafusion::cli {
 
@@ -32,28 +33,21 @@ PoseNet LoadNetworkOrThrow(const std::string& path) {
   return *net;
 }
 
-namespace {
-nlohmann::json Vec(const PoseVector& v) {
-  nlohmann::json j = nlohmann::json::array();
-  for (int i = 0; i < kNumPoseParams; ++i) j.push_back(std::isfinite(v[i]) ? v[i] : 0.0);
-  return j;
-}
-}  // namespace
-
-nlohmann::json NetworkEstimateToJson(const GeometricPoseResult& g, const NetworkEstimate& e) {
+nlohmann::json NetworkEstimateToJson(const ImagePairResult& r, const NetworkEstimate& e) {
+  const GeometricPoseResult& g = r.geometric;
   const bool ok = g.ok();
   nlohmann::json j;
   j["status"] = "success";
   j["geometric_status"] = ToString(g.status);
   j["inliers"] = g.num_inliers;
   j["matches"] = g.num_matches;
-  j["theta_g"] = Vec(ok ? g.theta : PoseVector::Zero());
-  j["lambda_g"] = Vec(ok ? g.uncertainty.inverse_variances : PoseVector::Zero());
-  j["theta_d"] = Vec(e.theta_d);
-  j["lambda_d"] = Vec(e.lambda_d);
-  j["theta_f"] = Vec(e.theta_f);
-  j["lambda_f"] = Vec(e.lambda_f);
-  j["weight_g"] = Vec(e.weight_g);
+  j["theta_g"] = PoseVectorToJson(ok ? g.theta : PoseVector::Zero());
+  j["lambda_g"] = PoseVectorToJson(ok ? g.uncertainty.inverse_variances : PoseVector::Zero());
+  j["theta_d"] = PoseVectorToJson(e.theta_d);
+  j["lambda_d"] = PoseVectorToJson(e.lambda_d);
+  j["theta_f"] = PoseVectorToJson(e.theta_f);
+  j["lambda_f"] = PoseVectorToJson(e.lambda_f);
+  j["weight_g"] = PoseVectorToJson(e.weight_g);
   const RelativePose f = PoseFromTheta(e.theta_f);
   j["R"] = nlohmann::json::array();
   for (int r = 0; r < 3; ++r) j["R"].push_back({f.R(r, 0), f.R(r, 1), f.R(r, 2)});
@@ -65,6 +59,8 @@ nlohmann::json NetworkEstimateToJson(const GeometricPoseResult& g, const Network
       row.push_back(r == c && e.lambda_f[r] > 0 ? 1.0 / e.lambda_f[r] : 0.0);
     j["covariance_f"].push_back(row);
   }
+  j["timings_ms"] = {{"match", r.match_ms}, {"geometric", g.timings.total_ms()}, {"network", e.ms}};
+  j["time_ms"] = r.match_ms + g.timings.total_ms() + e.ms;
   return j;
 }
 

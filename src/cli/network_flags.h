@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "uafusion/pipeline/geometric_pose.h"
+#include "uafusion/pipeline/image_pair_solver.h"
 
 #ifdef UAFUSION_WITH_TORCH
 #include "uafusion/net/model_io.h"
@@ -22,8 +22,9 @@ std::string DefaultModelPath();
 PoseNet LoadNetworkOrThrow(const std::string& path);
 
 // theta_g, lambda_g, theta_d, lambda_d, theta_f, lambda_f (five numbers each, alpha beta yaw pitch
-// roll), weight_g, R, t and covariance_f (diagonal: the fusion is per parameter) of the fused pose.
-nlohmann::json NetworkEstimateToJson(const GeometricPoseResult& geometric,
+// roll), weight_g, R, t and covariance_f (diagonal: the fusion is per parameter) of the fused
+// pose, and timings_ms (match, geometric, network) with their sum time_ms.
+nlohmann::json NetworkEstimateToJson(const ImagePairResult& solved,
                                      const NetworkEstimate& estimate);
 #endif
 

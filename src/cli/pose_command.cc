@@ -98,7 +98,7 @@ int Run(PoseArgs& a) {
 #else
   fallback = "built without LibTorch: geometric pose only";
 #endif
-  const double geo_ms = g.timings.ransac_ms + g.timings.refine_ms + g.timings.uncertainty_ms;
+  const double geo_ms = g.timings.total_ms();
   if (!fallback.empty()) {
     if (!g.ok()) throw CommandError("no pose: " + g.message + " (and " + fallback + ")");
     if (a.json) {
@@ -127,12 +127,10 @@ int Run(PoseArgs& a) {
   const CachedPair cp =
       CachedPairFromSolution(rec, 0, *img0, *img1, r, cfg.image_width, cfg.image_height);
   const NetworkEstimate e = EstimateWithNetwork(*net, cp);
-  nlohmann::json j = NetworkEstimateToJson(g, e);
+  nlohmann::json j = NetworkEstimateToJson(r, e);
   j["img0"] = a.image0;
   j["img1"] = a.image1;
   j["method"] = "fused";
-  j["timings_ms"] = {{"match", r.match_ms}, {"geometric", geo_ms}, {"network", e.ms}};
-  j["time_ms"] = r.match_ms + geo_ms + e.ms;
   if (a.json) {
     std::cout << j.dump(2) << "\n";
     return 0;

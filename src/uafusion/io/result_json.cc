@@ -21,13 +21,13 @@ nlohmann::json Rows(const M& m) {
   return a;
 }
 
-nlohmann::json Vec(const PoseVector& v) {
+}  // namespace
+
+nlohmann::json PoseVectorToJson(const PoseVector& v) {
   nlohmann::json a = nlohmann::json::array();
   for (int i = 0; i < v.size(); ++i) a.push_back(JsonNumber(v[i]));
   return a;
 }
-
-}  // namespace
 
 nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
   nlohmann::json j;
@@ -45,12 +45,12 @@ nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
   const EulerAngles e{r.theta[kYaw], r.theta[kPitch], r.theta[kRoll]};
   j["R"] = Rows(r.pose.R);
   j["t"] = {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()};
-  j["theta_g"] = Vec(r.theta);
+  j["theta_g"] = PoseVectorToJson(r.theta);
   j["theta_names"] = {"alpha", "beta", "yaw", "pitch", "roll"};
   j["euler_deg"] = {
       {"yaw", e.yaw * 180 / M_PI}, {"pitch", e.pitch * 180 / M_PI}, {"roll", e.roll * 180 / M_PI}};
   const auto& u = r.uncertainty;
-  j["lambda_g"] = Vec(u.inverse_variances);
+  j["lambda_g"] = PoseVectorToJson(u.inverse_variances);
   // The covariance of an unobservable direction is infinite: left out rather than made up.
   j["covariance_g"] = u.rank_deficient ? nlohmann::json() : Rows(u.covariance);
   j["uncertainty"] = {{"valid", u.valid},

@@ -19,5 +19,7 @@ nlohmann::json ErrorSummaryToJson(const ErrorSummary& summary);
 
 // A finite double, or null.
 nlohmann::json JsonNumber(double v);
+// The five numbers of theta (or of its inverse variances), in the order alpha beta yaw pitch roll.
+nlohmann::json PoseVectorToJson(const PoseVector& v);
 
 }  // namespace uafusion

@@ -62,6 +62,7 @@ struct GeometricPoseTimings {
   double ransac_ms = 0.0;       // findEssentialMat + recoverPose
   double refine_ms = 0.0;       // triangulation, BA and re-selection
   double uncertainty_ms = 0.0;  // Schur complement
+  double total_ms() const { return ransac_ms + refine_ms + uncertainty_ms; }
 };
 
 struct GeometricPoseResult {

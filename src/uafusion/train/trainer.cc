@@ -104,59 +104,23 @@ PoseErrors ErrorsOf(const torch::Tensor& theta_row, const PoseVector& gt) {
   return ComputePoseErrors(PoseFromTheta(v), PoseFromTheta(gt));
 }
 
-struct Validation {
-  double loss = NAN, t_g = NAN, t_d = NAN, t_f = NAN, R_g = NAN, R_d = NAN, R_f = NAN;
-};
-
-std::optional<Validation> Validate(PoseNet& net, const TrainingCacheReader& cache,
-                                   const TrainOptions& o, std::string* error) {
-  torch::NoGradGuard no_grad;
-  net->eval();
-  Validation v;
-  double loss = 0, t[3] = {0, 0, 0}, R[3] = {0, 0, 0};
-  const int64_t n = cache.size();
-  for (int64_t begin = 0; begin < n; begin += o.batch_size) {
-    std::vector<int64_t> rows;
-    for (int64_t r = begin; r < std::min<int64_t>(n, begin + o.batch_size); ++r) rows.push_back(r);
-    const auto pairs = ReadRows(cache, rows, error);
-    if (!pairs) return std::nullopt;
-    const PoseBatch b = MakePoseBatch(*pairs, net->config(), nullptr);
-    const PoseStep s = RunPoseStep(net, b, o.rotation_weight);
-    loss += s.loss.item<double>() * rows.size();
-    for (size_t i = 0; i < rows.size(); ++i) {
-      const CachedPair& p = (*pairs)[i];
-      const PoseErrors eg = p.geometry_ok() ? ErrorsOf(b.theta_g[i], p.theta_gt) : PoseErrors{};
-      const PoseErrors ed = ErrorsOf(s.net.theta[i], p.theta_gt);
-      const PoseErrors ef = ErrorsOf(s.theta_output[i], p.theta_gt);
-      t[0] += eg.trans_deg, t[1] += ed.trans_deg, t[2] += ef.trans_deg;
-      R[0] += eg.rot_deg, R[1] += ed.rot_deg, R[2] += ef.rot_deg;
-    }
-  }
-  net->train();
-  if (n == 0) return v;
-  v.loss = loss / n;
-  v.t_g = t[0] / n, v.t_d = t[1] / n, v.t_f = t[2] / n;
-  v.R_g = R[0] / n, v.R_d = R[1] / n, v.R_f = R[2] / n;
-  return v;
-}
-
-}  // namespace
-
-std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& path,
-                                               int batch_size, std::string* error) {
-  auto cache = TrainingCacheReader::Open(path, error);
-  if (!cache) return std::nullopt;
+// Every pair of a cache through the network, a batch at a time, in eval mode.
+std::optional<CacheEvaluation> Evaluate(PoseNet& net, const TrainingCacheReader& cache,
+                                        int batch_size, double rotation_weight,
+                                        std::string* error) {
   torch::NoGradGuard no_grad;
   net->eval();
   CacheEvaluation ev;
-  for (int64_t begin = 0; begin < cache->size(); begin += batch_size) {
+  double loss = 0;
+  const int64_t n = cache.size();
+  for (int64_t begin = 0; begin < n; begin += batch_size) {
     std::vector<int64_t> rows;
-    for (int64_t r = begin; r < std::min<int64_t>(cache->size(), begin + batch_size); ++r)
-      rows.push_back(r);
-    const auto pairs = ReadRows(*cache, rows, error);
+    for (int64_t r = begin; r < std::min<int64_t>(n, begin + batch_size); ++r) rows.push_back(r);
+    const auto pairs = ReadRows(cache, rows, error);
     if (!pairs) return std::nullopt;
     const PoseBatch b = MakePoseBatch(*pairs, net->config(), nullptr);
-    const PoseStep s = RunPoseStep(net, b);
+    const PoseStep s = RunPoseStep(net, b, rotation_weight);
+    loss += s.loss.item<double>() * rows.size();
     for (size_t i = 0; i < rows.size(); ++i) {
       const CachedPair& p = (*pairs)[i];
       const PoseErrors e[3] = {p.geometry_ok() ? ErrorsOf(b.theta_g[i], p.theta_gt) : PoseErrors{},
@@ -169,7 +133,21 @@ std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& 
       ev.geometry_ok.push_back(p.geometry_ok());
     }
   }
+  if (n > 0) ev.loss = loss / n;
   return ev;
+}
+
+double MeanOf(const std::vector<double>& v) {
+  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+}
+
+}  // namespace
+
+std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& path,
+                                               int batch_size, std::string* error) {
+  auto cache = TrainingCacheReader::Open(path, error);
+  if (!cache) return std::nullopt;
+  return Evaluate(net, *cache, batch_size, 1.0, error);
 }
 
 namespace {
@@ -341,11 +319,14 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
     }
     er.train_loss = loss_sum / double(batches);
     if (val) {
-      const auto v = Validate(net, *val, o, error);
+      const auto v = Evaluate(net, *val, o.batch_size, o.rotation_weight, error);
       if (!v) return std::nullopt;
+      net->train();
       er.val_loss = v->loss;
-      er.val_err_t_g = v->t_g, er.val_err_t_d = v->t_d, er.val_err_t_f = v->t_f;
-      er.val_err_R_g = v->R_g, er.val_err_R_d = v->R_d, er.val_err_R_f = v->R_f;
+      er.val_err_t_g = MeanOf(v->err_t[0]), er.val_err_t_d = MeanOf(v->err_t[1]);
+      er.val_err_t_f = MeanOf(v->err_t[2]);
+      er.val_err_R_g = MeanOf(v->err_R[0]), er.val_err_R_d = MeanOf(v->err_R[1]);
+      er.val_err_R_f = MeanOf(v->err_R[2]);
     } else {
       er.val_loss = NAN;
     }

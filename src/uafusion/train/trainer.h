@@ -4,6 +4,7 @@
 // point subsets are pure functions of the seed and the epoch, and nothing else draws randomness).
 #pragma once
 
+#include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -75,6 +76,7 @@ std::optional<TrainResult> Train(const TrainOptions& options, const TrainProgres
 struct CacheEvaluation {
   std::vector<double> err_t[3], err_R[3];  // [0] geometric, [1] network, [2] output
   std::vector<bool> geometry_ok;
+  double loss = NAN;  // mean training loss of the output over the cache
 };
 std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& cache,
                                                int batch_size, std::string* error);
