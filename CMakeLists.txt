@@ -61,6 +61,7 @@ add_library(uafusion_core
   src/uafusion/data/prepare_cache.cc
   src/uafusion/eval/pose_metrics.cc
   src/uafusion/eval/grouped_summary.cc
+  src/uafusion/eval/attention_distance.cc
   src/uafusion/io/pairs_file.cc
   src/uafusion/io/result_json.cc
   src/uafusion/io/dataset_readers.cc
@@ -86,6 +87,8 @@ add_executable(uafusion
   src/cli/progress_bar.cc
   src/cli/pipeline_flags.cc
   src/cli/network_flags.cc
+  src/cli/gnuplot.cc
+  src/cli/attention_figure.cc
 )
 target_compile_options(uafusion PRIVATE ${UAFUSION_WARNINGS})
 target_link_libraries(uafusion PRIVATE uafusion_core CLI11::CLI11 fmt::fmt)
@@ -106,6 +109,7 @@ if(UAFUSION_WITH_TORCH)
     src/uafusion/train/distributed.cc
     src/uafusion/train/inference.cc
     src/uafusion/train/ablation.cc
+    src/uafusion/train/attention_study.cc
   )
   target_compile_options(uafusion_torch PRIVATE ${UAFUSION_WARNINGS})
   find_package(Gloo REQUIRED)  # libgloo-dev: the headers ProcessGroupGloo.hpp includes

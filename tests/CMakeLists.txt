@@ -14,6 +14,8 @@ set(UAFUSION_TESTS
   uncertainty/pose_uncertainty_test
   pipeline/geometric_pose_test
   eval/pose_metrics_test
+  eval/attention_distance_test
+  eval/grouped_summary_test
   io/pairs_file_test
   io/dataset_readers_test
   io/demon_h5_test
@@ -42,7 +44,8 @@ target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion
 
 # The network, fusion and training tests, when LibTorch is there.
 if(UAFUSION_WITH_TORCH)
-  foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test train/distributed_test)
+  foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test train/distributed_test
+            train/attention_study_test)
     get_filename_component(name ${t} NAME)
     add_executable(${name} ${t}.cc)
     target_compile_options(${name} PRIVATE ${UAFUSION_WARNINGS})

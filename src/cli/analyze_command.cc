@@ -6,6 +6,7 @@
 //   fig6a_h_ratio.png, fig6b_forward.png,    errors against H_ratio, against the angle between t
 //   fig6c_inliers.png                        and the z-axis (rotation under 5 deg), and against
 //                                            the inlier count, in quantile bins
+//   fig8_attention.png (with --cache)        distance against attention percentile
 // gnuplot (Debian's gnuplot-nox) draws: it is a real plotting program, each figure's script is
 // left beside its PNG to restyle, and no C++ plotting API is needed.
 #include <fmt/format.h>
@@ -19,7 +20,9 @@
 #include <nlohmann/json.hpp>
 #include <numeric>
 
+#include "attention_figure.h"
 #include "commands.h"
+#include "gnuplot.h"
 #include "uafusion/geometry/pose_parameterization.h"
 
 namespace uafusion::cli {
@@ -37,6 +40,9 @@ struct Row {
 struct AnalyzeArgs {
   std::string results, out;
   int window = 0;
+#ifdef UAFUSION_WITH_TORCH
+  AttentionFigureArgs attention;
+#endif
 };
 
 PoseVector Vec(const nlohmann::json& j) {
@@ -96,18 +102,6 @@ std::vector<double> Smooth(const std::vector<double>& v, int w) {
   return out;
 }
 
-void Plot(const fs::path& dir, const std::string& name, const std::string& body) {
-  const fs::path script = dir / (name + ".gp");
-  std::ofstream(script) << "set terminal pngcairo size 900,520 font 'sans,11'\nset output '"
-                        << (dir / (name + ".png")).string() << "'\nset datafile separator ','\n"
-                        << "set key top left\nset grid\n"
-                        << body;
-  const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
-  if (std::system(cmd.c_str()) != 0)
-    throw CommandError("gnuplot failed on " + script.string() +
-                       " (install it: apt-get install gnuplot-nox); the CSVs are written");
-}
-
 // Quantile bins of x: mean x and mean errors per bin.
 void Binned(const fs::path& dir, const std::string& name, const std::vector<Row>& rows,
             const std::function<double(const Row&)>& x, const std::string& xlabel, int bins) {
@@ -132,17 +126,23 @@ void Binned(const fs::path& dir, const std::string& name, const std::vector<Row>
     csv << "\n";
   }
   csv.close();
-  Plot(dir, name,
-       fmt::format("set xlabel '{}'\nset ylabel 'mean error (deg)'\nset title '{} ({} pairs)'\n"
-                   "plot '{}' every ::1 using 1:3 with linespoints title 'E_t geometric', "
-                   "'' every ::1 using 1:4 with linespoints title 'E_t DNN', "
-                   "'' every ::1 using 1:5 with linespoints lw 2 title 'E_t fused', "
-                   "'' every ::1 using 1:6 with linespoints dt 2 title 'E_R geometric', "
-                   "'' every ::1 using 1:8 with linespoints dt 2 lw 2 title 'E_R fused'\n",
-                   xlabel, name, n, (dir / (name + ".csv")).string()));
+  RunGnuplot(
+      dir, name,
+      fmt::format("set xlabel '{}'\nset ylabel 'mean error (deg)'\nset title '{} ({} pairs)'\n"
+                  "plot '{}' every ::1 using 1:3 with linespoints title 'E_t geometric', "
+                  "'' every ::1 using 1:4 with linespoints title 'E_t DNN', "
+                  "'' every ::1 using 1:5 with linespoints lw 2 title 'E_t fused', "
+                  "'' every ::1 using 1:6 with linespoints dt 2 title 'E_R geometric', "
+                  "'' every ::1 using 1:8 with linespoints dt 2 lw 2 title 'E_R fused'\n",
+                  xlabel, name, n, (dir / (name + ".csv")).string()));
 }
 
 int Run(const AnalyzeArgs& a) {
+#ifdef UAFUSION_WITH_TORCH
+  // Fail before any figure is written.
+  if (!a.attention.cache.empty() && !fs::is_regular_file(a.attention.cache))
+    throw CommandError("cannot read " + a.attention.cache);
+#endif
   const std::vector<Row> rows = ReadRows(a.results);
   const fs::path dir = a.out;
   fs::create_directories(dir);
@@ -174,14 +174,15 @@ int Run(const AnalyzeArgs& a) {
   }
   const std::string csv4 = (dir / "fig4.csv").string();
   for (int t = 0; t < 2; ++t)
-    Plot(dir, t == 0 ? "fig4_translation" : "fig4_rotation",
-         fmt::format(
-             "set xlabel 'pairs sorted by geometric 1/sigma_t^2 (low to high)'\n"
-             "set ylabel '{} error (deg), moving mean over {}'\nset title 'Fig. 4 ({} pairs)'\n"
-             "plot '{}' every ::1 using 1:{} with lines title 'geometric', "
-             "'' every ::1 using 1:{} with lines title 'DNN', "
-             "'' every ::1 using 1:{} with lines lw 2 title 'fused'\n",
-             t == 0 ? "translation" : "rotation", w, n, csv4, 3 + 3 * t, 4 + 3 * t, 5 + 3 * t));
+    RunGnuplot(
+        dir, t == 0 ? "fig4_translation" : "fig4_rotation",
+        fmt::format(
+            "set xlabel 'pairs sorted by geometric 1/sigma_t^2 (low to high)'\n"
+            "set ylabel '{} error (deg), moving mean over {}'\nset title 'Fig. 4 ({} pairs)'\n"
+            "plot '{}' every ::1 using 1:{} with lines title 'geometric', "
+            "'' every ::1 using 1:{} with lines title 'DNN', "
+            "'' every ::1 using 1:{} with lines lw 2 title 'fused'\n",
+            t == 0 ? "translation" : "rotation", w, n, csv4, 3 + 3 * t, 4 + 3 * t, 5 + 3 * t));
 
   // Fig. 5: inverse variances per parameter, sorted by E_t,g.
   std::sort(order.begin(), order.end(),
@@ -210,7 +211,7 @@ int Run(const AnalyzeArgs& a) {
         "'DNN'\n",
         kPoseParamNames[p], (dir / "fig5.csv").string(), 3 + 2 * p, 4 + 2 * p);
   body += "unset multiplot\n";
-  Plot(dir, "fig5_inverse_variances", body);
+  RunGnuplot(dir, "fig5_inverse_variances", body);
 
   // Fig. 6.
   Binned(
@@ -227,6 +228,9 @@ int Run(const AnalyzeArgs& a) {
       dir, "fig6c_inliers", rows, [](const Row& r) { return r.inliers; }, "geometric inliers", 8);
   std::cout << fmt::format("{} pairs; figures and CSVs in {} (smoothing window {})\n", n,
                            dir.string(), w);
+#ifdef UAFUSION_WITH_TORCH
+  if (!a.attention.cache.empty()) WriteAttentionFigure(a.attention, dir);
+#endif
   return 0;
 }
 
@@ -239,6 +243,15 @@ void AddAnalyzeCommand(CLI::App& app, int* exit_code) {
   sub->add_option("RESULTS", a->results, "JSONL from eval --method fused")->required();
   sub->add_option("--out", a->out, "Output folder")->required();
   sub->add_option("--window", a->window, "Smoothing window of Fig. 4 (default: pairs / 10)");
+#ifdef UAFUSION_WITH_TORCH
+  sub->add_option("--cache", a->attention.cache,
+                  "Fig. 8: a training cache (uafusion prepare) of held-out pairs to run the "
+                  "model's attention over");
+  sub->add_option("--model", a->attention.model, "Fig. 8: the model (default: the shipped one)");
+  sub->add_option("--attention-pairs", a->attention.max_pairs,
+                  "Fig. 8: pairs of the cache to use (default: all)");
+  sub->add_flag("--quiet", a->attention.quiet, "No progress bar");
+#endif
   sub->callback([a, exit_code] { *exit_code = Run(*a); });
 }
 

@@ -90,13 +90,19 @@ std::string GroupOf(const nlohmann::json& meta, const std::vector<std::string>& 
   return g;
 }
 
-std::vector<std::string> SplitKeys(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string k; std::getline(ss, k, ',');) {
-    if (k != "preset" && k != "motion" && k != "texture" && k != "plane")
-      throw CommandError("unknown --group-by key '" + k + "' (preset, motion, texture, plane)");
-    out.push_back(k);
+// "preset,motion;texture": groupings separated by ';', each crossing the keys its commas join.
+std::vector<std::vector<std::string>> SplitGroupings(const std::string& s) {
+  std::vector<std::vector<std::string>> out;
+  std::stringstream groupings(s);
+  for (std::string grouping; std::getline(groupings, grouping, ';');) {
+    out.emplace_back();
+    std::stringstream ss(grouping);
+    for (std::string k; std::getline(ss, k, ',');) {
+      if (k != "preset" && k != "motion" && k != "texture" && k != "plane")
+        throw CommandError("unknown --group-by key '" + k + "' (preset, motion, texture, plane)");
+      out.back().push_back(k);
+    }
+    if (out.back().empty()) throw CommandError("--group-by has an empty grouping: '" + s + "'");
   }
   return out;
 }
@@ -123,10 +129,10 @@ int Run(EvalArgs& a) {
           fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", source, p.line));
   if (pairs->empty()) throw CommandError(source + ": no pairs");
   if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
-  std::vector<std::string> group_keys;
+  std::vector<std::vector<std::string>> group_keys;
   std::map<std::string, nlohmann::json> metadata;
   if (!a.group_by.empty()) {
-    group_keys = SplitKeys(a.group_by);
+    group_keys = SplitGroupings(a.group_by);
     if (a.metadata.empty()) {
       if (a.pairs.empty()) throw CommandError("--group-by with --dataset needs --metadata");
       a.metadata = (std::filesystem::path(a.pairs).parent_path() / "metadata.jsonl").string();
@@ -232,8 +238,9 @@ int Run(EvalArgs& a) {
         if (it == metadata.end())
           throw CommandError(
               fmt::format("{}:{}: {} is not in {}", source, p.line, p.image0, a.metadata));
-        grouped.push_back(
-            {GroupOf(it->second, group_keys), m, e, !est[m], lines[m].value("inliers", 0)});
+        std::vector<std::string> groups;
+        for (const auto& keys : group_keys) groups.push_back(GroupOf(it->second, keys));
+        grouped.push_back({groups, m, e, !est[m], lines[m].value("inliers", 0)});
       }
       lines[m]["err_R"] = JsonNumber(e.rot_deg);
       lines[m]["err_t"] = JsonNumber(e.trans_deg);
@@ -304,8 +311,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--summary", args->summary, "Write the summary as JSON");
   sub->add_option("--max-pairs", args->max_pairs, "Evaluate at most this many pairs (0: all)");
   sub->add_option("--group-by", args->group_by,
-                  "Also report per subset: comma-separated preset, motion, texture, plane "
-                  "(from uafusion synth's metadata.jsonl)");
+                  "Also report per subset of preset, motion, texture, plane (from uafusion "
+                  "synth's metadata.jsonl): ',' crosses keys, ';' adds another grouping");
   sub->add_option("--metadata", args->metadata,
                   "metadata.jsonl for --group-by (default: beside the pairs file)");
   sub->add_option("--report-md", args->report_md, "Write the per-subset table as Markdown");

@@ -5,8 +5,6 @@
 
 #include "commands.h"
 #include "pipeline_flags.h"
-#include "uafusion/features/image_loading.h"
-#include "uafusion/features/match_import.h"
 #include "uafusion/io/result_json.h"
 
 namespace uafusion::cli {
@@ -14,7 +12,7 @@ namespace uafusion::cli {
 namespace {
 
 struct GeometricArgs {
-  std::string image0, image1, k0, k1, matches;
+  ImagePairInput input;
   bool json = false;
   ImagePairOptions options;
   PipelineFlags flags;
@@ -54,25 +52,14 @@ void PrintText(const ImagePairResult& r) {
 
 int Run(GeometricArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
-  const Camera c0 = ParseCameraFlag(a.k0, "--K0");
-  const Camera c1 = a.k1.empty() ? c0 : ParseCameraFlag(a.k1, "--K1");
-  std::string err;
-  const auto img0 = ReadImage(a.image0, &err);
-  if (!img0) throw CommandError(err);
-  const auto img1 = ReadImage(a.image1, &err);
-  if (!img1) throw CommandError(err);
-  std::optional<Correspondences> imported;
-  if (!a.matches.empty()) {
-    imported = ImportMatches(a.matches, &err);
-    if (!imported) throw CommandError(err);
-  }
-  const ImagePairResult r =
-      SolveImagePair(*img0, *img1, c0, c1, a.options, imported ? &*imported : nullptr);
+  const LoadedImagePair in = LoadImagePair(a.input);
+  const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
+                                           in.matches ? &*in.matches : nullptr);
   if (!r.geometric.ok()) throw CommandError("no pose: " + r.geometric.message);
   if (a.json) {
     nlohmann::json j = GeometricResultToJson(r.geometric);
-    j["img0"] = a.image0;
-    j["img1"] = a.image1;
+    j["img0"] = a.input.image0;
+    j["img1"] = a.input.image1;
     j["method"] = "geometric";
     j["timings_ms"]["match"] = r.match_ms;
     j["time_ms"] = j["time_ms"].get<double>() + r.match_ms;
@@ -89,12 +76,7 @@ void AddGeometricCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<GeometricArgs>();
   CLI::App* sub = app.add_subcommand(
       "geometric", "5-point RANSAC + BA pose and its Schur-complement uncertainty");
-  sub->add_option("IMG0", args->image0, "First image (camera 0, the reference)")->required();
-  sub->add_option("IMG1", args->image1, "Second image (camera 1)")->required();
-  sub->add_option("--K0", args->k0, "Intrinsics of image 0: fx,fy,cx,cy (pixels)")->required();
-  sub->add_option("--K1", args->k1, "Intrinsics of image 1 (default: --K0)");
-  sub->add_option("--matches", args->matches,
-                  "Import matches (.txt 'x0 y0 x1 y1 [score]' or SuperGlue .npz)");
+  AddImagePairArgs(sub, &args->input);
   sub->add_flag("--json", args->json, "Print JSON");
   AddPipelineFlags(sub, &args->options, &args->flags);
   sub->callback([args, exit_code] { *exit_code = Run(*args); });

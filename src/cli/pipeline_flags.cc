@@ -1,6 +1,10 @@
 #include "pipeline_flags.h"
 
+#include <fmt/format.h>
+
 #include "commands.h"
+#include "uafusion/features/image_loading.h"
+#include "uafusion/features/match_import.h"
 
 namespace uafusion::cli {
 
@@ -10,6 +14,37 @@ Camera ParseCameraFlag(const std::string& text, const std::string& flag) {
   if (!c->IsValid())
     throw CommandError(flag + " needs positive, finite focal lengths (got '" + text + "')");
   return *c;
+}
+
+void AddImagePairArgs(CLI::App* app, ImagePairInput* in) {
+  app->add_option("IMG0", in->image0, "First image (camera 0, the reference)")->required();
+  app->add_option("IMG1", in->image1, "Second image (camera 1)")->required();
+  app->add_option("--K0", in->k0, "Intrinsics of image 0: fx,fy,cx,cy (pixels)")->required();
+  app->add_option("--K1", in->k1, "Intrinsics of image 1 (default: --K0)");
+  app->add_option("--matches", in->matches,
+                  "Import matches (.txt 'x0 y0 x1 y1 [score]' or SuperGlue .npz)");
+}
+
+LoadedImagePair LoadImagePair(const ImagePairInput& in) {
+  LoadedImagePair p;
+  p.camera0 = ParseCameraFlag(in.k0, "--K0");
+  p.camera1 = in.k1.empty() ? p.camera0 : ParseCameraFlag(in.k1, "--K1");
+  std::string err;
+  std::optional<cv::Mat> img = ReadImage(in.image0, &err);
+  if (!img) throw CommandError(err);
+  p.image0 = *img;
+  img = ReadImage(in.image1, &err);
+  if (!img) throw CommandError(err);
+  p.image1 = *img;
+  if (in.k1.empty() && p.image0.size() != p.image1.size())
+    throw CommandError(fmt::format(
+        "the images differ in size ({}x{} and {}x{}) but only --K0 was given; give --K1",
+        p.image0.cols, p.image0.rows, p.image1.cols, p.image1.rows));
+  if (!in.matches.empty()) {
+    p.matches = ImportMatches(in.matches, &err);
+    if (!p.matches) throw CommandError(err);
+  }
+  return p;
 }
 
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "uafusion/pipeline/image_pair_solver.h"
@@ -17,6 +19,21 @@ struct PipelineFlags {
 
 // fx,fy,cx,cy; throws CommandError naming the flag.
 Camera ParseCameraFlag(const std::string& text, const std::string& flag);
+
+// The arguments `pose` and `geometric` share: two images, their intrinsics, imported matches.
+struct ImagePairInput {
+  std::string image0, image1, k0, k1, matches;
+};
+void AddImagePairArgs(CLI::App* app, ImagePairInput* input);
+
+struct LoadedImagePair {
+  cv::Mat image0, image1;
+  Camera camera0, camera1;                 // camera1 is camera0 when --K1 is not given
+  std::optional<Correspondences> matches;  // when --matches is given
+};
+// Throws CommandError on an unreadable image or match file, a bad K, or images of different
+// sizes with only --K0 (one K cannot fit both).
+LoadedImagePair LoadImagePair(const ImagePairInput& input);
 
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* options, PipelineFlags* flags);
 // Turns the string flags into enums; throws CLI::ValidationError on an unknown name.

@@ -12,8 +12,6 @@
 #include "network_flags.h"
 #include "pipeline_flags.h"
 #include "uafusion/data/prepare_cache.h"
-#include "uafusion/features/image_loading.h"
-#include "uafusion/features/match_import.h"
 #include "uafusion/io/result_json.h"
 
 namespace uafusion::cli {
@@ -21,14 +19,16 @@ namespace uafusion::cli {
 namespace {
 
 struct PoseArgs {
-  std::string image0, image1, k0, k1, matches, model, draw;
+  ImagePairInput input;
+  std::string model, draw;
   bool json = false, geometric_only = false;
   ImagePairOptions options;
   PipelineFlags flags;
 };
 
 // Both prepared images side by side with the final inlier matches (the paper's Fig. 7).
-void Draw(const std::string& path, const cv::Mat& a, const cv::Mat& b, const ImagePairResult& r) {
+void Draw(const std::string& path, const ImagePairResult& r) {
+  const cv::Mat &a = r.image0, &b = r.image1;
   const int h = std::max(a.rows, b.rows);
   cv::Mat canvas(h, a.cols + b.cols, CV_8UC3, cv::Scalar(0, 0, 0));
   a.copyTo(canvas(cv::Rect(0, 0, a.cols, a.rows)));
@@ -59,30 +59,11 @@ void PrintGeometric(const GeometricPoseResult& g) {
 
 int Run(PoseArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
-  const Camera c0 = ParseCameraFlag(a.k0, "--K0");
-  const Camera c1 = a.k1.empty() ? c0 : ParseCameraFlag(a.k1, "--K1");
-  std::string err;
-  const auto img0 = ReadImage(a.image0, &err);
-  if (!img0) throw CommandError(err);
-  const auto img1 = ReadImage(a.image1, &err);
-  if (!img1) throw CommandError(err);
-  if (a.k1.empty() && img0->size() != img1->size())
-    throw CommandError(fmt::format(
-        "the images differ in size ({}x{} and {}x{}) but only --K0 was given; give --K1",
-        img0->cols, img0->rows, img1->cols, img1->rows));
-  std::optional<Correspondences> imported;
-  if (!a.matches.empty()) {
-    imported = ImportMatches(a.matches, &err);
-    if (!imported) throw CommandError(err);
-  }
-  const ImagePairResult r =
-      SolveImagePair(*img0, *img1, c0, c1, a.options, imported ? &*imported : nullptr);
+  const LoadedImagePair in = LoadImagePair(a.input);
+  const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
+                                           in.matches ? &*in.matches : nullptr);
   const GeometricPoseResult& g = r.geometric;
-  if (!a.draw.empty()) {
-    const PreparedImage p0 = PrepareImage(*img0, c0, 0, a.options.max_side);
-    const PreparedImage p1 = PrepareImage(*img1, c1, 0, a.options.max_side);
-    Draw(a.draw, p0.image, p1.image, r);
-  }
+  if (!a.draw.empty()) Draw(a.draw, r);
   std::string fallback;
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;
@@ -103,8 +84,8 @@ int Run(PoseArgs& a) {
     if (!g.ok()) throw CommandError("no pose: " + g.message + " (and " + fallback + ")");
     if (a.json) {
       nlohmann::json j = GeometricResultToJson(g);
-      j["img0"] = a.image0;
-      j["img1"] = a.image1;
+      j["img0"] = a.input.image0;
+      j["img1"] = a.input.image1;
       j["method"] = "geometric";
       j["note"] = fallback;
       j["timings_ms"]["match"] = r.match_ms;
@@ -119,17 +100,17 @@ int Run(PoseArgs& a) {
   }
 #ifdef UAFUSION_WITH_TORCH
   PairRecord rec;
-  rec.image0 = a.image0;
-  rec.image1 = a.image1;
-  rec.camera0 = c0;
-  rec.camera1 = c1;
+  rec.image0 = a.input.image0;
+  rec.image1 = a.input.image1;
+  rec.camera0 = in.camera0;
+  rec.camera1 = in.camera1;
   const NetConfig& cfg = (*net)->config();
   const CachedPair cp =
-      CachedPairFromSolution(rec, 0, *img0, *img1, r, cfg.image_width, cfg.image_height);
+      CachedPairFromSolution(rec, 0, in.image0, in.image1, r, cfg.image_width, cfg.image_height);
   const NetworkEstimate e = EstimateWithNetwork(*net, cp);
   nlohmann::json j = NetworkEstimateToJson(r, e);
-  j["img0"] = a.image0;
-  j["img1"] = a.image1;
+  j["img0"] = a.input.image0;
+  j["img1"] = a.input.image1;
   j["method"] = "fused";
   if (a.json) {
     std::cout << j.dump(2) << "\n";
@@ -166,12 +147,7 @@ void AddPoseCommand(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<PoseArgs>();
   CLI::App* sub = app.add_subcommand(
       "pose", "Relative pose with uncertainty: geometry and the network, fused (the main job)");
-  sub->add_option("IMG0", args->image0, "First image (camera 0, the reference)")->required();
-  sub->add_option("IMG1", args->image1, "Second image (camera 1)")->required();
-  sub->add_option("--K0", args->k0, "Intrinsics of image 0: fx,fy,cx,cy (pixels)")->required();
-  sub->add_option("--K1", args->k1, "Intrinsics of image 1 (default: --K0)");
-  sub->add_option("--matches", args->matches,
-                  "Import matches (.txt 'x0 y0 x1 y1 [score]' or SuperGlue .npz)");
+  AddImagePairArgs(sub, &args->input);
   sub->add_option("--model", args->model, "Model file (default: " + DefaultModelPath() + ")");
   sub->add_flag("--geometric-only", args->geometric_only, "Skip the network");
   sub->add_option("--draw", args->draw, "Write the pair with its inlier matches (PNG)");

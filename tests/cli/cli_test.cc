@@ -136,6 +136,28 @@ void ExpectOneLineError(const CliRun& r, const std::string& what) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
+TEST(Cli, EvalReportsSeparateAndCrossedGroupings) {
+  const fs::path d = Rendered(), md = Tmp("eval_groups") / "g.md";
+  std::ifstream meta(d / "metadata.jsonl");
+  std::string first;
+  std::getline(meta, first);
+  const nlohmann::json m = nlohmann::json::parse(first);
+  const std::string preset = m["preset"], motion = m["motion"];
+  const CliRun r = Cli("eval --pairs '" + (d / "pairs_with_gt.txt").string() +
+                       "' --method geometric --quiet --group-by 'preset;preset,motion' "
+                       "--report-md '" +
+                       md.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string table = Slurp(md);
+  EXPECT_NE(table.find("| all | geometric | 2 |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| " + preset + " | geometric |"), std::string::npos) << table;
+  EXPECT_NE(table.find("| " + preset + "/" + motion + " | geometric |"), std::string::npos)
+      << table;
+  ExpectOneLineError(
+      Cli("eval --pairs '" + (d / "pairs_with_gt.txt").string() + "' --group-by 'preset;;motion'"),
+      "empty grouping");
+}
+
 TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   const fs::path d = Rendered();
   const std::string img0 = "'" + (d / "images/pair00000_0.png").string() + "'";
@@ -372,28 +394,32 @@ TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
 }
 #endif
 
+// 30 made-up lines of eval --method fused output, enough for analyze.
+fs::path WriteFusedResults(const fs::path& d) {
+  std::ofstream out(d / "r.jsonl");
+  for (int i = 0; i < 30; ++i) {
+    const double a = 0.1 * i;
+    nlohmann::json j = {{"method", "fused"},
+                        {"theta_d", {1, 1, 0, 0, 0}},
+                        {"lambda_g", {a, 2 * a, 1e4, 1e4, 1e4}},
+                        {"lambda_d", {10, 10, 100, 100, 100}},
+                        {"theta_gt", {1.5, 1.5, 0.002 * i, 0, 0}},
+                        {"err_t_g", 30 - i},
+                        {"err_t_d", 10},
+                        {"err_t_f", 9},
+                        {"err_R_g", 1},
+                        {"err_R_d", 3},
+                        {"err_R_f", 1},
+                        {"h_ratio", 0.03 * i},
+                        {"inliers", 10 * i}};
+    out << j.dump() << "\n";
+  }
+  return d / "r.jsonl";
+}
+
 TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
   const fs::path d = Tmp("analyze");
-  {
-    std::ofstream out(d / "r.jsonl");
-    for (int i = 0; i < 30; ++i) {
-      const double a = 0.1 * i;
-      nlohmann::json j = {{"method", "fused"},
-                          {"theta_d", {1, 1, 0, 0, 0}},
-                          {"lambda_g", {a, 2 * a, 1e4, 1e4, 1e4}},
-                          {"lambda_d", {10, 10, 100, 100, 100}},
-                          {"theta_gt", {1.5, 1.5, 0.002 * i, 0, 0}},
-                          {"err_t_g", 30 - i},
-                          {"err_t_d", 10},
-                          {"err_t_f", 9},
-                          {"err_R_g", 1},
-                          {"err_R_d", 3},
-                          {"err_R_f", 1},
-                          {"h_ratio", 0.03 * i},
-                          {"inliers", 10 * i}};
-      out << j.dump() << "\n";
-    }
-  }
+  WriteFusedResults(d);
   const CliRun r =
       Cli("analyze '" + (d / "r.jsonl").string() + "' --out '" + (d / "fig").string() + "'");
   ASSERT_EQ(r.rc, 0) << r.err;
@@ -404,3 +430,23 @@ TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 31);
   ExpectOneLineError(Cli("analyze /nonexistent.jsonl --out '" + d.string() + "'"), "cannot read");
 }
+
+#ifdef UAFUSION_SHIPPED_MODEL
+TEST(Cli, AnalyzeDrawsTheAttentionFigureWithTheShippedModel) {
+  const fs::path d = Tmp("analyze_attention");
+  const fs::path results = WriteFusedResults(d), cache = d / "cache.h5";
+  ASSERT_EQ(Cli("prepare --pairs '" + (Rendered() / "pairs_with_gt.txt").string() + "' --out '" +
+                cache.string() + "' --width 128 --height 96 --quiet")
+                .rc,
+            0);
+  const std::string analyze = "analyze '" + results.string() + "' --out '" + (d / "fig").string() +
+                              "' --quiet --model '" + UAFUSION_SHIPPED_MODEL + "' --cache ";
+  const CliRun r = Cli(analyze + "'" + cache.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("Fig. 8: 2 pairs"), std::string::npos) << r.out;
+  EXPECT_GT(fs::file_size(d / "fig" / "fig8_attention.png"), 1000u);
+  const std::string csv = Slurp(d / "fig" / "fig8.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 22);  // header + 21 percentiles
+  ExpectOneLineError(Cli(analyze + "/nonexistent.h5"), "nonexistent.h5");
+}
+#endif

@@ -11,15 +11,22 @@ namespace uafusion {
 std::vector<GroupSummary> SummarizeGroups(const std::vector<GroupedResult>& results) {
   std::vector<std::string> methods;
   std::map<std::string, std::map<std::string, std::vector<const GroupedResult*>>> by;
+  std::map<std::pair<size_t, std::string>, bool> ordered;  // (grouping, label)
   for (const GroupedResult& r : results) {
     if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
       methods.push_back(r.method);
     by["all"][r.method].push_back(&r);
-    if (!r.group.empty() && r.group != "all") by[r.group][r.method].push_back(&r);
+    for (size_t k = 0; k < r.groups.size(); ++k) {
+      const std::string& g = r.groups[k];
+      if (g.empty() || g == "all") continue;
+      by[g][r.method].push_back(&r);
+      ordered[{k, g}] = true;
+    }
   }
   std::vector<std::string> groups{"all"};
-  for (const auto& [g, unused] : by)
-    if (g != "all") groups.push_back(g);
+  for (const auto& [key, unused] : ordered)
+    if (std::find(groups.begin(), groups.end(), key.second) == groups.end())
+      groups.push_back(key.second);
   std::vector<GroupSummary> out;
   for (const std::string& g : groups)
     for (const std::string& m : methods) {

@@ -10,7 +10,9 @@
 namespace uafusion {
 
 struct GroupedResult {
-  std::string group;   // e.g. "indoor/sideways"; every result also counts in "all"
+  // The subsets it counts in beside "all", one per grouping: {"indoor/sideways"} for the crossed
+  // grouping preset,motion; {"indoor", "sideways"} for the two groupings preset;motion.
+  std::vector<std::string> groups;
   std::string method;  // e.g. "geometric"
   PoseErrors errors;   // 180/180 for a failure
   bool failed = false;
@@ -24,7 +26,8 @@ struct GroupSummary {
   double inliers_mean = 0.0;
 };
 
-// Rows for "all" first, then the groups in name order; methods in first-seen order.
+// Rows for "all" first, then the groups of the first grouping in name order, then the second's,
+// and so on; methods in first-seen order.
 std::vector<GroupSummary> SummarizeGroups(const std::vector<GroupedResult>& results);
 
 std::string GroupTableMarkdown(const std::vector<GroupSummary>& rows);

@@ -46,6 +46,8 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
   ImagePairResult out;
   out.camera0 = p0.camera;
   out.camera1 = p1.camera;
+  out.image0 = p0.image;
+  out.image1 = p1.image;
   if (imported) {
     const bool odd0 = rot0 % 2 != 0, odd1 = rot1 % 2 != 0;
     const double sx0 = double(p0.image.cols) / (odd0 ? image0.rows : image0.cols);

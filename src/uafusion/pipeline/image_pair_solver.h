@@ -24,6 +24,7 @@ struct ImagePairResult {
   GeometricPoseResult geometric;  // pose, uncertainty and reports
   Correspondences matches;        // in pixels of the prepared images
   Camera camera0, camera1;        // intrinsics of the prepared images
+  cv::Mat image0, image1;         // the prepared (rotated, resized) images the matches are in
   int num_keypoints0 = 0, num_keypoints1 = 0;
   double match_ms = 0.0;  // image preparation and SIFT (or import)
 };
