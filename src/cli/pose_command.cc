@@ -134,6 +134,14 @@ int Run(PoseArgs& a) {
                              Sigma(e.lambda_d[i]), e.theta_f[i] * d, Sigma(e.lambda_f[i]),
                              e.weight_g[i] >= 0.5 ? "geometry" : "network",
                              100.0 * std::max(e.weight_g[i], 1.0 - e.weight_g[i]));
+  std::string inv, cov;
+  for (int i = 0; i < kNumPoseParams; ++i) {
+    inv += fmt::format(" {} {:.4g}", kPoseParamNames[i], e.lambda_f[i]);
+    cov += fmt::format(" {:.4g}", e.lambda_f[i] > 0 ? 1.0 / e.lambda_f[i] : 0.0);
+  }
+  std::cout << "fused 1/sigma^2 (1/rad^2):" << inv << "\n"
+            << "fused covariance (rad^2) = diag(" << cov.substr(1)
+            << "): the fusion is per parameter, so off-diagonal terms are 0\n";
   std::cout << fmt::format(
       "sigma in degrees; inliers {}  time ms: match {:.1f} geometric {:.1f} network {:.1f}\n",
       g.num_inliers, r.match_ms, geo_ms, e.ms);

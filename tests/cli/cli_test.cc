@@ -391,6 +391,14 @@ TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
   const double trans_deg = std::acos(std::clamp(std::abs(dot), 0.0, 1.0)) * 180 / M_PI;
   EXPECT_LT(rot_deg, 1.0);
   EXPECT_LT(trans_deg, 5.0);
+  // The text form: the three solutions side by side, the fused inverse variances and covariance.
+  const CliRun text = Cli("pose '" + (d / "images/pair00000_0.png").string() + "' '" +
+                          (d / "images/pair00000_1.png").string() + "' " + kK + " --model '" +
+                          UAFUSION_SHIPPED_MODEL + "'");
+  ASSERT_EQ(text.rc, 0) << text.err;
+  for (const char* k : {"fused cam1_from_cam0", "dominated by", "fused 1/sigma^2 (1/rad^2): alpha",
+                        "fused covariance (rad^2) = diag(", "time ms: match"})
+    EXPECT_NE(text.out.find(k), std::string::npos) << k << "\n" << text.out;
 }
 #endif
 
