@@ -7,6 +7,7 @@
 //   fig6c_inliers.png                        and the z-axis (rotation under 5 deg), and against
 //                                            the inlier count, in quantile bins
 //   fig8_attention.png (with --cache)        distance against attention percentile
+//   calibration.csv                          share of errors within 1 and 2 sigma per method
 // gnuplot (Debian's gnuplot-nox) draws: it is a real plotting program, each figure's script is
 // left beside its PNG to restyle, and no C++ plotting API is needed.
 #include <fmt/format.h>
@@ -34,6 +35,9 @@ namespace fs = std::filesystem;
 struct Row {
   double e_t[3], e_r[3];  // g, d, f
   PoseVector lambda_g, lambda_d;
+  // For the calibration table, when the JSONL has them: theta and lambda of g, d, f, and the truth.
+  bool has_estimates = false;
+  PoseVector theta[3], lambda[3], theta_gt;
   double h_ratio = 0, inliers = 0, forward_deg = 0, rot_gt_deg = 0;
 };
 
@@ -75,9 +79,17 @@ std::vector<Row> ReadRows(const std::string& path) {
       }
       r.lambda_g = Vec(j.at("lambda_g"));
       r.lambda_d = Vec(j.at("lambda_d"));
+      r.theta_gt = Vec(j.at("theta_gt"));
+      if (j.contains("theta_g") && j.contains("theta_f") && j.contains("lambda_f")) {
+        r.has_estimates = true;
+        for (int k = 0; k < 3; ++k) r.theta[k] = Vec(j.at(std::string("theta_") + s[k]));
+        r.lambda[0] = r.lambda_g;
+        r.lambda[1] = r.lambda_d;
+        r.lambda[2] = Vec(j.at("lambda_f"));
+      }
       r.h_ratio = j.value("h_ratio", 0.0);
       r.inliers = j.value("inliers", 0);
-      const RelativePose gt = PoseFromTheta(Vec(j.at("theta_gt")));
+      const RelativePose gt = PoseFromTheta(r.theta_gt);
       r.forward_deg = std::acos(std::clamp(std::abs(gt.t.z()), 0.0, 1.0)) * 180 / M_PI;
       r.rot_gt_deg = std::acos(std::clamp((gt.R.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
       rows.push_back(r);
@@ -135,6 +147,40 @@ void Binned(const fs::path& dir, const std::string& name, const std::vector<Row>
                   "'' every ::1 using 1:6 with linespoints dt 2 title 'E_R geometric', "
                   "'' every ::1 using 1:8 with linespoints dt 2 lw 2 title 'E_R fused'\n",
                   xlabel, name, n, (dir / (name + ".csv")).string()));
+}
+
+// Is each method's sigma honest? Per parameter, the share of pairs whose error is within 1 and 2
+// sigma (a Gaussian gives 68.3% and 95.4%) and the median of z^2 = error^2 * lambda (0.455).
+// Geometry counts only where it gave a pose (lambda_g > 0).
+void WriteCalibration(const fs::path& dir, const std::vector<Row>& rows) {
+  std::ofstream csv(dir / "calibration.csv");
+  csv << "method,param,pairs,within_1_sigma,within_2_sigma,median_z2\n";
+  const char* names[3] = {"geometric", "dnn", "fused"};
+  std::string table =
+      fmt::format("calibration ({}% / {}% within 1 / 2 sigma for a Gaussian):\n", 68.3, 95.4);
+  for (int k = 0; k < 3; ++k) {
+    table += fmt::format("  {:<9}", names[k]);
+    for (int p = 0; p < kNumPoseParams; ++p) {
+      std::vector<double> z2;
+      for (const Row& r : rows) {
+        if (!r.has_estimates || !(r.lambda[k][p] > 0)) continue;
+        const double e = ThetaDifference(r.theta_gt, r.theta[k])[p];
+        z2.push_back(e * e * r.lambda[k][p]);
+      }
+      if (z2.empty()) continue;
+      const double n = double(z2.size());
+      const double in1 =
+          100.0 * std::count_if(z2.begin(), z2.end(), [](double z) { return z <= 1; }) / n;
+      const double in2 =
+          100.0 * std::count_if(z2.begin(), z2.end(), [](double z) { return z <= 4; }) / n;
+      std::nth_element(z2.begin(), z2.begin() + z2.size() / 2, z2.end());
+      csv << fmt::format("{},{},{},{:.2f},{:.2f},{:.6g}\n", names[k], kPoseParamNames[p], z2.size(),
+                         in1, in2, z2[z2.size() / 2]);
+      table += fmt::format("  {} {:.0f}/{:.0f}%", kPoseParamNames[p], in1, in2);
+    }
+    table += "\n";
+  }
+  std::cout << table;
 }
 
 int Run(const AnalyzeArgs& a) {
@@ -228,6 +274,7 @@ int Run(const AnalyzeArgs& a) {
       dir, "fig6c_inliers", rows, [](const Row& r) { return r.inliers; }, "geometric inliers", 8);
   std::cout << fmt::format("{} pairs; figures and CSVs in {} (smoothing window {})\n", n,
                            dir.string(), w);
+  WriteCalibration(dir, rows);
 #ifdef UAFUSION_WITH_TORCH
   if (!a.attention.cache.empty()) WriteAttentionFigure(a.attention, dir);
 #endif

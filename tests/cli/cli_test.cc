@@ -407,7 +407,12 @@ fs::path WriteFusedResults(const fs::path& d) {
   std::ofstream out(d / "r.jsonl");
   for (int i = 0; i < 30; ++i) {
     const double a = 0.1 * i;
+    // theta_g is the truth, theta_f is off by 0.1 with sigma 0.2, theta_d's alpha and beta are
+    // off by 0.5 with sigma 0.32: the calibration table has known answers.
     nlohmann::json j = {{"method", "fused"},
+                        {"theta_g", {1.5, 1.5, 0.002 * i, 0, 0}},
+                        {"theta_f", {1.6, 1.6, 0.002 * i + 0.1, 0.1, 0.1}},
+                        {"lambda_f", {25, 25, 25, 25, 25}},
                         {"theta_d", {1, 1, 0, 0, 0}},
                         {"lambda_g", {a, 2 * a, 1e4, 1e4, 1e4}},
                         {"lambda_d", {10, 10, 100, 100, 100}},
@@ -436,6 +441,10 @@ TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
     EXPECT_GT(fs::file_size(d / "fig" / f), 1000u) << f;
   const std::string csv = Slurp(d / "fig" / "fig4.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 31);
+  const std::string cal = Slurp(d / "fig" / "calibration.csv");
+  EXPECT_NE(cal.find("geometric,alpha,29,100.00,100.00,0\n"), std::string::npos) << cal;  // 1 fail
+  EXPECT_NE(cal.find("dnn,alpha,30,0.00,100.00,2.5\n"), std::string::npos) << cal;
+  EXPECT_NE(cal.find("fused,roll,30,100.00,100.00,0.25\n"), std::string::npos) << cal;
   ExpectOneLineError(Cli("analyze /nonexistent.jsonl --out '" + d.string() + "'"), "cannot read");
 }
 
