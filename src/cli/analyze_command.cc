@@ -33,11 +33,12 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Row {
-  double e_t[3], e_r[3];  // g, d, f
-  PoseVector lambda_g, lambda_d;
-  // For the calibration table, when the JSONL has them: theta and lambda of g, d, f, and the truth.
+  double e_t[3], e_r[3];                                                                // g, d, f
+  PoseVector lambda[3] = {PoseVector::Zero(), PoseVector::Zero(), PoseVector::Zero()};  // g, d, f
+  PoseVector theta_gt;
+  // For the calibration table, when the JSONL has them: theta of g, d, f and lambda_f.
   bool has_estimates = false;
-  PoseVector theta[3], lambda[3], theta_gt;
+  PoseVector theta[3];
   double h_ratio = 0, inliers = 0, forward_deg = 0, rot_gt_deg = 0;
 };
 
@@ -77,14 +78,12 @@ std::vector<Row> ReadRows(const std::string& path) {
         r.e_t[k] = j.at(std::string("err_t_") + s[k]).get<double>();
         r.e_r[k] = j.at(std::string("err_R_") + s[k]).get<double>();
       }
-      r.lambda_g = Vec(j.at("lambda_g"));
-      r.lambda_d = Vec(j.at("lambda_d"));
+      r.lambda[0] = Vec(j.at("lambda_g"));
+      r.lambda[1] = Vec(j.at("lambda_d"));
       r.theta_gt = Vec(j.at("theta_gt"));
       if (j.contains("theta_g") && j.contains("theta_f") && j.contains("lambda_f")) {
         r.has_estimates = true;
         for (int k = 0; k < 3; ++k) r.theta[k] = Vec(j.at(std::string("theta_") + s[k]));
-        r.lambda[0] = r.lambda_g;
-        r.lambda[1] = r.lambda_d;
         r.lambda[2] = Vec(j.at("lambda_f"));
       }
       r.h_ratio = j.value("h_ratio", 0.0);
@@ -200,8 +199,8 @@ int Run(const AnalyzeArgs& a) {
   std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](int i, int j) {
-    return rows[i].lambda_g[kAlpha] + rows[i].lambda_g[kBeta] <
-           rows[j].lambda_g[kAlpha] + rows[j].lambda_g[kBeta];
+    return rows[i].lambda[0][kAlpha] + rows[i].lambda[0][kBeta] <
+           rows[j].lambda[0][kAlpha] + rows[j].lambda[0][kBeta];
   });
   std::vector<std::vector<double>> series(6);
   for (int i : order)
@@ -213,7 +212,7 @@ int Run(const AnalyzeArgs& a) {
     csv << "rank,inv_var_t_g,e_t_g,e_t_d,e_t_f,e_R_g,e_R_d,e_R_f\n";
     for (int k = 0; k < n; ++k) {
       const Row& r = rows[order[k]];
-      csv << fmt::format("{},{:.6g}", k, r.lambda_g[kAlpha] + r.lambda_g[kBeta]);
+      csv << fmt::format("{},{:.6g}", k, r.lambda[0][kAlpha] + r.lambda[0][kBeta]);
       for (const auto& s : series) csv << fmt::format(",{:.6g}", s[k]);
       csv << "\n";
     }
@@ -242,7 +241,7 @@ int Run(const AnalyzeArgs& a) {
       const Row& r = rows[order[k]];
       csv << fmt::format("{},{:.6g}", k, r.e_t[0]);
       for (int p = 0; p < 5; ++p)
-        csv << fmt::format(",{:.6g},{:.6g}", std::max(r.lambda_g[p], 1e-3), r.lambda_d[p]);
+        csv << fmt::format(",{:.6g},{:.6g}", std::max(r.lambda[0][p], 1e-3), r.lambda[1][p]);
       csv << "\n";
     }
   }

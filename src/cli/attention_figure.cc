@@ -14,23 +14,6 @@
 
 namespace uafusion::cli {
 
-namespace {
-
-AttentionDistanceCurve Study(PoseNet& net, const AttentionFigureArgs& a, const std::string& label) {
-  AttentionStudyOptions o;
-  o.max_pairs = a.max_pairs;
-  ProgressBar bar(0, label, !a.quiet);
-  std::string err;
-  std::optional<AttentionDistanceCurve> c = StudyAttention(
-      net, a.cache, o, [&](int64_t done, int64_t total) { bar.Set(done, total); }, &err);
-  bar.Finish();
-  if (!c) throw CommandError(err);
-  if (c->points == 0) throw CommandError(a.cache + ": no pair with 3 or more correspondences");
-  return *c;
-}
-
-}  // namespace
-
 void WriteAttentionFigure(const AttentionFigureArgs& a, const std::filesystem::path& dir) {
   PoseNet trained = LoadNetworkOrThrow(a.model);
   if (!HasAttention(trained->config()))
@@ -38,8 +21,17 @@ void WriteAttentionFigure(const AttentionFigureArgs& a, const std::filesystem::p
   // The control: the same architecture with the trainer's initialization, never trained.
   torch::manual_seed(0);
   PoseNet untrained(trained->config());
-  const AttentionDistanceCurve t = Study(trained, a, "fig8 trained");
-  const AttentionDistanceCurve u = Study(untrained, a, "fig8 untrained");
+  AttentionStudyOptions o;
+  o.max_pairs = a.max_pairs;
+  ProgressBar bar(0, "fig8", !a.quiet);
+  std::string err;
+  std::optional<std::vector<AttentionDistanceCurve>> curves = StudyAttention(
+      {trained, untrained}, a.cache, o, [&](int64_t done, int64_t total) { bar.Set(done, total); },
+      &err);
+  bar.Finish();
+  if (!curves) throw CommandError(err);
+  const AttentionDistanceCurve &t = (*curves)[0], &u = (*curves)[1];
+  if (t.points == 0) throw CommandError(a.cache + ": no pair with 3 or more correspondences");
 
   const std::filesystem::path csv = dir / "fig8.csv";
   {

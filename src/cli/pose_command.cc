@@ -137,7 +137,7 @@ int Run(PoseArgs& a) {
   std::string inv, cov;
   for (int i = 0; i < kNumPoseParams; ++i) {
     inv += fmt::format(" {} {:.4g}", kPoseParamNames[i], e.lambda_f[i]);
-    cov += fmt::format(" {:.4g}", e.lambda_f[i] > 0 ? 1.0 / e.lambda_f[i] : 0.0);
+    cov += fmt::format(" {:.4g}", j["covariance_f"][i][i].get<double>());
   }
   std::cout << "fused 1/sigma^2 (1/rad^2):" << inv << "\n"
             << "fused covariance (rad^2) = diag(" << cov.substr(1)

@@ -5,13 +5,14 @@
 #include <algorithm>
 #include <map>
 #include <numeric>
+#include <set>
 
 namespace uafusion {
 
 std::vector<GroupSummary> SummarizeGroups(const std::vector<GroupedResult>& results) {
   std::vector<std::string> methods;
   std::map<std::string, std::map<std::string, std::vector<const GroupedResult*>>> by;
-  std::map<std::pair<size_t, std::string>, bool> ordered;  // (grouping, label)
+  std::set<std::pair<size_t, std::string>> ordered;  // (grouping, label)
   for (const GroupedResult& r : results) {
     if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
       methods.push_back(r.method);
@@ -20,13 +21,12 @@ std::vector<GroupSummary> SummarizeGroups(const std::vector<GroupedResult>& resu
       const std::string& g = r.groups[k];
       if (g.empty() || g == "all") continue;
       by[g][r.method].push_back(&r);
-      ordered[{k, g}] = true;
+      ordered.insert({k, g});
     }
   }
   std::vector<std::string> groups{"all"};
-  for (const auto& [key, unused] : ordered)
-    if (std::find(groups.begin(), groups.end(), key.second) == groups.end())
-      groups.push_back(key.second);
+  for (const auto& [grouping, g] : ordered)
+    if (std::find(groups.begin(), groups.end(), g) == groups.end()) groups.push_back(g);
   std::vector<GroupSummary> out;
   for (const std::string& g : groups)
     for (const std::string& m : methods) {

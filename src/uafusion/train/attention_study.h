@@ -6,6 +6,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "uafusion/eval/attention_distance.h"
 #include "uafusion/net/pose_net.h"
@@ -21,10 +22,13 @@ struct AttentionStudyOptions {
 // True when the model has a self-attention layer to study (the attention GNN, attention on).
 bool HasAttention(const NetConfig& config);
 
-// progress(done, total) after each pair. nullopt with *error on an unreadable cache. Throws
-// std::invalid_argument when !HasAttention(net->config()).
-std::optional<AttentionDistanceCurve> StudyAttention(
-    PoseNet& net, const std::string& cache, const AttentionStudyOptions& options,
+// One curve per model (held by reference, as torch modules are), in order, from one pass over the
+// cache: the models (a trained one and its untrained control, say) must share one config, and see
+// the same pairs and correspondences. progress(done, total) after each pair. nullopt with *error on
+// an unreadable cache. Throws std::invalid_argument when a model has no attention (HasAttention) or
+// the configs differ.
+std::optional<std::vector<AttentionDistanceCurve>> StudyAttention(
+    std::vector<PoseNet> nets, const std::string& cache, const AttentionStudyOptions& options,
     const std::function<void(int64_t, int64_t)>& progress, std::string* error);
 
 }  // namespace uafusion
