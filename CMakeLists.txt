@@ -27,54 +27,31 @@ pkg_check_modules(LIBLZ4 REQUIRED IMPORTED_TARGET liblz4)
 if(UAFUSION_WITH_TORCH)
   find_package(Torch QUIET)
   if(NOT Torch_FOUND)
-    # The network arrives with a later issue; the geometric core never needs it.
+    # libtorch-dev is optional: without it the geometric core, its CLI commands and tests build.
     message(STATUS "LibTorch not found: building the geometric core only")
     set(UAFUSION_WITH_TORCH OFF)
   endif()
 endif()
 
 set(UAFUSION_WARNINGS -Wall -Wextra)
+include(cmake/UafusionLayers.cmake)
 
-# The geometric core: geometry -> features -> estimators -> refine/uncertainty -> pipeline
-# -> data/eval/io. No LibTorch here.
-add_library(uafusion_core
-  src/uafusion/geometry/pose_parameterization.cc
-  src/uafusion/geometry/camera.cc
-  src/uafusion/geometry/triangulation.cc
-  src/uafusion/features/correspondences.cc
-  src/uafusion/features/sift_matcher.cc
-  src/uafusion/features/npz_reader.cc
-  src/uafusion/features/match_import.cc
-  src/uafusion/features/image_loading.cc
-  src/uafusion/estimators/essential_ransac.cc
-  src/uafusion/refine/two_view_ba.cc
-  src/uafusion/uncertainty/reprojection_jacobian.cc
-  src/uafusion/uncertainty/pose_uncertainty.cc
-  src/uafusion/pipeline/geometric_pose.cc
-  src/uafusion/pipeline/image_pair_solver.cc
-  src/uafusion/data/synthetic_two_view.cc
-  src/uafusion/data/scene_renderer.cc
-  src/uafusion/data/procedural_texture.cc
-  src/uafusion/data/image_texture.cc
-  src/uafusion/data/scene_presets.cc
-  src/uafusion/data/training_cache.cc
-  src/uafusion/data/prepare_cache.cc
-  src/uafusion/eval/pose_metrics.cc
-  src/uafusion/eval/grouped_summary.cc
-  src/uafusion/eval/attention_distance.cc
-  src/uafusion/io/pairs_file.cc
-  src/uafusion/io/result_json.cc
-  src/uafusion/io/dataset_readers.cc
-  src/uafusion/io/hdf5_file.cc
-  src/uafusion/io/demon_h5.cc
-  src/uafusion/io/scannet_banet.cc
-  src/uafusion/io/pair_images.cc
-)
-target_include_directories(uafusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_options(uafusion_core PRIVATE ${UAFUSION_WARNINGS})
-target_link_libraries(uafusion_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres
-  nlohmann_json::nlohmann_json PkgConfig::HDF5 PRIVATE fmt::fmt PkgConfig::LIBZIP PkgConfig::LIBWEBP
-  PkgConfig::LIBLZ4)
+# The geometric core, bottom to top. Each layer links only the layers below it (see
+# cmake/UafusionLayers.cmake: an upward #include does not compile):
+#   util -> geometry -> features -> estimators, refine, uncertainty -> pipeline
+#        -> eval -> io -> data
+uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen)
+uafusion_add_layer(geometry DEPS util)
+uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS} PRIVATE_LIBS PkgConfig::LIBZIP)
+uafusion_add_layer(estimators DEPS features)
+uafusion_add_layer(refine DEPS features PUBLIC_LIBS Ceres::ceres)
+uafusion_add_layer(uncertainty DEPS features)
+uafusion_add_layer(pipeline DEPS estimators refine uncertainty)
+uafusion_add_layer(eval DEPS geometry PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS fmt::fmt)
+uafusion_add_layer(io DEPS pipeline eval PUBLIC_LIBS nlohmann_json::nlohmann_json PkgConfig::HDF5
+                   PRIVATE_LIBS fmt::fmt PkgConfig::LIBWEBP PkgConfig::LIBLZ4)
+uafusion_add_layer(data DEPS io PRIVATE_LIBS fmt::fmt)
+uafusion_add_group(core util geometry features estimators refine uncertainty pipeline eval io data)
 
 add_executable(uafusion
   src/cli/main.cc
@@ -89,34 +66,23 @@ add_executable(uafusion
   src/cli/network_flags.cc
   src/cli/gnuplot.cc
   src/cli/attention_figure.cc
+  src/cli/labelled_pairs.cc
 )
 target_compile_options(uafusion PRIVATE ${UAFUSION_WARNINGS})
-target_link_libraries(uafusion PRIVATE uafusion_core CLI11::CLI11 fmt::fmt)
+target_link_libraries(uafusion PRIVATE uafusion::core CLI11::CLI11 fmt::fmt)
 
 # The network, fusion and training: LibTorch lives here and only here.
+#   net, fusion -> train (which also links the core's data and eval)
 if(UAFUSION_WITH_TORCH)
-  add_library(uafusion_torch
-    src/uafusion/net/net_config.cc
-    src/uafusion/net/resnet.cc
-    src/uafusion/net/point_encoders.cc
-    src/uafusion/net/pose_net.cc
-    src/uafusion/net/model_io.cc
-    src/uafusion/fusion/bayes_fusion.cc
-    src/uafusion/train/pose_loss.cc
-    src/uafusion/train/cache_batch.cc
-    src/uafusion/train/pose_step.cc
-    src/uafusion/train/trainer.cc
-    src/uafusion/train/distributed.cc
-    src/uafusion/train/inference.cc
-    src/uafusion/train/ablation.cc
-    src/uafusion/train/attention_study.cc
-  )
-  target_compile_options(uafusion_torch PRIVATE ${UAFUSION_WARNINGS})
   find_package(Gloo REQUIRED)  # libgloo-dev: the headers ProcessGroupGloo.hpp includes
-  target_link_libraries(uafusion_torch PUBLIC uafusion_core ${TORCH_LIBRARIES} PRIVATE gloo fmt::fmt)
-  target_compile_definitions(uafusion_torch PUBLIC UAFUSION_WITH_TORCH=1 PRIVATE USE_C10D_GLOO)
-  target_sources(uafusion PRIVATE src/cli/train_command.cc)
-  target_link_libraries(uafusion PRIVATE uafusion_torch)
+  uafusion_add_layer(net DEPS eval PUBLIC_LIBS ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
+  uafusion_add_layer(fusion PUBLIC_LIBS ${TORCH_LIBRARIES})
+  uafusion_add_layer(train DEPS net fusion data PRIVATE_LIBS gloo fmt::fmt)
+  target_compile_definitions(uafusion_train PRIVATE USE_C10D_GLOO)
+  uafusion_add_group(torch net fusion train)
+  target_compile_definitions(uafusion_torch INTERFACE UAFUSION_WITH_TORCH=1)
+  target_sources(uafusion PRIVATE src/cli/train_command.cc src/cli/calibrate_command.cc)
+  target_link_libraries(uafusion PRIVATE uafusion::torch)
 endif()
 
 if(UAFUSION_BUILD_TESTS)

@@ -17,6 +17,8 @@
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/geometry/triangulation.h"
 #include "uafusion/pipeline/geometric_pose.h"
+#include "uafusion/util/statistics.h"
+#include "uafusion/util/timer.h"
 
 using namespace uafusion;
 
@@ -53,12 +55,6 @@ void Add(Stats* s, const RelativePose& est, const RelativePose& gt, const PoseMa
     const PoseVector d = ThetaDifference(ThetaFromPose(gt), ThetaFromPose(est));
     s->nees.push_back(d.dot(*info * d));
   }
-}
-
-double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? std::nan("") : s / v.size();
 }
 
 }  // namespace
@@ -126,10 +122,9 @@ int main(int argc, char** argv) {
     }
     // opencv and opencv + ba
     {
-      const auto t0 = std::chrono::steady_clock::now();
+      const Timer timer;
       const auto cv = EstimateEssentialRansac(p.matches, p.camera0, p.camera1, cvopt);
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms = timer.ElapsedMs();
       if (!cv.success) {
         st["opencv"].failures++;
         st["opencv+ba"].failures++;
@@ -148,10 +143,9 @@ int main(int argc, char** argv) {
     }
     // ours
     {
-      const auto t0 = std::chrono::steady_clock::now();
+      const Timer timer;
       const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, ours);
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms = timer.ElapsedMs();
       if (!r.ok()) {
         st["ours"].failures++;
       } else {

@@ -2,6 +2,11 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(UAFUSION_TESTS
+  util/statistics_test
+  util/enum_strings_test
+  util/atomic_file_test
+  util/parse_number_test
+  util/hash_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test
@@ -9,6 +14,7 @@ set(UAFUSION_TESTS
   features/sift_matcher_test
   features/image_loading_test
   estimators/essential_ransac_test
+  estimators/homography_test
   refine/two_view_ba_test
   uncertainty/reprojection_jacobian_test
   uncertainty/pose_uncertainty_test
@@ -16,6 +22,7 @@ set(UAFUSION_TESTS
   eval/pose_metrics_test
   eval/attention_distance_test
   eval/grouped_summary_test
+  eval/sigma_calibration_test
   io/pairs_file_test
   io/dataset_readers_test
   io/demon_h5_test
@@ -29,7 +36,7 @@ foreach(t ${UAFUSION_TESTS})
   add_executable(${name} ${t}.cc)
   target_compile_options(${name} PRIVATE ${UAFUSION_WARNINGS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE uafusion_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE uafusion::core GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # The npz test writes its own archives.
@@ -45,12 +52,12 @@ target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion
 # The network, fusion and training tests, when LibTorch is there.
 if(UAFUSION_WITH_TORCH)
   foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test train/distributed_test
-            train/attention_study_test)
+            train/attention_study_test train/sigma_calibration_fit_test)
     get_filename_component(name ${t} NAME)
     add_executable(${name} ${t}.cc)
     target_compile_options(${name} PRIVATE ${UAFUSION_WARNINGS})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${name} PRIVATE uafusion_torch GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE uafusion::torch GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
   endforeach()
   add_dependencies(distributed_test uafusion)
@@ -60,3 +67,19 @@ if(UAFUSION_WITH_TORCH)
   endif()
   target_compile_definitions(distributed_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion>")
 endif()
+
+# The layers are enforced by the build: a target that links only uafusion::geometry cannot include
+# a header of the pipeline layer above it (upward_include_probe.cc must fail to compile), while the
+# same kind of target including its own layers compiles (the control).
+add_library(layering_upward_probe OBJECT EXCLUDE_FROM_ALL layers/upward_include_probe.cc)
+target_link_libraries(layering_upward_probe PRIVATE uafusion::geometry)
+add_library(layering_own_probe OBJECT EXCLUDE_FROM_ALL layers/own_layer_probe.cc)
+target_link_libraries(layering_own_probe PRIVATE uafusion::geometry)
+add_test(NAME Layers.UpwardIncludeDoesNotCompile
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_upward_probe)
+set_tests_properties(Layers.UpwardIncludeDoesNotCompile PROPERTIES
+  PASS_REGULAR_EXPRESSION "uafusion/pipeline/geometric_pose.h: No such file or directory"
+  RESOURCE_LOCK build_tree)
+add_test(NAME Layers.OwnLayersCompile
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_own_probe)
+set_tests_properties(Layers.OwnLayersCompile PROPERTIES RESOURCE_LOCK build_tree)

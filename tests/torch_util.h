@@ -39,8 +39,8 @@ inline CachedPair SyntheticCachedPair(int i, int size = 32) {
   cv_rng.fill(p.net_image0, cv::RNG::UNIFORM, 0, 256);
   cv_rng.fill(p.net_image1, cv::RNG::UNIFORM, 0, 256);
   p.theta_gt << 1.2 + 0.4 * u(rng), 1.0 + 0.5 * u(rng), 0.2 * u(rng), 0.1 * u(rng), 0.1 * u(rng);
-  p.status = i % 3 == 0 ? 2 : 0;
-  if (p.status == 0) {
+  p.status = i % 3 == 0 ? GeometricStatus::kRansacFailed : GeometricStatus::kSuccess;
+  if (p.geometry_ok()) {
     for (int j = 0; j < 5; ++j) p.theta_g[j] = p.theta_gt[j] + 0.05 * u(rng);
     p.lambda_g.setConstant(400.0);
   }

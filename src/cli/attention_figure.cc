@@ -44,7 +44,8 @@ void WriteAttentionFigure(const AttentionFigureArgs& a, const std::filesystem::p
   RunGnuplot(dir, "fig8_attention",
              fmt::format("set xlabel 'attention percentile (last attention layer)'\n"
                          "set ylabel 'spatial distance (px)'\nset key top right\n"
-                         "set title 'Fig. 8 ({} pairs, {} correspondences; Spearman trained "
+                         "set title 'Spatial distance to the other correspondences against "
+                         "attention percentile ({} pairs, {} correspondences; Spearman trained "
                          "{:.3f}, untrained {:.3f})'\n"
                          "plot '{}' every ::1 using 1:2 with linespoints lw 2 title 'trained', "
                          "'' every ::1 using 1:3 with linespoints dt 2 title 'untrained (same "

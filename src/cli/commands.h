@@ -20,6 +20,7 @@ void AddAnalyzeCommand(CLI::App& app, int* exit_code);
 #ifdef UAFUSION_WITH_TORCH
 void AddTrainCommand(CLI::App& app, int* exit_code);
 void AddAblateCommand(CLI::App& app, int* exit_code);
+void AddCalibrateCommand(CLI::App& app, int* exit_code);
 #endif
 
 }  // namespace uafusion::cli

@@ -1,16 +1,23 @@
-// uafusion eval --pairs FILE [--method geometric[,opencv]] [--out results.jsonl] [--summary s.json]
+// uafusion eval (--pairs FILE | --dataset SPEC) [--method geometric,opencv,dnn,fused]
+//               [--out results.jsonl] [--summary s.json]
+//               [--group-by KEYS [--metadata M] [--report-md T.md] [--report-csv T.csv]]
+// Reads and solves each pair with ground truth once (SIFT and the geometric pipeline, and the
+// network when a method needs it), scores every --method on it through the table of evaluators
+// below, writes one JSON line per pair and method (io/result_json.h), and prints the errors per
+// method and, with --group-by, per subset of `uafusion synth`'s metadata.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "commands.h"
+#include "labelled_pairs.h"
 #include "network_flags.h"
 #include "pipeline_flags.h"
 #include "progress_bar.h"
-#include "uafusion/data/prepare_cache.h"
 #include "uafusion/eval/grouped_summary.h"
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/features/image_loading.h"
@@ -18,6 +25,8 @@
 #include "uafusion/io/pair_images.h"
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
+#include "uafusion/pipeline/network_input.h"
+#include "uafusion/util/timer.h"
 
 namespace uafusion::cli {
 
@@ -33,22 +42,84 @@ struct EvalArgs {
 };
 
 #ifdef UAFUSION_WITH_TORCH
+constexpr bool kHasNetwork = true;
 constexpr const char* kMethods = "geometric, opencv, dnn, fused";
 #else
+constexpr bool kHasNetwork = false;
 constexpr const char* kMethods = "geometric, opencv (built without LibTorch: no dnn, fused)";
 #endif
 
-std::vector<std::string> SplitMethods(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
+// What every method sees of one pair: the pair is read, matched and solved once for all of them.
+struct PairContext {
+  const RelativePose& ground_truth;
+  const ImagePairResult& solved;   // SIFT and the geometric pipeline
+  const NetworkEstimate* network;  // when a method of this run needs the network, else null
+};
+
+// One method's result on one pair.
+struct MethodResult {
+  nlohmann::json record;             // its fields of the JSONL line (io/result_json.h)
+  std::optional<RelativePose> pose;  // none: a failure, counted as error 180/180
+  int inliers = 0;                   // for the per-subset table
+};
+
+MethodResult EvaluateGeometric(const PairContext& c) {
+  const GeometricPoseResult& g = c.solved.geometric;
+  MethodResult m{GeometricRecordToJson(c.solved), std::nullopt, g.num_inliers};
+  if (g.ok()) m.pose = g.pose;
+  return m;
+}
+
+// OpenCV's findEssentialMat + recoverPose with its defaults on the same matches: the baseline
+// that shows what the refinement and the re-selection add.
+MethodResult EvaluateOpenCv(const PairContext& c) {
+  const ImagePairResult& r = c.solved;
+  const Timer timer;
+  const EssentialRansacResult cv =
+      EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaultRansacOptions());
+  const double ms = timer.ElapsedMs();
+  MethodResult m{OpenCvRecordToJson(r, cv, ms), std::nullopt, cv.num_inliers};
+  if (cv.success) m.pose = cv.pose;
+  return m;
+}
+
+// dnn and fused write the same record, with the errors of all three estimates (analyze reads
+// them); they differ in the pose they are scored by.
+MethodResult EvaluateNetwork(const PairContext& c, bool fused) {
+  const GeometricPoseResult& g = c.solved.geometric;
+  const NetworkEstimate& e = *c.network;
+  const RelativePose pose_d = PoseFromTheta(e.theta_d), pose_f = PoseFromTheta(e.theta_f);
+  NetworkErrors errors;
+  errors.theta_gt = ThetaFromPose(c.ground_truth);
+  if (g.ok()) errors.geometric = ComputePoseErrors(g.pose, c.ground_truth);
+  errors.network = ComputePoseErrors(pose_d, c.ground_truth);
+  errors.fused = ComputePoseErrors(pose_f, c.ground_truth);
+  return {NetworkEvalRecordToJson(c.solved, e, errors), fused ? pose_f : pose_d, g.num_inliers};
+}
+MethodResult EvaluateDnn(const PairContext& c) { return EvaluateNetwork(c, false); }
+MethodResult EvaluateFused(const PairContext& c) { return EvaluateNetwork(c, true); }
+
+// The methods eval can run, by --method name.
+struct Evaluator {
+  const char* name;
+  bool needs_network;  // reads the pair's NetworkEstimate (LibTorch builds only)
+  MethodResult (*evaluate)(const PairContext&);
+};
+constexpr Evaluator kEvaluators[] = {{"geometric", false, EvaluateGeometric},
+                                     {"opencv", false, EvaluateOpenCv},
+                                     {"dnn", true, EvaluateDnn},
+                                     {"fused", true, EvaluateFused}};
+
+// --method's comma-separated names, looked up once, in their order.
+std::vector<const Evaluator*> FindEvaluators(const std::string& names) {
+  std::vector<const Evaluator*> out;
+  std::stringstream ss(names);
   for (std::string m; std::getline(ss, m, ',');) {
-    bool known = m == "geometric" || m == "opencv";
-#ifdef UAFUSION_WITH_TORCH
-    known |= m == "dnn" || m == "fused";
-#endif
-    if (!known)
+    const Evaluator* e = std::find_if(std::begin(kEvaluators), std::end(kEvaluators),
+                                      [&](const Evaluator& x) { return m == x.name; });
+    if (e == std::end(kEvaluators) || (e->needs_network && !kHasNetwork))
       throw CommandError("unknown --method '" + m + "' (this build has: " + kMethods + ")");
-    out.push_back(m);
+    out.push_back(e);
   }
   if (out.empty()) throw CommandError("--method is empty");
   return out;
@@ -114,178 +185,210 @@ void PrintSummary(const std::string& method, const ErrorSummary& s) {
       s.auc5, s.auc10, s.auc20);
 }
 
-int Run(EvalArgs& a) {
-  ResolvePipelineFlags(a.flags, &a.options);
-  const std::vector<std::string> methods = SplitMethods(a.method);
-  std::string err;
-  if (a.pairs.empty() == a.dataset.empty())
-    throw CommandError("give exactly one of --pairs and --dataset");
-  const std::string source = a.pairs.empty() ? a.dataset : a.pairs;
-  auto pairs = a.pairs.empty() ? ReadDataset(a.dataset, &err) : ReadPairsFile(a.pairs, &err);
-  if (!pairs) throw CommandError(err);
-  for (const PairRecord& p : *pairs)
-    if (!p.has_intrinsics || !p.has_ground_truth)
-      throw CommandError(
-          fmt::format("{}:{}: eval needs K0, K1 and T_0to1 on every line", source, p.line));
-  if (pairs->empty()) throw CommandError(source + ": no pairs");
-  if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
-  std::vector<std::vector<std::string>> group_keys;
-  std::map<std::string, nlohmann::json> metadata;
-  if (!a.group_by.empty()) {
-    group_keys = SplitGroupings(a.group_by);
-    if (a.metadata.empty()) {
-      if (a.pairs.empty()) throw CommandError("--group-by with --dataset needs --metadata");
-      a.metadata = (std::filesystem::path(a.pairs).parent_path() / "metadata.jsonl").string();
-    }
-    metadata = ReadMetadata(a.metadata);
+// --group-by: its groupings and the metadata they read.
+struct Grouping {
+  std::vector<std::vector<std::string>> keys;      // one list per grouping; empty: no --group-by
+  std::string metadata_path;                       // --metadata, or beside the pairs file
+  std::map<std::string, nlohmann::json> metadata;  // by resolved img0 path
+};
+
+Grouping ReadGrouping(const EvalArgs& a) {
+  Grouping g;
+  if (a.group_by.empty()) return g;
+  g.keys = SplitGroupings(a.group_by);
+  g.metadata_path = a.metadata;
+  if (g.metadata_path.empty()) {
+    if (a.pairs.empty()) throw CommandError("--group-by with --dataset needs --metadata");
+    g.metadata_path = (std::filesystem::path(a.pairs).parent_path() / "metadata.jsonl").string();
   }
-  std::vector<GroupedResult> grouped;
-  const bool want_net = std::count(methods.begin(), methods.end(), "dnn") +
-                            std::count(methods.begin(), methods.end(), "fused") >
-                        0;
+  g.metadata = ReadMetadata(g.metadata_path);
+  return g;
+}
+
+// The subsets a pair counts in, one per grouping.
+std::vector<std::string> GroupsOf(const Grouping& g, const PairRecord& p,
+                                  const std::string& source) {
+  const auto it = g.metadata.find(std::filesystem::path(p.image0).lexically_normal().string());
+  if (it == g.metadata.end())
+    throw CommandError(
+        fmt::format("{}:{}: {} is not in {}", source, p.line, p.image0, g.metadata_path));
+  std::vector<std::string> groups;
+  for (const auto& keys : g.keys) groups.push_back(GroupOf(it->second, keys));
+  return groups;
+}
+
+// What Run reads and loads once, before the first pair.
+struct EvalSetup {
+  std::vector<const Evaluator*> methods;  // in --method order
+  std::string source;                     // --pairs or --dataset, for messages
+  std::vector<PairRecord> pairs;
+  Grouping grouping;
 #ifdef UAFUSION_WITH_TORCH
-  std::optional<PoseNet> net;
-  if (want_net) net = LoadNetworkOrThrow(a.model);
+  std::optional<PoseNet> net;  // when a method needs it
+#endif
+};
+
+EvalSetup Setup(EvalArgs& a) {
+  ResolvePipelineFlags(a.flags, &a.options);
+  EvalSetup s;
+  s.methods = FindEvaluators(a.method);
+  s.pairs = ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "eval");
+  s.source = a.pairs.empty() ? a.dataset : a.pairs;
+  s.grouping = ReadGrouping(a);
+#ifdef UAFUSION_WITH_TORCH
+  if (std::any_of(s.methods.begin(), s.methods.end(),
+                  [](const Evaluator* m) { return m->needs_network; }))
+    s.net = LoadNetworkOrThrow(a.model);
+  if (s.net && (*s.net)->calibration())
+    std::cerr << "eval: the model's sigma is calibrated (uafusion calibrate on "
+              << (*s.net)->calibration()->fit_pairs << " pairs of "
+              << (*s.net)->calibration()->source << ")\n";
+#endif
+  return s;
+}
+
+#ifdef UAFUSION_WITH_TORCH
+NetworkEstimate EstimateNetwork(PoseNet& net, const PairRecord& p, const cv::Mat& image0,
+                                const cv::Mat& image1, const ImagePairResult& r) {
+  const NetConfig& c = net->config();
+  const NetworkInput input = MakeNetworkInput(r, image0, image1, p.camera0, p.camera1, p.rot0,
+                                              p.rot1, {c.image_width, c.image_height});
+  return EstimateWithNetwork(net, input);
+}
 #endif
 
-  std::ofstream out;
-  if (!a.out.empty()) {
-    out.open(a.out);
-    if (!out) throw CommandError("cannot write " + a.out);
+// One method's outcome on one pair: its JSONL line and what the summaries count.
+struct MethodOutcome {
+  std::string method;
+  nlohmann::json line;
+  PoseErrors errors;  // 180/180: a failure
+  bool failed = true;
+  int inliers = 0;
+};
+
+MethodOutcome Score(const PairRecord& p, const std::string& method, const ImagePairResult* solved,
+                    MethodResult result, const RelativePose& ground_truth) {
+  MethodOutcome o;
+  o.method = method;
+  o.failed = !result.pose;
+  o.inliers = result.inliers;
+  if (result.pose) o.errors = ComputePoseErrors(*result.pose, ground_truth);
+  o.line = EvalLineToJson(p, method, solved, std::move(result.record), o.errors);
+  return o;
+}
+
+// Every method of the run on one pair, in --method order. An unreadable image fails them all.
+std::vector<MethodOutcome> EvaluatePair(EvalSetup& s, const PairRecord& p,
+                                        const ImagePairOptions& options) {
+  const RelativePose gt = GroundTruthPose(p);
+  std::string err;
+  auto img0 = ReadPairImage(p, 0, &err);
+  std::optional<cv::Mat> img1;
+  if (img0) img1 = ReadPairImage(p, 1, &err);
+  std::vector<MethodOutcome> out;
+  if (!img0 || !img1) {
+    for (const Evaluator* m : s.methods)
+      out.push_back(Score(p, m->name, nullptr, {ImageErrorRecordToJson(err), std::nullopt, 0}, gt));
+    return out;
   }
+  const ImagePairResult r =
+      SolveImagePair(*img0, *img1, p.camera0, p.camera1, options, nullptr, p.rot0, p.rot1);
+  std::optional<NetworkEstimate> network;
+#ifdef UAFUSION_WITH_TORCH
+  if (s.net) network = EstimateNetwork(*s.net, p, *img0, *img1, r);
+#endif
+  const PairContext c{gt, r, network ? &*network : nullptr};
+  for (const Evaluator* m : s.methods) out.push_back(Score(p, m->name, &r, m->evaluate(c), gt));
+  return out;
+}
+
+// Per method name: every pair's errors and the failures; per pair and method, its subsets.
+struct EvalTally {
   std::map<std::string, std::vector<PoseErrors>> errors;
   std::map<std::string, int> failures;
-  ProgressBar bar(pairs->size(), "eval", !a.quiet);
-  for (const PairRecord& p : *pairs) {
-    std::map<std::string, nlohmann::json> lines;
-    for (const auto& m : methods)
-      lines[m] = {{"img0", p.image0}, {"img1", p.image1}, {"method", m}, {"line", p.line}};
-    const RelativePose gt = GroundTruthPose(p);
-    auto img0 = ReadPairImage(p, 0, &err);
-    std::optional<cv::Mat> img1;
-    if (img0) img1 = ReadPairImage(p, 1, &err);
-    std::map<std::string, std::optional<RelativePose>> est;
-    if (!img0 || !img1) {
-      for (const auto& m : methods) lines[m].update({{"status", "image_error"}, {"message", err}});
-    } else {
-      const ImagePairResult r =
-          SolveImagePair(*img0, *img1, p.camera0, p.camera1, a.options, nullptr, p.rot0, p.rot1);
-      nlohmann::json net_fields;
-      std::optional<RelativePose> pose_d, pose_f;
-#ifdef UAFUSION_WITH_TORCH
-      if (want_net) {
-        const NetConfig& c = (*net)->config();
-        const CachedPair cp =
-            CachedPairFromSolution(p, p.line, *img0, *img1, r, c.image_width, c.image_height);
-        const NetworkEstimate ne = EstimateWithNetwork(*net, cp);
-        net_fields = NetworkEstimateToJson(r, ne);
-        pose_d = PoseFromTheta(ne.theta_d);
-        pose_f = PoseFromTheta(ne.theta_f);
-        const PoseErrors eg =
-            r.geometric.ok() ? ComputePoseErrors(r.geometric.pose, gt) : PoseErrors{};
-        const PoseErrors ed = ComputePoseErrors(*pose_d, gt), ef = ComputePoseErrors(*pose_f, gt);
-        net_fields["h_ratio"] = r.geometric.h_ratio;
-        net_fields["configuration"] = ToString(r.geometric.configuration);
-        net_fields["theta_gt"] = PoseVectorToJson(ThetaFromPose(gt));
-        net_fields["err_R_g"] = JsonNumber(eg.rot_deg);
-        net_fields["err_t_g"] = JsonNumber(eg.trans_deg);
-        net_fields["err_R_d"] = JsonNumber(ed.rot_deg);
-        net_fields["err_t_d"] = JsonNumber(ed.trans_deg);
-        net_fields["err_R_f"] = JsonNumber(ef.rot_deg);
-        net_fields["err_t_f"] = JsonNumber(ef.trans_deg);
-      }
-#endif
-      for (const auto& m : methods) {
-        nlohmann::json& j = lines[m];
-        j["keypoints"] = {r.num_keypoints0, r.num_keypoints1};
-        if (m == "dnn" || m == "fused") {
-          j.update(net_fields);
-          est[m] = m == "dnn" ? pose_d : pose_f;
-        } else if (m == "geometric") {
-          j.update(GeometricResultToJson(r.geometric));
-          j["timings_ms"]["match"] = r.match_ms;
-          j["time_ms"] = j["time_ms"].get<double>() + r.match_ms;
-          if (r.geometric.ok()) est[m] = r.geometric.pose;
-        } else {
-          const auto t0 = std::chrono::steady_clock::now();
-          const EssentialRansacResult cv = EstimateEssentialRansac(r.matches, r.camera0, r.camera1,
-                                                                   OpenCvDefaultRansacOptions());
-          const double ms =
-              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                  .count();
-          j["status"] = cv.success ? "success" : "ransac_failed";
-          if (!cv.success) j["message"] = cv.message;
-          j["matches"] = r.matches.size();
-          j["inliers"] = cv.num_inliers;
-          j["time_ms"] = ms + r.match_ms;
-          if (cv.success) {
-            est[m] = cv.pose;
-            j["theta"] = PoseVectorToJson(ThetaFromPose(cv.pose));
-          }
-        }
-      }
-    }
-    std::string status;
-    for (const auto& m : methods) {
-      PoseErrors e;  // 180 / 180: a failure
-      if (est[m])
-        e = ComputePoseErrors(*est[m], gt);
-      else
-        ++failures[m];
-      errors[m].push_back(e);
-      if (!group_keys.empty()) {
-        const auto it = metadata.find(std::filesystem::path(p.image0).lexically_normal().string());
-        if (it == metadata.end())
-          throw CommandError(
-              fmt::format("{}:{}: {} is not in {}", source, p.line, p.image0, a.metadata));
-        std::vector<std::string> groups;
-        for (const auto& keys : group_keys) groups.push_back(GroupOf(it->second, keys));
-        grouped.push_back({groups, m, e, !est[m], lines[m].value("inliers", 0)});
-      }
-      lines[m]["err_R"] = JsonNumber(e.rot_deg);
-      lines[m]["err_t"] = JsonNumber(e.trans_deg);
-      if (out) out << lines[m].dump() << "\n";
-      if (status.empty()) status = fmt::format("err_R {:.2f} err_t {:.2f}", e.rot_deg, e.trans_deg);
-    }
-    out.flush();
-    bar.Advance(status);
-  }
-  bar.Finish();
+  std::vector<GroupedResult> grouped;  // with --group-by
+};
 
-  std::cout << fmt::format("{}: {} pairs\n", source, pairs->size());
+// Counts one pair's outcomes and writes their lines; returns the progress bar's status.
+std::string Record(const EvalSetup& s, const PairRecord& p,
+                   const std::vector<MethodOutcome>& outcomes, EvalTally& t, std::ofstream& out) {
+  const bool grouped = !s.grouping.keys.empty();
+  const std::vector<std::string> groups =
+      grouped ? GroupsOf(s.grouping, p, s.source) : std::vector<std::string>{};
+  for (const MethodOutcome& o : outcomes) {
+    t.errors[o.method].push_back(o.errors);
+    if (o.failed) ++t.failures[o.method];
+    if (grouped) t.grouped.push_back({groups, o.method, o.errors, o.failed, o.inliers});
+    if (out) out << o.line.dump() << "\n";
+  }
+  out.flush();
+  const PoseErrors& first = outcomes.front().errors;
+  return fmt::format("err_R {:.2f} err_t {:.2f}", first.rot_deg, first.trans_deg);
+}
+
+std::ofstream OpenOutput(const std::string& path) {
+  std::ofstream out;
+  if (path.empty()) return out;
+  out.open(path);
+  if (!out) throw CommandError("cannot write " + path);
+  return out;
+}
+
+EvalTally EvaluateAll(EvalSetup& s, const EvalArgs& a, std::ofstream& out) {
+  EvalTally t;
+  ProgressBar bar(s.pairs.size(), "eval", !a.quiet);
+  for (const PairRecord& p : s.pairs)
+    bar.Advance(Record(s, p, EvaluatePair(s, p, a.options), t, out));
+  bar.Finish();
+  return t;
+}
+
+using MethodSummaries = std::vector<std::pair<std::string, ErrorSummary>>;
+
+// Per method, in --method order, over every pair.
+MethodSummaries Summarize(const EvalSetup& s, EvalTally& t) {
+  MethodSummaries out;
+  for (const Evaluator* m : s.methods)
+    out.emplace_back(m->name, SummarizeErrors(t.errors[m->name], t.failures[m->name]));
+  return out;
+}
+
+void PrintSummaries(const EvalSetup& s, const MethodSummaries& summaries) {
+  std::cout << fmt::format("{}: {} pairs\n", s.source, s.pairs.size());
   std::cout << fmt::format("{:<10} {:>5} {:>5} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7}\n",
                            "method", "pairs", "fail", "R_mean", "R_median", "t_mean", "t_median",
                            "AUC@5", "AUC@10", "AUC@20");
-  nlohmann::json summary;
-  for (const auto& m : methods) {
-    const ErrorSummary s = SummarizeErrors(errors[m], failures[m]);
-    PrintSummary(m, s);
-    summary["methods"][m] = ErrorSummaryToJson(s);
-  }
+  for (const auto& [method, summary] : summaries) PrintSummary(method, summary);
   std::cout
       << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
-  if (!group_keys.empty()) {
-    const std::vector<GroupSummary> rows = SummarizeGroups(grouped);
-    std::cout << "\nby " << a.group_by << ":\n" << GroupTableMarkdown(rows);
-    auto write = [](const std::string& path, const std::string& text) {
-      if (path.empty()) return;
-      std::ofstream f(path);
-      if (!f) throw CommandError("cannot write " + path);
-      f << text;
-    };
-    write(a.report_md, GroupTableMarkdown(rows));
-    write(a.report_csv, GroupTableCsv(rows));
-  }
-  if (!a.summary.empty()) {
-    // The first method's keys at the top level, every method under "methods".
-    nlohmann::json top = summary["methods"][methods.front()];
-    top["method"] = methods.front();
-    top["source"] = source;
-    top["methods"] = summary["methods"];
-    std::ofstream s(a.summary);
-    if (!s) throw CommandError("cannot write " + a.summary);
-    s << top.dump(2) << "\n";
-  }
+}
+
+// Writes `text` to `path`, unless the path is empty (the option was not given).
+void WriteText(const std::string& path, const std::string& text) {
+  if (path.empty()) return;
+  std::ofstream f(path);
+  if (!f) throw CommandError("cannot write " + path);
+  f << text;
+}
+
+// --group-by: the per-subset table, printed and written as --report-md and --report-csv.
+void ReportGroups(const EvalArgs& a, const EvalSetup& s, const EvalTally& t) {
+  if (s.grouping.keys.empty()) return;
+  const std::vector<GroupSummary> rows = SummarizeGroups(t.grouped);
+  std::cout << "\nby " << a.group_by << ":\n" << GroupTableMarkdown(rows);
+  WriteText(a.report_md, GroupTableMarkdown(rows));
+  WriteText(a.report_csv, GroupTableCsv(rows));
+}
+
+int Run(EvalArgs& a) {
+  EvalSetup s = Setup(a);
+  std::ofstream out = OpenOutput(a.out);
+  EvalTally tally = EvaluateAll(s, a, out);
+  const MethodSummaries summaries = Summarize(s, tally);
+  PrintSummaries(s, summaries);
+  ReportGroups(a, s, tally);
+  if (!a.summary.empty())
+    WriteText(a.summary, EvalSummaryToJson(s.source, summaries).dump(2) + "\n");
   return 0;
 }
 

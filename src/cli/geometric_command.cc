@@ -57,13 +57,8 @@ int Run(GeometricArgs& a) {
                                            in.matches ? &*in.matches : nullptr);
   if (!r.geometric.ok()) throw CommandError("no pose: " + r.geometric.message);
   if (a.json) {
-    nlohmann::json j = GeometricResultToJson(r.geometric);
-    j["img0"] = a.input.image0;
-    j["img1"] = a.input.image1;
-    j["method"] = "geometric";
-    j["timings_ms"]["match"] = r.match_ms;
-    j["time_ms"] = j["time_ms"].get<double>() + r.match_ms;
-    std::cout << j.dump(2) << "\n";
+    const RecordLabel label{a.input.image0, a.input.image1, "geometric", ""};
+    std::cout << LabeledRecordToJson(label, GeometricRecordToJson(r)).dump(2) << "\n";
   } else {
     PrintText(r);
   }

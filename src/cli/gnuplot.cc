@@ -1,5 +1,7 @@
 #include "gnuplot.h"
 
+#include <fmt/format.h>
+
 #include <cstdlib>
 #include <fstream>
 
@@ -7,12 +9,15 @@
 
 namespace uafusion::cli {
 
-void RunGnuplot(const std::filesystem::path& dir, const std::string& name,
-                const std::string& body) {
+void RunGnuplot(const std::filesystem::path& dir, const std::string& name, const std::string& body,
+                const GnuplotCanvas& canvas) {
   const std::filesystem::path script = dir / (name + ".gp");
-  std::ofstream(script) << "set terminal pngcairo size 900,520 font 'sans,11'\nset output '"
-                        << (dir / (name + ".png")).string() << "'\nset datafile separator ','\n"
-                        << "set key top left\nset grid\n"
+  std::ofstream(script) << fmt::format(
+                               "set terminal pngcairo noenhanced size {},{} font 'sans,{}'\n"
+                               "set termoption noenhanced\nset output '{}'\n",
+                               canvas.width, canvas.height, canvas.font_size,
+                               (dir / (name + ".png")).string())
+                        << "set datafile separator ','\nset key top left\nset grid\n"
                         << body;
   const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
   if (std::system(cmd.c_str()) != 0)

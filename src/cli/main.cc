@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
 #ifdef UAFUSION_WITH_TORCH
   uafusion::cli::AddTrainCommand(app, &exit_code);
   uafusion::cli::AddAblateCommand(app, &exit_code);
+  uafusion::cli::AddCalibrateCommand(app, &exit_code);
 #endif
   try {
     app.parse(argc, argv);

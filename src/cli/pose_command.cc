@@ -11,8 +11,8 @@
 #include "commands.h"
 #include "network_flags.h"
 #include "pipeline_flags.h"
-#include "uafusion/data/prepare_cache.h"
 #include "uafusion/io/result_json.h"
+#include "uafusion/pipeline/network_input.h"
 
 namespace uafusion::cli {
 
@@ -57,65 +57,58 @@ void PrintGeometric(const GeometricPoseResult& g) {
                              Sigma(g.uncertainty.inverse_variances[i]));
 }
 
-int Run(PoseArgs& a) {
-  ResolvePipelineFlags(a.flags, &a.options);
-  const LoadedImagePair in = LoadImagePair(a.input);
-  const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
-                                           in.matches ? &*in.matches : nullptr);
+// The geometric pose alone: --geometric-only, no model, or a build without LibTorch. `fallback`
+// says which.
+void PrintGeometricOnly(const PoseArgs& a, const ImagePairResult& r, const std::string& fallback) {
   const GeometricPoseResult& g = r.geometric;
-  if (!a.draw.empty()) Draw(a.draw, r);
-  std::string fallback;
-#ifdef UAFUSION_WITH_TORCH
-  std::optional<PoseNet> net;
-  if (!a.geometric_only) {
-    const std::string path = a.model.empty() ? DefaultModelPath() : a.model;
-    if (a.model.empty() && !std::filesystem::exists(path))
-      fallback = "no model at " + path + " (give --model): geometric pose only";
-    else
-      net = LoadNetworkOrThrow(path);
-  } else {
-    fallback = "--geometric-only: geometric pose only";
-  }
-#else
-  fallback = "built without LibTorch: geometric pose only";
-#endif
-  const double geo_ms = g.timings.total_ms();
-  if (!fallback.empty()) {
-    if (!g.ok()) throw CommandError("no pose: " + g.message + " (and " + fallback + ")");
-    if (a.json) {
-      nlohmann::json j = GeometricResultToJson(g);
-      j["img0"] = a.input.image0;
-      j["img1"] = a.input.image1;
-      j["method"] = "geometric";
-      j["note"] = fallback;
-      j["timings_ms"]["match"] = r.match_ms;
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::cout << "note: " << fallback << "\n";
-      PrintGeometric(g);
-      std::cout << fmt::format("inliers {}  time ms: match {:.1f} geometric {:.1f}\n",
-                               g.num_inliers, r.match_ms, geo_ms);
-    }
-    return 0;
-  }
-#ifdef UAFUSION_WITH_TORCH
-  PairRecord rec;
-  rec.image0 = a.input.image0;
-  rec.image1 = a.input.image1;
-  rec.camera0 = in.camera0;
-  rec.camera1 = in.camera1;
-  const NetConfig& cfg = (*net)->config();
-  const CachedPair cp =
-      CachedPairFromSolution(rec, 0, in.image0, in.image1, r, cfg.image_width, cfg.image_height);
-  const NetworkEstimate e = EstimateWithNetwork(*net, cp);
-  nlohmann::json j = NetworkEstimateToJson(r, e);
-  j["img0"] = a.input.image0;
-  j["img1"] = a.input.image1;
-  j["method"] = "fused";
+  if (!g.ok()) throw CommandError("no pose: " + g.message + " (and " + fallback + ")");
   if (a.json) {
-    std::cout << j.dump(2) << "\n";
-    return 0;
+    const RecordLabel label{a.input.image0, a.input.image1, "geometric", fallback};
+    std::cout << LabeledRecordToJson(label, GeometricRecordToJson(r)).dump(2) << "\n";
+    return;
   }
+  std::cout << "note: " << fallback << "\n";
+  PrintGeometric(g);
+  std::cout << fmt::format("inliers {}  time ms: match {:.1f} geometric {:.1f}\n", g.num_inliers,
+                           r.match_ms, g.timings.total_ms());
+}
+
+#ifdef UAFUSION_WITH_TORCH
+// Loads the model into *net, or says why the pose is geometric only: --geometric-only, or no
+// --model and no shipped model. A --model that does not load is an error.
+std::string ChooseNetwork(const PoseArgs& a, std::optional<PoseNet>* net) {
+  if (a.geometric_only) return "--geometric-only: geometric pose only";
+  const std::string path = a.model.empty() ? DefaultModelPath() : a.model;
+  if (a.model.empty() && !std::filesystem::exists(path))
+    return "no model at " + path + " (give --model): geometric pose only";
+  *net = LoadNetworkOrThrow(path);
+  return "";
+}
+
+NetworkEstimate EstimateNetwork(PoseNet& net, const LoadedImagePair& in, const ImagePairResult& r) {
+  const NetConfig& cfg = net->config();
+  const NetworkInput input = MakeNetworkInput(r, in.image0, in.image1, in.camera0, in.camera1, 0, 0,
+                                              {cfg.image_width, cfg.image_height});
+  return EstimateWithNetwork(net, input);
+}
+
+// The three estimates side by side, per parameter, with the one that dominates the fusion.
+void PrintParameterTable(const GeometricPoseResult& g, const NetworkEstimate& e) {
+  const double d = 180.0 / M_PI;
+  std::cout << fmt::format("{:<6} {:>10} {:>9} | {:>10} {:>9} | {:>10} {:>9} | {}\n", "param",
+                           "geo(deg)", "sigma", "dnn(deg)", "sigma", "fused", "sigma",
+                           "dominated by");
+  const PoseVector lg = g.ok() ? e.lambda_g : PoseVector::Zero();
+  for (int i = 0; i < kNumPoseParams; ++i)
+    std::cout << fmt::format("{:<6} {:>10.4f} {} | {:>10.4f} {} | {:>10.4f} {} | {} ({:.0f}%)\n",
+                             kPoseParamNames[i], g.theta[i] * d, Sigma(lg[i]), e.theta_d[i] * d,
+                             Sigma(e.lambda_d[i]), e.theta_f[i] * d, Sigma(e.lambda_f[i]),
+                             e.weight_g[i] >= 0.5 ? "geometry" : "network",
+                             100.0 * std::max(e.weight_g[i], 1.0 - e.weight_g[i]));
+}
+
+void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
+  const GeometricPoseResult& g = r.geometric;
   if (!g.ok())
     std::cout << "note: geometry failed (" << g.message << "); the network's pose is used\n";
   const RelativePose f = PoseFromTheta(e.theta_f);
@@ -123,28 +116,49 @@ int Run(PoseArgs& a) {
   for (int i = 0; i < 3; ++i)
     std::cout << fmt::format("  R [{:+.6f} {:+.6f} {:+.6f}]   t [{:+.6f}]\n", f.R(i, 0), f.R(i, 1),
                              f.R(i, 2), f.t[i]);
-  const double d = 180.0 / M_PI;
-  std::cout << fmt::format("{:<6} {:>10} {:>9} | {:>10} {:>9} | {:>10} {:>9} | {}\n", "param",
-                           "geo(deg)", "sigma", "dnn(deg)", "sigma", "fused", "sigma",
-                           "dominated by");
-  const PoseVector lg = g.ok() ? g.uncertainty.inverse_variances : PoseVector::Zero();
-  for (int i = 0; i < kNumPoseParams; ++i)
-    std::cout << fmt::format("{:<6} {:>10.4f} {} | {:>10.4f} {} | {:>10.4f} {} | {} ({:.0f}%)\n",
-                             kPoseParamNames[i], g.theta[i] * d, Sigma(lg[i]), e.theta_d[i] * d,
-                             Sigma(e.lambda_d[i]), e.theta_f[i] * d, Sigma(e.lambda_f[i]),
-                             e.weight_g[i] >= 0.5 ? "geometry" : "network",
-                             100.0 * std::max(e.weight_g[i], 1.0 - e.weight_g[i]));
+  if (e.calibrated)
+    std::cout << fmt::format("sigma calibrated by `uafusion calibrate` on {} pairs of {}\n",
+                             e.calibration_pairs, e.calibration_source);
+  PrintParameterTable(g, e);
   std::string inv, cov;
   for (int i = 0; i < kNumPoseParams; ++i) {
     inv += fmt::format(" {} {:.4g}", kPoseParamNames[i], e.lambda_f[i]);
-    cov += fmt::format(" {:.4g}", j["covariance_f"][i][i].get<double>());
+    // The fusion is per parameter: the covariance is diagonal (as in the JSON's covariance_f).
+    cov += fmt::format(" {:.4g}", e.lambda_f[i] > 0 ? 1.0 / e.lambda_f[i] : 0.0);
   }
   std::cout << "fused 1/sigma^2 (1/rad^2):" << inv << "\n"
             << "fused covariance (rad^2) = diag(" << cov.substr(1)
             << "): the fusion is per parameter, so off-diagonal terms are 0\n";
   std::cout << fmt::format(
       "sigma in degrees; inliers {}  time ms: match {:.1f} geometric {:.1f} network {:.1f}\n",
-      g.num_inliers, r.match_ms, geo_ms, e.ms);
+      g.num_inliers, r.match_ms, g.timings.total_ms(), e.ms);
+}
+#endif
+
+int Run(PoseArgs& a) {
+  ResolvePipelineFlags(a.flags, &a.options);
+  const LoadedImagePair in = LoadImagePair(a.input);
+  const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
+                                           in.matches ? &*in.matches : nullptr);
+  if (!a.draw.empty()) Draw(a.draw, r);
+#ifdef UAFUSION_WITH_TORCH
+  std::optional<PoseNet> net;
+  const std::string fallback = ChooseNetwork(a, &net);
+#else
+  const std::string fallback = "built without LibTorch: geometric pose only";
+#endif
+  if (!fallback.empty()) {
+    PrintGeometricOnly(a, r, fallback);
+    return 0;
+  }
+#ifdef UAFUSION_WITH_TORCH
+  const NetworkEstimate e = EstimateNetwork(*net, in, r);
+  if (a.json) {
+    const RecordLabel label{a.input.image0, a.input.image1, "fused", ""};
+    std::cout << LabeledRecordToJson(label, NetworkRecordToJson(r, e)).dump(2) << "\n";
+  } else {
+    PrintFused(r, e);
+  }
 #endif
   return 0;
 }

@@ -10,9 +10,7 @@ ProgressBar::ProgressBar(size_t total, std::string label, bool enabled)
     : total_(total),
       label_(std::move(label)),
       enabled_(enabled && total > 0),
-      tty_(isatty(STDERR_FILENO)),
-      start_(std::chrono::steady_clock::now()),
-      last_draw_(start_) {}
+      tty_(isatty(STDERR_FILENO)) {}
 
 ProgressBar::~ProgressBar() { Finish(); }
 
@@ -38,17 +36,16 @@ void ProgressBar::Finish() {
 
 void ProgressBar::Draw(bool force) {
   if (!enabled_) return;
-  const auto now = std::chrono::steady_clock::now();
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double elapsed = since_start_.ElapsedSeconds();
   if (tty_) {
-    if (!force && std::chrono::duration<double>(now - last_draw_).count() < 0.1) return;
+    if (!force && since_draw_.ElapsedSeconds() < 0.1) return;
   } else {
     const int decile = static_cast<int>(10 * done_ / total_);
     if (!force && decile == last_decile_) return;
     if (force && decile == last_decile_ && done_ != total_) return;
     last_decile_ = decile;
   }
-  last_draw_ = now;
+  since_draw_.Restart();
   last_drawn_ = done_;
   const double rate = elapsed > 0 ? done_ / elapsed : 0.0;
   const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;

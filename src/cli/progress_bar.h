@@ -2,8 +2,9 @@
 // (not a tty) it prints a line every 10%, so CI logs stay short.
 #pragma once
 
-#include <chrono>
 #include <string>
+
+#include "uafusion/util/timer.h"
 
 namespace uafusion::cli {
 
@@ -21,7 +22,7 @@ class ProgressBar {
   std::string label_, status_;
   bool enabled_, tty_, finished_ = false;
   int last_decile_ = -1;
-  std::chrono::steady_clock::time_point start_, last_draw_;
+  Timer since_start_, since_draw_;  // for the rate, and to redraw a terminal at most 10 times/s
 };
 
 }  // namespace uafusion::cli

@@ -4,7 +4,6 @@
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -18,6 +17,7 @@
 #include "uafusion/data/image_texture.h"
 #include "uafusion/data/procedural_texture.h"
 #include "uafusion/data/scene_presets.h"
+#include "uafusion/util/timer.h"
 
 namespace uafusion::cli {
 
@@ -69,22 +69,28 @@ std::pair<double, double> SurfaceShares(const SceneRenderer& scene, const cv::Ma
   return {best / total, textured / total};
 }
 
-template <typename T>
-std::vector<T> Choices(const std::string& flag, const std::string& value,
-                       const std::vector<std::string>& all,
-                       std::optional<T> (*parse)(const std::string&)) {
-  std::vector<T> out;
-  for (const std::string& name : value == "mix" ? all : std::vector<std::string>{value}) {
-    const auto v = parse(name);
-    if (!v)
-      throw CommandError(flag + " must be one of " + fmt::format("{}", fmt::join(all, ", ")) +
-                         " or mix");
-    out.push_back(*v);
+// --preset or --motion: one name of the enum's table, or mix for all of them in table order.
+template <typename E, size_t N>
+std::vector<E> Choices(const std::string& flag, const std::string& value,
+                       const EnumTable<E, N>& table) {
+  std::vector<E> out;
+  if (value == "mix") {
+    for (const auto& [e, name] : table) out.push_back(e);
+    return out;
   }
-  return out;
+  const std::optional<E> e = EnumFromString(table, value);
+  if (!e) throw CommandError(flag + " must be one of " + EnumNames(table) + " or mix");
+  return {*e};
 }
 
-int Run(SynthArgs& a) {
+// What a synth run draws from, checked before anything is written.
+struct SynthPlan {
+  std::vector<ScenePreset> presets;                      // one, or all for mix
+  std::vector<CameraMotion> motions;                     // one, or all for mix
+  std::shared_ptr<const std::vector<cv::Mat>> textures;  // --textures, or null
+};
+
+SynthPlan Plan(SynthArgs& a) {
   if (a.pairs < 1) throw CommandError("--pairs must be >= 1");
   if (a.threads < 1) throw CommandError("--threads must be >= 1");
   try {
@@ -92,84 +98,116 @@ int Run(SynthArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw CommandError(e.what());
   }
-  const auto presets = Choices<ScenePreset>(
-      "--preset", a.preset, {"indoor", "object", "shapes", "planar"}, ScenePresetFromString);
-  const auto motions = Choices<CameraMotion>(
-      "--motion", a.motion, {"general", "forward", "sideways", "rotation"}, CameraMotionFromString);
+  SynthPlan plan;
+  plan.presets = Choices("--preset", a.preset, kScenePresetNames);
+  plan.motions = Choices("--motion", a.motion, kCameraMotionNames);
   if (a.depth_format != "png16" && a.depth_format != "tiff")
     throw CommandError("--depth-format must be png16 or tiff");
-  std::shared_ptr<const std::vector<cv::Mat>> textures;
   if (!a.textures.empty()) {
     std::string err;
     auto t = LoadImageTextures(a.textures, a.texture_max_side, &err);
     if (!t) throw CommandError("--textures: " + err);
-    textures = *t;
-    a.view.num_image_textures = static_cast<int>(textures->size());
+    plan.textures = *t;
+    a.view.num_image_textures = static_cast<int>(plan.textures->size());
   }
+  return plan;
+}
+
+// The files every pair adds a line to.
+struct SynthOutputs {
+  std::ofstream pairs, meta;  // pairs_with_gt.txt, metadata.jsonl
+};
+
+SynthOutputs OpenOutputs(const SynthArgs& a) {
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(a.out) / "images");
-  std::ofstream pairs(fs::path(a.out) / "pairs_with_gt.txt");
-  std::ofstream meta(fs::path(a.out) / "metadata.jsonl");
-  if (!pairs || !meta) throw CommandError("cannot write into " + a.out);
-  pairs << fmt::format(
-               "# uafusion synth --pairs {} --seed {} --preset {} --motion {} --width {} --height "
-               "{}\n",
-               a.pairs, a.seed, a.preset, a.motion, a.view.width, a.view.height)
-        << "# img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] ; X_cam1 = T_0to1 X_cam0\n";
+  SynthOutputs o{std::ofstream(fs::path(a.out) / "pairs_with_gt.txt"),
+                 std::ofstream(fs::path(a.out) / "metadata.jsonl")};
+  if (!o.pairs || !o.meta) throw CommandError("cannot write into " + a.out);
+  o.pairs << fmt::format(
+                 "# uafusion synth --pairs {} --seed {} --preset {} --motion {} --width {} "
+                 "--height {}\n",
+                 a.pairs, a.seed, a.preset, a.motion, a.view.width, a.view.height)
+          << "# img0 img1 rot0 rot1 K0[9] K1[9] T_0to1[16] ; X_cam1 = T_0to1 X_cam0\n";
+  return o;
+}
+
+// One pair's line of the pairs file: no rotation, K0 = K1, and T_0to1 = [R | t].
+std::string PairsLine(const std::string names[2], const Camera& cam, const Eigen::Matrix3d& R,
+                      const Eigen::Vector3d& t) {
+  std::string line = names[0] + " " + names[1] + " 0 0";
+  for (int k = 0; k < 2; ++k)
+    line +=
+        fmt::format(" {:.10g} 0 {:.10g} 0 {:.10g} {:.10g} 0 0 1", cam.fx, cam.cx, cam.fy, cam.cy);
+  for (int r = 0; r < 3; ++r)
+    line += fmt::format(" {:.12g} {:.12g} {:.12g} {:.12g}", R(r, 0), R(r, 1), R(r, 2), t[r]);
+  return line + " 0 0 0 1\n";
+}
+
+// Renders pair i's two views, writes their images and depth maps, and returns their names and
+// view 0's surface shares (largest flat face, textured).
+std::pair<double, double> RenderViews(const SynthArgs& a, const SyntheticViewPair& p, int i,
+                                      uint64_t pair_seed, RenderOptions ro, std::string names[2]) {
+  namespace fs = std::filesystem;
+  std::pair<double, double> shares;
+  for (int v = 0; v < 2; ++v) {
+    // Per-view photometric change: exposure and sensor noise.
+    ro.exposure = 0.9 + 0.2 * HashUnit(MixHash(pair_seed + 10 + v));
+    ro.noise_seed = MixHash(pair_seed + 20 + v);
+    const RenderedView view =
+        p.scene.Render(v ? p.R1 : p.R0, v ? p.t1 : p.t0, p.camera, a.view.width, a.view.height, ro);
+    names[v] = fmt::format("images/pair{:05d}_{}.png", i, v);
+    if (!cv::imwrite((fs::path(a.out) / names[v]).string(), view.image))
+      throw CommandError("cannot write " + names[v]);
+    if (!a.no_depth)
+      WriteDepth((fs::path(a.out) / fmt::format("images/pair{:05d}_{}_depth", i, v)).string(),
+                 view.depth, a.depth_format);
+    if (v == 0) shares = SurfaceShares(p.scene, view.surface);
+  }
+  return shares;
+}
+
+// Pair i: its scene and motion drawn from the seed, rendered, and its lines written.
+void SynthesizePair(const SynthArgs& a, const SynthPlan& plan, const RenderOptions& ro, int i,
+                    SynthOutputs& out) {
+  const uint64_t pair_seed = MixHash(a.seed * 1000003ULL + i);
+  const ScenePreset preset = plan.presets[MixHash(pair_seed + 1) % plan.presets.size()];
+  const CameraMotion motion = plan.motions[MixHash(pair_seed + 2) % plan.motions.size()];
+  SyntheticViewPair p = MakeViewPair(preset, motion, pair_seed, a.view);
+  if (plan.textures) p.scene.SetImageTextures(plan.textures);
+  const Eigen::Matrix3d R = p.R1 * p.R0.transpose();
+  const Eigen::Vector3d t = p.t1 - R * p.t0;
+  std::string names[2];
+  const std::pair<double, double> shares = RenderViews(a, p, i, pair_seed, ro, names);
+  out.pairs << PairsLine(names, p.camera, R, t);
+  out.meta << nlohmann::json{{"pair", i},
+                             {"img0", names[0]},
+                             {"img1", names[1]},
+                             {"preset", ToString(preset)},
+                             {"motion", ToString(motion)},
+                             {"baseline", p.baseline},
+                             {"rotation_deg", p.rotation_deg},
+                             {"dominant_plane_fraction", shares.first},
+                             {"textured_fraction", shares.second}}
+                  .dump()
+           << "\n";
+}
+
+int Run(SynthArgs& a) {
+  const SynthPlan plan = Plan(a);
+  SynthOutputs out = OpenOutputs(a);
   RenderOptions ro;
   ro.supersample = a.supersample;
   ro.num_threads = a.threads;
   ro.blur_sigma = a.blur;
   ProgressBar bar(a.pairs, "synth", !a.quiet);
-  const auto start = std::chrono::steady_clock::now();
+  const Timer timer;
   for (int i = 0; i < a.pairs; ++i) {
-    const uint64_t pair_seed = MixHash(a.seed * 1000003ULL + i);
-    const ScenePreset preset = presets[MixHash(pair_seed + 1) % presets.size()];
-    const CameraMotion motion = motions[MixHash(pair_seed + 2) % motions.size()];
-    SyntheticViewPair p = MakeViewPair(preset, motion, pair_seed, a.view);
-    if (textures) p.scene.SetImageTextures(textures);
-    const Camera& cam = p.camera;
-    const Eigen::Matrix3d R = p.R1 * p.R0.transpose();
-    const Eigen::Vector3d t = p.t1 - R * p.t0;
-    std::string names[2];
-    std::pair<double, double> shares;
-    for (int v = 0; v < 2; ++v) {
-      // Per-view photometric change: exposure and sensor noise.
-      ro.exposure = 0.9 + 0.2 * HashUnit(MixHash(pair_seed + 10 + v));
-      ro.noise_seed = MixHash(pair_seed + 20 + v);
-      const RenderedView view =
-          p.scene.Render(v ? p.R1 : p.R0, v ? p.t1 : p.t0, cam, a.view.width, a.view.height, ro);
-      names[v] = fmt::format("images/pair{:05d}_{}.png", i, v);
-      if (!cv::imwrite((fs::path(a.out) / names[v]).string(), view.image))
-        throw CommandError("cannot write " + names[v]);
-      if (!a.no_depth)
-        WriteDepth((fs::path(a.out) / fmt::format("images/pair{:05d}_{}_depth", i, v)).string(),
-                   view.depth, a.depth_format);
-      if (v == 0) shares = SurfaceShares(p.scene, view.surface);
-    }
-    pairs << names[0] << " " << names[1] << " 0 0";
-    for (int k = 0; k < 2; ++k)
-      pairs << fmt::format(" {:.10g} 0 {:.10g} 0 {:.10g} {:.10g} 0 0 1", cam.fx, cam.cx, cam.fy,
-                           cam.cy);
-    for (int r = 0; r < 3; ++r)
-      pairs << fmt::format(" {:.12g} {:.12g} {:.12g} {:.12g}", R(r, 0), R(r, 1), R(r, 2), t[r]);
-    pairs << " 0 0 0 1\n";
-    meta << nlohmann::json{{"pair", i},
-                           {"img0", names[0]},
-                           {"img1", names[1]},
-                           {"preset", ToString(preset)},
-                           {"motion", ToString(motion)},
-                           {"baseline", p.baseline},
-                           {"rotation_deg", p.rotation_deg},
-                           {"dominant_plane_fraction", shares.first},
-                           {"textured_fraction", shares.second}}
-                .dump()
-         << "\n";
+    SynthesizePair(a, plan, ro, i, out);
     bar.Advance();
   }
   bar.Finish();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = timer.ElapsedSeconds();
   std::cout << fmt::format(
       "wrote {} pairs to {} in {:.1f} s ({:.2f} pairs/s), peak RSS {:.0f} MiB\n", a.pairs, a.out,
       seconds, a.pairs / seconds, PeakRssMiB());

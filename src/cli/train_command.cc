@@ -125,11 +125,9 @@ int Run(const TrainArgs& a) {
     parallel = *ctx;
   }
   ProgressBar bar(0, "train", !a.quiet && a.rank == 0);
-  int last_epoch = -1;
   const auto result = Train(
       o,
       [&](int epoch, int batch, int batches, double loss) {
-        if (epoch != last_epoch) last_epoch = epoch;
         bar.Set(size_t(epoch) * batches + batch, size_t(o.epochs) * batches,
                 fmt::format("epoch {}/{} loss {:.4f}", epoch + 1, o.epochs, loss));
       },
@@ -141,7 +139,7 @@ int Run(const TrainArgs& a) {
                              e.epoch, e.train_loss, e.val_loss, e.val_err_t_f, e.val_err_R_f,
                              e.best ? "  best" : "");
   std::cout << fmt::format("best epoch {} (val loss {:.4f}); model {}; peak RSS {:.0f} MiB\n",
-                           result->best_epoch, result->best_val_loss, result->model_path,
+                           result->best_epoch, result->best_selection_loss, result->model_path,
                            PeakRssMiB());
   return 0;
 }

@@ -4,11 +4,15 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -345,6 +349,47 @@ TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
                      "differ in size");
 }
 
+// Every record's time_ms is the sum of the timings_ms it prints, match included.
+void ExpectTimeIsTheSumOfTimings(const nlohmann::json& j, const std::string& what) {
+  ASSERT_TRUE(j.contains("time_ms")) << what << ": " << j.dump();
+  ASSERT_TRUE(j.contains("timings_ms")) << what << ": " << j.dump();
+  EXPECT_TRUE(j["timings_ms"].contains("match")) << what;
+  double sum = 0.0;
+  for (const auto& [stage, ms] : j["timings_ms"].items()) sum += ms.get<double>();
+  EXPECT_NEAR(j["time_ms"].get<double>(), sum, 1e-9 * std::max(1.0, sum)) << what;
+}
+
+TEST(Cli, TimeMsIsTheSumOfTimingsInEveryRecord) {
+  const fs::path d = Rendered();
+  const std::string pair = "'" + (d / "images/pair00000_0.png").string() + "' '" +
+                           (d / "images/pair00000_1.png").string() + "' " + kK;
+  std::vector<std::pair<std::string, std::string>> runs = {
+      {"geometric --json", "geometric " + pair + " --json"},
+      {"pose --json --geometric-only", "pose " + pair + " --json --geometric-only"}};
+  std::string methods = "geometric,opencv", model;
+#ifdef UAFUSION_SHIPPED_MODEL
+  model = std::string(" --model '") + UAFUSION_SHIPPED_MODEL + "'";
+  runs.push_back({"pose --json", "pose " + pair + " --json" + model});
+  methods += ",dnn,fused";
+#endif
+  for (const auto& [what, args] : runs) {
+    const CliRun r = Cli(args);
+    ASSERT_EQ(r.rc, 0) << what << ": " << r.err;
+    ExpectTimeIsTheSumOfTimings(nlohmann::json::parse(r.out), what);
+  }
+  const fs::path out = Tmp("timings") / "r.jsonl";
+  const CliRun r = Cli("eval --pairs '" + (d / "pairs_with_gt.txt").string() + "' --method " +
+                       methods + model + " --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  std::ifstream in(out);
+  int lines = 0;
+  for (std::string line; std::getline(in, line); ++lines) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    ExpectTimeIsTheSumOfTimings(j, "eval --method " + j["method"].get<std::string>());
+  }
+  EXPECT_EQ(lines, 2 * static_cast<int>(std::count(methods.begin(), methods.end(), ',') + 1));
+}
+
 #ifdef UAFUSION_SHIPPED_MODEL
 namespace {
 
@@ -402,6 +447,62 @@ TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
 }
 #endif
 
+#ifdef UAFUSION_SHIPPED_MODEL
+// calibrate fits sigma scales on labelled rendered pairs, stores them in the model, and pose and
+// eval then use them and say so; too few pairs is a one-line error, not a model.
+TEST(Cli, CalibrateStoresScalesThatPoseAndEvalUse) {
+  const fs::path d = Tmp("calibrate_set"), out = Tmp("calibrate") / "calibrated.pt";
+  ASSERT_EQ(Cli("synth --out '" + d.string() +
+                "' --pairs 32 --width 320 --height 240 --seed 31 --no-depth --quiet")
+                .rc,
+            0);
+  const std::string pairs = (d / "pairs_with_gt.txt").string();
+  const CliRun few = Cli("calibrate --quiet --pairs '" + pairs + "' --max-pairs 4 --model '" +
+                         UAFUSION_SHIPPED_MODEL + "' --out '" + out.string() + "'");
+  EXPECT_NE(few.rc, 0);
+  EXPECT_NE(few.err.find("give more labelled pairs"), std::string::npos) << few.err;
+  EXPECT_FALSE(fs::exists(out));
+  const CliRun r = Cli("calibrate --quiet --pairs '" + pairs + "' --fit-share 0.6 --model '" +
+                       UAFUSION_SHIPPED_MODEL + "' --out '" + out.string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("held-out share within 1 / 2 sigma"), std::string::npos) << r.out;
+  ASSERT_TRUE(fs::exists(out));
+  const std::string img0 = (d / "images/pair00000_0.png").string(),
+                    img1 = (d / "images/pair00000_1.png").string();
+  const auto pose = [&](const std::string& model) {
+    const CliRun p =
+        Cli("pose '" + img0 + "' '" + img1 + "' " + kK + " --json --model '" + model + "'");
+    EXPECT_EQ(p.rc, 0) << p.err;
+    return nlohmann::json::parse(p.out);
+  };
+  const nlohmann::json raw = pose(UAFUSION_SHIPPED_MODEL), cal = pose(out.string());
+  EXPECT_TRUE(raw["sigma_calibration"].is_null());
+  ASSERT_TRUE(cal["sigma_calibration"].is_object());
+  EXPECT_EQ(cal["sigma_calibration"]["source"], pairs);
+  // The geometric and network inverse variances are the raw ones divided by the fitted scale^2:
+  // some parameter must have moved (rendered sigma is over-confident), none may turn negative.
+  bool moved = false;
+  for (const char* k : {"lambda_g", "lambda_d", "lambda_f"})
+    for (int p = 0; p < 5; ++p) {
+      const double a = raw[k][p].get<double>(), b = cal[k][p].get<double>();
+      EXPECT_GT(b, 0.0) << k << p;
+      moved = moved || std::abs(b - a) > 1e-6 * a;
+    }
+  EXPECT_TRUE(moved);
+  // Without --reweight the pose and the weights are the uncalibrated model's, to the last digit.
+  EXPECT_EQ(cal["theta_f"], raw["theta_f"]);
+  EXPECT_EQ(cal["weight_g"], raw["weight_g"]);
+  const CliRun text =
+      Cli("pose '" + img0 + "' '" + img1 + "' " + kK + " --model '" + out.string() + "'");
+  EXPECT_NE(text.out.find("sigma calibrated by `uafusion calibrate` on"), std::string::npos)
+      << text.out;
+  const CliRun ev = Cli("eval --quiet --pairs '" + pairs +
+                        "' --max-pairs 1 --method fused --model '" + out.string() + "'");
+  EXPECT_EQ(ev.rc, 0) << ev.err;
+  EXPECT_NE(ev.err.find("the model's sigma is calibrated"), std::string::npos) << ev.err;
+}
+#endif
+
 // 30 made-up lines of eval --method fused output, enough for analyze.
 fs::path WriteFusedResults(const fs::path& d) {
   std::ofstream out(d / "r.jsonl");
@@ -430,6 +531,73 @@ fs::path WriteFusedResults(const fs::path& d) {
   return d / "r.jsonl";
 }
 
+// The CSV lines of `csv` that start with `prefix`, split at the commas.
+std::vector<std::vector<std::string>> CsvRows(const std::string& csv, const std::string& prefix) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(csv);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(prefix, 0) != 0) continue;
+    std::vector<std::string> fields;
+    std::istringstream l(line);
+    for (std::string f; std::getline(l, f, ',');) fields.push_back(f);
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+// Reliability rows of one method and parameter whose |z| is the same on every pair: the observed
+// share within k sigma is 1 where a Gaussian's share at k (the level) is at least erf(|z| / sqrt 2)
+// and 0 below, on `samples` pairs.
+void ExpectReliabilityOfConstantZ(const std::string& csv, const std::string& what, double z,
+                                  int samples) {
+  const std::vector<std::vector<std::string>> rows = CsvRows(csv, what + ",");
+  const double levels[10] = {0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95};
+  ASSERT_EQ(rows.size(), 10u) << what << "\n" << csv;
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_EQ(rows[i].size(), 6u) << what;
+    EXPECT_NEAR(std::stod(rows[i][3]), levels[i], 1e-9) << what;
+    EXPECT_NEAR(std::erf(std::stod(rows[i][2]) / std::sqrt(2.0)), levels[i], 1e-5) << what;
+    const double observed = std::erf(std::abs(z) / std::sqrt(2.0)) <= levels[i] ? 1.0 : 0.0;
+    EXPECT_EQ(std::stod(rows[i][4]), observed) << what << " level " << levels[i];
+    EXPECT_EQ(rows[i][5], std::to_string(samples)) << what;
+  }
+}
+
+// reliability and zscores of WriteFusedResults' input, and figures whose text is plain.
+void ExpectHonestSigmaFigures(const fs::path& fig) {
+  for (const char* f : {"reliability.png", "zscores.png"})
+    EXPECT_GT(fs::file_size(fig / f), 1000u) << f;
+  const std::string rel = Slurp(fig / "reliability.csv");
+  EXPECT_EQ(std::count(rel.begin(), rel.end(), '\n'), 1 + 15 * 10) << rel;
+  for (const char* m : {"geometric", "dnn", "fused"})
+    for (const char* p : {"alpha", "beta", "yaw", "pitch", "roll"})
+      EXPECT_EQ(CsvRows(rel, std::string(m) + "," + p + ",").size(), 10u) << m << " " << p;
+  // theta_d's alpha is off by 0.5 with lambda 10, theta_f's roll by 0.1 with lambda 25, theta_g
+  // is the truth (alpha: lambda_g 0 on the first pair, so 29 samples).
+  ExpectReliabilityOfConstantZ(rel, "dnn,alpha", 0.5 * std::sqrt(10.0), 30);
+  ExpectReliabilityOfConstantZ(rel, "fused,roll", 0.1 * 5, 30);
+  ExpectReliabilityOfConstantZ(rel, "geometric,alpha", 0, 29);
+  const std::string z = Slurp(fig / "zscores.csv");
+  const auto bins = CsvRows(z, "");
+  ASSERT_EQ(bins.size(), 23u) << z;  // header, underflow, 20 bins of 0.5, overflow
+  EXPECT_EQ(bins[1][0], "-inf");
+  EXPECT_EQ(bins[2][0], "-5");
+  EXPECT_EQ(bins[21][1], "5");
+  const auto col = std::find(bins[0].begin(), bins[0].end(), "fused_roll") - bins[0].begin();
+  ASSERT_LT(col, static_cast<long>(bins[0].size()));
+  int total = 0;
+  for (size_t b = 1; b < bins.size(); ++b) total += std::stoi(bins[b][col]);
+  EXPECT_EQ(total, 30);
+  for (const fs::directory_entry& e : fs::directory_iterator(fig)) {
+    if (e.path().extension() != ".gp") continue;
+    const std::string gp = Slurp(e.path());
+    EXPECT_NE(gp.find("set termoption noenhanced"), std::string::npos) << e.path();
+    // Every title says in words what the figure shows, not the file's name.
+    EXPECT_EQ(gp.find("title '" + e.path().stem().string()), std::string::npos) << e.path();
+    EXPECT_EQ(gp.find("title 'Fig."), std::string::npos) << e.path();
+  }
+}
+
 TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
   const fs::path d = Tmp("analyze");
   WriteFusedResults(d);
@@ -445,7 +613,53 @@ TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
   EXPECT_NE(cal.find("geometric,alpha,29,100.00,100.00,0\n"), std::string::npos) << cal;  // 1 fail
   EXPECT_NE(cal.find("dnn,alpha,30,0.00,100.00,2.5\n"), std::string::npos) << cal;
   EXPECT_NE(cal.find("fused,roll,30,100.00,100.00,0.25\n"), std::string::npos) << cal;
+  ExpectHonestSigmaFigures(d / "fig");
   ExpectOneLineError(Cli("analyze /nonexistent.jsonl --out '" + d.string() + "'"), "cannot read");
+}
+
+TEST(Cli, AnalyzeDrawsThePairsWhereGeometryFailedApartInFig6a) {
+  const fs::path d = Tmp("analyze_failed");
+  WriteFusedResults(d);
+  {
+    std::ofstream out(d / "r.jsonl", std::ios::app);
+    for (int i = 0; i < 3; ++i) {
+      nlohmann::json j = {{"method", "fused"},
+                          {"geometric_status", "ransac_failed"},
+                          {"theta_g", {0, 0, 0, 0, 0}},
+                          {"lambda_g", {0, 0, 0, 0, 0}},
+                          {"theta_f", {1, 1, 0, 0, 0}},
+                          {"lambda_f", {10, 10, 100, 100, 100}},
+                          {"theta_d", {1, 1, 0, 0, 0}},
+                          {"lambda_d", {10, 10, 100, 100, 100}},
+                          {"theta_gt", {1.5, 1.5, 0, 0, 0}},
+                          {"err_t_g", 180},
+                          {"err_t_d", 20},
+                          {"err_t_f", 20},
+                          {"err_R_g", 180},
+                          {"err_R_d", 4},
+                          {"err_R_f", 4},
+                          {"h_ratio", 0},
+                          {"inliers", 0}};
+      out << j.dump() << "\n";
+    }
+  }
+  const CliRun r =
+      Cli("analyze '" + (d / "r.jsonl").string() + "' --out '" + (d / "fig").string() + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  // The failures are one point of their own, not binned with the pairs at h_ratio = 0.
+  const std::string failed = Slurp(d / "fig" / "fig6a_h_ratio_failed.csv");
+  EXPECT_NE(failed.find("\n-0.15,3,180,20,20,180,4,4\n"), std::string::npos) << failed;
+  int binned = 0;
+  for (const auto& row : CsvRows(Slurp(d / "fig" / "fig6a_h_ratio.csv"), "")) {
+    if (row[0] == "x") continue;
+    binned += std::stoi(row[1]);
+    EXPECT_NE(row[3], "20") << "a failure in a bin";
+  }
+  EXPECT_EQ(binned, 30);
+  const std::string gp = Slurp(d / "fig" / "fig6a_h_ratio.gp");
+  EXPECT_NE(gp.find("geometry failed (3 pairs)"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("Errors against the homography inlier ratio (33 pairs)"), std::string::npos)
+      << gp;
 }
 
 #ifdef UAFUSION_SHIPPED_MODEL

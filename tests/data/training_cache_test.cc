@@ -28,18 +28,18 @@ CachedPair MakePair(int64_t index, int n_matches) {
   p.index = index;
   p.image0 = "a" + std::to_string(index) + ".png";
   p.image1 = "b.png";
-  p.status = index % 2;
+  p.status = static_cast<GeometricStatus>(index % 2);
   p.net_image0 = cv::Mat(12, 16, CV_8UC3, cv::Scalar(1, 2, index));
   p.net_image1 = cv::Mat(12, 16, CV_8UC3, cv::Scalar(4, 5, 6));
   p.net_image1.at<cv::Vec3b>(3, 7) = cv::Vec3b(200, 100, 50);
   for (int i = 0; i < 5; ++i) {
     p.theta_g[i] = 0.1 * i + index;
-    p.lambda_g[i] = p.status ? 0.0 : 1e3 * (i + 1);
+    p.lambda_g[i] = p.geometry_ok() ? 1e3 * (i + 1) : 0.0;
     p.theta_gt[i] = -0.1 * i;
     p.covariance_g(i, (i + 1) % 5) = 0.01 * i;
   }
-  p.T_0to1(0, 3) = 0.5;
-  p.T_0to1(1, 2) = 0.25;
+  p.cam1_from_cam0(0, 3) = 0.5;
+  p.cam1_from_cam0(1, 2) = 0.25;
   p.camera0 = {500, 501, 320, 240};
   p.camera1 = {502, 503, 321, 241};
   p.net_camera0 = {200, 201, 127.5, 95.5};
@@ -54,9 +54,17 @@ CachedPair MakePair(int64_t index, int n_matches) {
   return p;
 }
 
+void ExpectSameCamera(const Camera& a, const Camera& b) {
+  EXPECT_EQ(a.fx, b.fx);
+  EXPECT_EQ(a.fy, b.fy);
+  EXPECT_EQ(a.cx, b.cx);
+  EXPECT_EQ(a.cy, b.cy);
+}
+
 void ExpectSame(const CachedPair& a, const CachedPair& b) {
   EXPECT_EQ(a.index, b.index);
   EXPECT_EQ(a.image0, b.image0);
+  EXPECT_EQ(a.image1, b.image1);
   EXPECT_EQ(a.status, b.status);
   EXPECT_EQ(cv::norm(a.net_image0, b.net_image0, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(a.net_image1, b.net_image1, cv::NORM_INF), 0.0);
@@ -64,9 +72,11 @@ void ExpectSame(const CachedPair& a, const CachedPair& b) {
   EXPECT_EQ(a.lambda_g, b.lambda_g);
   EXPECT_EQ(a.covariance_g, b.covariance_g);
   EXPECT_EQ(a.theta_gt, b.theta_gt);
-  EXPECT_EQ(a.T_0to1, b.T_0to1);
-  EXPECT_EQ(a.camera1.cy, b.camera1.cy);
-  EXPECT_EQ(a.net_camera0.cx, b.net_camera0.cx);
+  EXPECT_EQ(a.cam1_from_cam0, b.cam1_from_cam0);
+  ExpectSameCamera(a.camera0, b.camera0);
+  ExpectSameCamera(a.camera1, b.camera1);
+  ExpectSameCamera(a.net_camera0, b.net_camera0);
+  ExpectSameCamera(a.net_camera1, b.net_camera1);
   ASSERT_EQ(a.px.size(), b.px.size());
   for (size_t i = 0; i < a.px.size(); ++i) {
     EXPECT_EQ(a.px[i], b.px[i]);
@@ -96,6 +106,128 @@ TEST(TrainingCache, WriteReadRoundTripOnePairAtATime) {
     ASSERT_TRUE(p) << err;
     ExpectSame(*p, MakePair(10 + i, i == 1 ? 0 : 7 + i));
   }
+}
+
+// The HDF5 class of a schema element, and its size in bytes (0: variable-length).
+std::pair<H5T_class_t, size_t> TypeOf(CacheElement e) {
+  switch (e) {
+    case CacheElement::kUint8:
+      return {H5T_INTEGER, 1};
+    case CacheElement::kInt32:
+      return {H5T_INTEGER, 4};
+    case CacheElement::kInt64:
+      return {H5T_INTEGER, 8};
+    case CacheElement::kFloat32:
+      return {H5T_FLOAT, 4};
+    case CacheElement::kFloat64:
+      return {H5T_FLOAT, 8};
+    case CacheElement::kString:
+      return {H5T_STRING, 0};
+  }
+  return {H5T_NO_CLASS, 0};
+}
+
+TEST(TrainingCache, EveryDatasetOfTheSchemaIsWrittenAsDeclaredAndReadBack) {
+  const fs::path path = Dir("schema") / "c.h5";
+  std::string err;
+  const std::vector<CachedPair> pairs = {MakePair(7, 5), MakePair(8, 3), MakePair(9, 0)};
+  {
+    auto w = TrainingCacheWriter::Create(path, 16, 12, "unit", 4, &err);
+    ASSERT_TRUE(w) << err;
+    for (const CachedPair& p : pairs) ASSERT_TRUE(w->Append(p));
+  }
+  const std::vector<CacheDataset> schema = TrainingCacheSchema(16, 12);
+  ASSERT_EQ(schema.size(), 21u);
+  {
+    const h5::Handle f = h5::OpenFile(path, false);
+    for (const CacheDataset& d : schema) {
+      const h5::Handle ds = h5::OpenDataset(f.get(), d.name);
+      ASSERT_TRUE(ds.valid()) << d.name;
+      EXPECT_EQ(h5::NumRows(ds.get()), d.per_match ? 8u : 3u) << d.name;
+      const std::vector<hsize_t> row_shape(d.row_shape.begin(), d.row_shape.end());
+      EXPECT_EQ(h5::RowShape(ds.get()), row_shape) << d.name;
+      const h5::Handle type(H5Dget_type(ds.get()), H5Tclose);
+      const auto [type_class, size] = TypeOf(d.element);
+      EXPECT_EQ(H5Tget_class(type.get()), type_class) << d.name;
+      if (size > 0) {
+        EXPECT_EQ(H5Tget_size(type.get()), size) << d.name;
+      }
+      const h5::Handle plist(H5Dget_create_plist(ds.get()), H5Pclose);
+      std::vector<hsize_t> chunk(1 + row_shape.size());
+      ASSERT_EQ(H5Pget_chunk(plist.get(), int(chunk.size()), chunk.data()), int(chunk.size()));
+      EXPECT_EQ(chunk[0], d.chunk_rows) << d.name;
+      EXPECT_EQ(H5Pget_nfilters(plist.get()) > 0, d.deflated) << d.name;
+    }
+    std::vector<hsize_t> images{2, 12, 16, 3};
+    EXPECT_EQ(h5::RowShape(h5::OpenDataset(f.get(), "images").get()), images);
+  }
+  // Each field of a row lives in one dataset: every field back means every dataset read.
+  const auto r = TrainingCacheReader::Open(path, &err);
+  ASSERT_TRUE(r) << err;
+  ASSERT_EQ(r->size(), 3);
+  for (int i = 0; i < 3; ++i) {
+    const auto p = r->Read(i, &err);
+    ASSERT_TRUE(p) << err;
+    ExpectSame(*p, pairs[i]);
+  }
+}
+
+TEST(TrainingCache, StatusIsAGeometricStatusStoredAsItsInt32) {
+  const fs::path path = Dir("status") / "c.h5";
+  const std::vector<GeometricStatus> all = {
+      GeometricStatus::kSuccess, GeometricStatus::kTooFewMatches, GeometricStatus::kRansacFailed,
+      GeometricStatus::kTooFewInliers, GeometricStatus::kBaNotConverged};
+  std::string err;
+  {
+    auto w = TrainingCacheWriter::Create(path, 16, 12, "", 0, &err);
+    ASSERT_TRUE(w) << err;
+    for (size_t i = 0; i < all.size(); ++i) {
+      CachedPair p = MakePair(static_cast<int64_t>(i), 1);
+      p.status = all[i];
+      ASSERT_TRUE(w->Append(p));
+    }
+  }
+  {
+    const h5::Handle f = h5::OpenFile(path, false);
+    std::vector<int32_t> stored(all.size());
+    ASSERT_TRUE(h5::ReadRows(h5::OpenDataset(f.get(), "pairs/status").get(), 0, stored.size(),
+                             stored.data()));
+    EXPECT_EQ(stored, (std::vector<int32_t>{0, 1, 2, 3, 4}));
+  }
+  const auto r = TrainingCacheReader::Open(path, &err);
+  ASSERT_TRUE(r) << err;
+  for (size_t i = 0; i < all.size(); ++i) {
+    const auto p = r->Read(static_cast<int64_t>(i), &err);
+    ASSERT_TRUE(p) << err;
+    EXPECT_EQ(p->status, all[i]) << i;
+    EXPECT_EQ(p->geometry_ok(), i == 0) << i;
+  }
+}
+
+TEST(TrainingCache, ReportRowHoldsTheColumnsOfTheSolverResult) {
+  GeometricPoseResult g;
+  g.num_matches = 100;
+  g.num_ransac_inliers = 80;
+  g.num_inliers = 70;
+  g.reselect_rounds = 3;
+  g.ba_report.iterations = 12;
+  g.ba_report.converged = true;
+  g.ba_report.final_cost = 1.5;
+  g.ba_report.final_rms_px = 0.75;
+  g.inlier_sigma_px = 0.5;
+  g.h_ratio = 0.25;
+  g.median_parallax_deg = 4.5;
+  g.configuration = TwoViewConfiguration::kPlanar;
+  g.uncertainty.condition_number = 1e4;
+  g.uncertainty.points_ill_conditioned = true;
+  g.uncertainty.rank_deficient = true;
+  const ReportRow row = MakeReportRow(g);
+  const ReportRow expected = {100, 80, 70, 3, 12, 1, 1.5, 0.75, 0.5, 0.25, 4.5, 1, 1e4, 6};
+  EXPECT_EQ(row, expected);
+  std::vector<std::string> names;
+  for (const ReportColumn& c : kReportColumns) names.push_back(c.name);
+  EXPECT_EQ(names.front(), "num_matches");
+  EXPECT_EQ(names.back(), "flags");
 }
 
 TEST(TrainingCache, MergeSortsByIndexAndRefusesOverlap) {
@@ -216,10 +348,10 @@ TEST(PrepareCache, KilledRunResumesAndShardsMergeToTheSameCache) {
   }
   // The flat pair is kept, flagged, with no geometric information.
   const auto flat = a->Read(3, &err);
-  EXPECT_NE(flat->status, 0);
+  EXPECT_NE(flat->status, GeometricStatus::kSuccess);
   EXPECT_EQ(flat->lambda_g, PoseVector::Zero());
   const auto good = a->Read(0, &err);
-  EXPECT_EQ(good->status, 0);
+  EXPECT_EQ(good->status, GeometricStatus::kSuccess);
   EXPECT_GT(good->lambda_g.minCoeff(), 0.0);
   EXPECT_GT(good->px.size(), 20u);
   EXPECT_EQ(good->net_image0.cols, 64);

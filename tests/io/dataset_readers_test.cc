@@ -29,11 +29,11 @@ Eigen::Matrix4d WorldFromCam(int k) {
 }
 
 // T_0to1 must map a world point's camera-0 coordinates to its camera-1 coordinates.
-void ExpectMapsPoints(const Eigen::Matrix4d& T_0to1, const Eigen::Matrix4d& world_from_cam0,
+void ExpectMapsPoints(const Eigen::Matrix4d& cam1_from_cam0, const Eigen::Matrix4d& world_from_cam0,
                       const Eigen::Matrix4d& world_from_cam1) {
   const Eigen::Vector4d Xw(0.3, -0.4, 5.0, 1.0);
   const Eigen::Vector4d x0 = world_from_cam0.inverse() * Xw, x1 = world_from_cam1.inverse() * Xw;
-  EXPECT_LT((T_0to1 * x0 - x1).norm(), 1e-6);
+  EXPECT_LT((cam1_from_cam0 * x0 - x1).norm(), 1e-6);
 }
 
 TEST(DatasetReaders, TumPairsAtAGapWithTimestampAssociation) {
@@ -57,8 +57,8 @@ TEST(DatasetReaders, TumPairsAtAGapWithTimestampAssociation) {
   ASSERT_EQ(pairs->size(), 2u);                       // frames (0, 2) and (3, 5)
   EXPECT_NEAR((*pairs)[0].camera0.fx, 517.3, 1e-12);  // freiburg1 from the folder name
   EXPECT_EQ(fs::path((*pairs)[1].image1).filename(), "5.png");
-  ExpectMapsPoints((*pairs)[0].T_0to1, WorldFromCam(0), WorldFromCam(2));
-  ExpectMapsPoints((*pairs)[1].T_0to1, WorldFromCam(3), WorldFromCam(5));
+  ExpectMapsPoints((*pairs)[0].cam1_from_cam0, WorldFromCam(0), WorldFromCam(2));
+  ExpectMapsPoints((*pairs)[1].cam1_from_cam0, WorldFromCam(3), WorldFromCam(5));
 
   // An image without a ground-truth pose nearby names the file and the line.
   std::ofstream(d / "rgb.txt", std::ios::app) << "200.0 rgb/late.png\n";
@@ -93,7 +93,7 @@ TEST(DatasetReaders, KittiCalibAndPoses) {
   ASSERT_EQ(pairs->size(), 1u);
   EXPECT_DOUBLE_EQ((*pairs)[0].camera0.cy, 185.2157);
   EXPECT_EQ(fs::path((*pairs)[0].image1).filename(), "000003.png");
-  ExpectMapsPoints((*pairs)[0].T_0to1, WorldFromCam(0), WorldFromCam(3));
+  ExpectMapsPoints((*pairs)[0].cam1_from_cam0, WorldFromCam(0), WorldFromCam(3));
   std::ofstream(d / "poses.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n2 0 0 0 0 1 0 0 0 0 1 0\n";
   EXPECT_FALSE(ReadDataset("kitti:" + d.string(), &err).has_value());
   EXPECT_NE(err.find("poses.txt:2: pose rotation is not a rotation"), std::string::npos) << err;
@@ -126,7 +126,7 @@ TEST(DatasetReaders, ColmapCovisibilityAndPixelConvention) {
   ASSERT_EQ(pairs->size(), 1u);
   EXPECT_DOUBLE_EQ((*pairs)[0].camera0.cx, 320.0);  // (0.5, 0.5) centre -> OpenCV's (0, 0)
   EXPECT_EQ((*pairs)[0].image0, (root / "images" / "img0.jpg").string());
-  ExpectMapsPoints((*pairs)[0].T_0to1, WorldFromCam(0), WorldFromCam(1));
+  ExpectMapsPoints((*pairs)[0].cam1_from_cam0, WorldFromCam(0), WorldFromCam(1));
   const auto all = ReadDataset("colmap:" + model.string() + ",min_covisible=1", &err);
   ASSERT_TRUE(all.has_value()) << err;
   EXPECT_EQ(all->size(), 2u);

@@ -93,7 +93,7 @@ TEST(DemonH5, ReadsPairsImagesAndDepth) {
   EXPECT_DOUBLE_EQ(p.camera1.cx, 15.5);
   // T_0to1 maps a world point from camera 0's frame to camera 1's.
   const Eigen::Vector4d Xw(0.3, -0.4, 5.0, 1.0);
-  EXPECT_LT((p.T_0to1 * (CamFromWorld(2) * Xw) - CamFromWorld(3) * Xw).norm(), 1e-9);
+  EXPECT_LT((p.cam1_from_cam0 * (CamFromWorld(2) * Xw) - CamFromWorld(3) * Xw).norm(), 1e-9);
   const auto img = ReadPairImage(p, 1, &err);
   ASSERT_TRUE(img) << err;
   EXPECT_EQ(cv::norm(*img, TestImage(3), cv::NORM_INF), 0.0);  // lossless WebP

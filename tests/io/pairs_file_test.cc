@@ -36,7 +36,7 @@ TEST(PairsFile, ReadsFullAndShortLines) {
   EXPECT_TRUE(p.has_intrinsics && p.has_ground_truth);
   EXPECT_DOUBLE_EQ(p.camera0.fy, 510);
   EXPECT_DOUBLE_EQ(p.camera1.cx, 300);
-  EXPECT_DOUBLE_EQ(p.T_0to1(0, 3), 0.5);
+  EXPECT_DOUBLE_EQ(p.cam1_from_cam0(0, 3), 0.5);
   EXPECT_FALSE((*pairs)[1].has_intrinsics);
 }
 

@@ -69,7 +69,8 @@ TEST(ScannetBanet, PairsFromTheListAndTheExport) {
   EXPECT_DOUBLE_EQ(p.camera0.fx, 577.6);
   // T_0to1 = inv(c2w_1) c2w_0 maps camera-0 coordinates to camera-1 coordinates.
   const Eigen::Vector4d Xw(0.3, -0.4, 5.0, 1.0);
-  EXPECT_LT((p.T_0to1 * (WorldFromCam(12).inverse() * Xw) - WorldFromCam(19).inverse() * Xw).norm(),
+  EXPECT_LT((p.cam1_from_cam0 * (WorldFromCam(12).inverse() * Xw) - WorldFromCam(19).inverse() * Xw)
+                .norm(),
             1e-9);
   const auto img = ReadPairImage(p, 0, &err);
   ASSERT_TRUE(img) << err;

@@ -107,5 +107,114 @@ TEST(Trainer, ResumeAfterAStopMatchesAnUninterruptedRun) {
   for (const auto& item : pa) EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
 }
 
+TEST(Trainer, EpochResultJsonRoundTripsEveryField) {
+  EpochResult e;  // every field its own value, so that a swap shows
+  e.epoch = 3;
+  e.lr = 1e-3;
+  e.train_loss = 0.5;
+  e.val_loss = 0.25;
+  e.val_err_t_g = 1.5;
+  e.val_err_t_d = 2.5;
+  e.val_err_t_f = 3.5;
+  e.val_err_R_g = 4.5;
+  e.val_err_R_d = 5.5;
+  e.val_err_R_f = 6.5;
+  e.seconds = 7.5;
+  e.pairs_per_second = 8.5;
+  e.best = true;
+  // Through text, as the log and the checkpoint hold it.
+  const EpochResult r = EpochResult::FromJson(nlohmann::json::parse(e.ToJson().dump()));
+  EXPECT_EQ(r.epoch, e.epoch);
+  EXPECT_EQ(r.lr, e.lr);
+  EXPECT_EQ(r.train_loss, e.train_loss);
+  EXPECT_EQ(r.val_loss, e.val_loss);
+  EXPECT_EQ(r.val_err_t_g, e.val_err_t_g);
+  EXPECT_EQ(r.val_err_t_d, e.val_err_t_d);
+  EXPECT_EQ(r.val_err_t_f, e.val_err_t_f);
+  EXPECT_EQ(r.val_err_R_g, e.val_err_R_g);
+  EXPECT_EQ(r.val_err_R_d, e.val_err_R_d);
+  EXPECT_EQ(r.val_err_R_f, e.val_err_R_f);
+  EXPECT_EQ(r.seconds, e.seconds);
+  EXPECT_EQ(r.pairs_per_second, e.pairs_per_second);
+  EXPECT_EQ(r.best, e.best);
+  EXPECT_EQ(r.ToJson(), e.ToJson());
+  // No validation: NaN is written as null and read back as NaN.
+  e.val_loss = e.val_err_t_g = e.val_err_R_f = NAN;
+  const EpochResult n = EpochResult::FromJson(e.ToJson());
+  EXPECT_TRUE(std::isnan(n.val_loss));
+  EXPECT_TRUE(std::isnan(n.val_err_t_g));
+  EXPECT_TRUE(std::isnan(n.val_err_R_f));
+  EXPECT_EQ(n.val_err_t_d, e.val_err_t_d);
+  // The four fields every record has are required.
+  nlohmann::json j = e.ToJson();
+  j.erase("best");
+  EXPECT_THROW(EpochResult::FromJson(j), nlohmann::json::exception);
+}
+
+// A checkpoint as builds before best_selection_loss wrote it: the same with best_val_loss.
+void RenameBestLossKey(const std::string& path, const TrainOptions& o) {
+  torch::serialize::InputArchive in, model_in, optim_in;
+  in.load_from(path);
+  c10::IValue state_value;
+  in.read("state", state_value);
+  nlohmann::json state = nlohmann::json::parse(state_value.toStringRef());
+  ASSERT_TRUE(state.contains("best_selection_loss"));
+  state["best_val_loss"] = state["best_selection_loss"];
+  state.erase("best_selection_loss");
+  in.read("model", model_in);
+  in.read("optimizer", optim_in);
+  PoseNet net(o.net);
+  torch::optim::Adam adam(net->parameters(),
+                          torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
+  net->load(model_in);
+  adam.load(optim_in);
+  torch::serialize::OutputArchive out, model_out, optim_out;
+  net->save(model_out);
+  adam.save(optim_out);
+  out.write("model", model_out);
+  out.write("optimizer", optim_out);
+  out.write("state", c10::IValue(state.dump()));
+  out.save_to(path);
+}
+
+TEST(Trainer, ResumeRestoresTheWholeEpochRecordAlsoFromAnOldCheckpoint) {
+  const fs::path d = Dir("record");
+  const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 8);
+  const std::string val = testing::WriteSyntheticCache(d / "v.h5", 4, 100);
+  std::string err;
+  TrainOptions straight = Tiny(d / "straight", cache);
+  straight.val_cache = val;
+  straight.epochs = 3;
+  const auto all = Train(straight, nullptr, &err);
+  ASSERT_TRUE(all) << err;
+  TrainOptions part = straight;
+  part.out_dir = (d / "resumed").string();
+  part.stop_after_epochs = 2;
+  ASSERT_TRUE(Train(part, nullptr, &err)) << err;
+  RenameBestLossKey((d / "resumed/checkpoint.pt").string(), part);
+  part.stop_after_epochs = 0;
+  part.resume = true;
+  const auto r = Train(part, nullptr, &err);
+  ASSERT_TRUE(r) << err;
+  ASSERT_EQ(r->epochs.size(), 3u);
+  EXPECT_EQ(r->best_epoch, all->best_epoch);
+  EXPECT_EQ(r->best_selection_loss, all->best_selection_loss);
+  for (int i = 0; i < 3; ++i) {  // all but the timings, which differ from run to run
+    const EpochResult &a = all->epochs[i], &b = r->epochs[i];
+    EXPECT_EQ(b.epoch, a.epoch);
+    EXPECT_EQ(b.lr, a.lr) << i;
+    EXPECT_EQ(b.train_loss, a.train_loss) << i;
+    EXPECT_EQ(b.val_loss, a.val_loss) << i;
+    EXPECT_EQ(b.val_err_t_g, a.val_err_t_g) << i;
+    EXPECT_EQ(b.val_err_t_d, a.val_err_t_d) << i;
+    EXPECT_EQ(b.val_err_t_f, a.val_err_t_f) << i;
+    EXPECT_EQ(b.val_err_R_g, a.val_err_R_g) << i;
+    EXPECT_EQ(b.val_err_R_d, a.val_err_R_d) << i;
+    EXPECT_EQ(b.val_err_R_f, a.val_err_R_f) << i;
+    EXPECT_EQ(b.best, a.best) << i;
+    EXPECT_GT(b.seconds, 0.0) << i;
+  }
+}
+
 }  // namespace
 }  // namespace uafusion

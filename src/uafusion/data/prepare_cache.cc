@@ -1,16 +1,17 @@
 #include "uafusion/data/prepare_cache.h"
 
 #include <atomic>
-#include <chrono>
 #include <filesystem>
 #include <mutex>
-#include <opencv2/imgproc.hpp>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
 #include "uafusion/features/image_loading.h"
 #include "uafusion/io/pair_images.h"
+#include "uafusion/pipeline/network_input.h"
+#include "uafusion/util/atomic_file.h"
+#include "uafusion/util/timer.h"
 
 namespace uafusion {
 
@@ -24,28 +25,6 @@ void PrepareOptions::Check() const {
   if (deflate < 0 || deflate > 9) throw std::invalid_argument("PrepareOptions: deflate in [0, 9]");
   pipeline.Check();
 }
-
-namespace {
-
-// The image and K after rot quarter turns, then resized to width x height (pixel centres kept).
-void ToNetwork(const cv::Mat& bgr, const Camera& camera, int rot, int width, int height,
-               cv::Mat* rgb, Camera* net_camera) {
-  const PreparedImage r = PrepareImage(bgr, camera, rot, 0);
-  const double sx = static_cast<double>(width) / r.image.cols,
-               sy = static_cast<double>(height) / r.image.rows;
-  cv::Mat small;
-  cv::resize(r.image, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  if (small.channels() == 1) cv::cvtColor(small, small, cv::COLOR_GRAY2BGR);
-  cv::cvtColor(small, *rgb, cv::COLOR_BGR2RGB);
-  *net_camera = Camera{r.camera.fx * sx, r.camera.fy * sy, (r.camera.cx + 0.5) * sx - 0.5,
-                       (r.camera.cy + 0.5) * sy - 0.5};
-}
-
-fs::path PartPath(const fs::path& dir, int64_t index) {
-  return dir / (std::to_string(index) + ".h5");
-}
-
-}  // namespace
 
 std::optional<CachedPair> PreparePair(const PairRecord& rec, int64_t index, const PrepareOptions& o,
                                       std::string* error) {
@@ -62,56 +41,206 @@ CachedPair CachedPairFromSolution(const PairRecord& rec, int64_t index, const cv
                                   const cv::Mat& img1, const ImagePairResult& r, int width,
                                   int height) {
   CachedPair p;
+  static_cast<NetworkInput&>(p) = MakeNetworkInput(r, img0, img1, rec.camera0, rec.camera1,
+                                                   rec.rot0, rec.rot1, cv::Size(width, height));
   p.index = index;
   p.image0 = rec.image0;
   p.image1 = rec.image1;
-  const GeometricPoseResult& g = r.geometric;
-  p.status = static_cast<int>(g.status);
-  ToNetwork(img0, rec.camera0, rec.rot0, width, height, &p.net_image0, &p.net_camera0);
-  ToNetwork(img1, rec.camera1, rec.rot1, width, height, &p.net_image1, &p.net_camera1);
   p.camera0 = r.camera0;
   p.camera1 = r.camera1;
-  if (g.ok()) {
-    p.theta_g = g.theta;
-    p.lambda_g = g.uncertainty.inverse_variances;
-    p.covariance_g = g.uncertainty.covariance;
-  }  // else lambda_g stays 0: the network takes over there
+  const GeometricPoseResult& g = r.geometric;
+  if (g.ok()) p.covariance_g = g.uncertainty.covariance;
   const RelativePose gt = GroundTruthPose(rec);
   p.theta_gt = ThetaFromPose(gt);
-  p.T_0to1.topLeftCorner<3, 3>() = gt.R;
-  p.T_0to1.topRightCorner<3, 1>() =
-      RotatePoseInplane(rec.T_0to1, rec.rot0, rec.rot1).t;  // metric, as given
+  p.cam1_from_cam0.topLeftCorner<3, 3>() = gt.R;
+  p.cam1_from_cam0.topRightCorner<3, 1>() =
+      RotatePoseInplane(rec.cam1_from_cam0, rec.rot0, rec.rot1).t;  // metric, as given
   for (size_t i = 0; i < r.matches.size(); ++i) {
     const Eigen::Vector2d a = r.matches.x0[i], b = r.matches.x1[i];
-    const Eigen::Vector2d na = r.camera0.Normalize(a), nb = r.camera1.Normalize(b);
     p.px.emplace_back(a.x(), a.y(), b.x(), b.y());
-    p.normalized.emplace_back(na.x(), na.y(), nb.x(), nb.y());
-    p.inlier.push_back(i < g.inlier_mask.size() && g.inlier_mask[i]);
     p.score.push_back(i < r.matches.score.size() ? static_cast<float>(r.matches.score[i]) : 1.0f);
   }
-  const PoseUncertainty& u = g.uncertainty;
-  p.report = {double(g.num_matches),
-              double(g.num_ransac_inliers),
-              double(g.num_inliers),
-              double(g.reselect_rounds),
-              double(g.ba_report.iterations),
-              double(g.ba_report.converged),
-              g.ba_report.final_cost,
-              g.ba_report.final_rms_px,
-              g.inlier_sigma_px,
-              g.h_ratio,
-              g.median_parallax_deg,
-              double(static_cast<int>(g.configuration)),
-              u.condition_number,
-              double(u.ill_conditioned * 1 + u.points_ill_conditioned * 2 + u.rank_deficient * 4)};
+  p.report = MakeReportRow(g);
   return p;
 }
 
-std::optional<PrepareReport> PrepareCache(
-    const std::vector<PairRecord>& pairs, const std::string& out, const PrepareOptions& o,
-    const std::function<void(int, int, const std::string&)>& progress, std::string* error) {
+namespace {
+
+using Progress = std::function<void(int, int, const std::string&)>;
+
+fs::path PartPath(const fs::path& dir, int64_t index) {
+  return dir / (std::to_string(index) + ".h5");
+}
+
+// What earlier runs finished: the pairs in OUT and in the whole parts of OUT.parts.
+struct DoneBefore {
+  bool have_out = false;
+  std::set<int64_t> indices;
+  std::vector<std::string> part_files;
+};
+
+// The pairs in OUT, which must have this run's image size.
+bool FindDoneInOut(const std::string& out, const PrepareOptions& o, DoneBefore* done,
+                   std::string* error) {
+  done->have_out = fs::exists(out);
+  if (!done->have_out) return true;
+  auto existing = TrainingCacheReader::Open(out, error);
+  if (!existing) return false;
+  if (existing->width() != o.width || existing->height() != o.height) {
+    *error = out + ": exists with image size " + std::to_string(existing->width()) + "x" +
+             std::to_string(existing->height()) + "; remove it or give the same --width/--height";
+    return false;
+  }
+  for (int64_t i : existing->Indices()) done->indices.insert(i);
+  return true;
+}
+
+// The whole parts; temporaries (TemporaryPathFor) are half-written and removed.
+void FindDoneInParts(const fs::path& parts, DoneBefore* done) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(parts)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) {
+      fs::remove(e.path(), ec);
+      continue;
+    }
+    try {
+      done->indices.insert(std::stoll(name));
+      done->part_files.push_back(e.path().string());
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+// The shard's pairs not done before, counting the shard's pairs and those done in *report.
+std::vector<int64_t> PairsToDo(size_t num_pairs, const PrepareOptions& o,
+                               const std::set<int64_t>& done, PrepareReport* report) {
+  std::vector<int64_t> todo;
+  for (int64_t i = 0; i < static_cast<int64_t>(num_pairs); ++i) {
+    if (i % o.num_shards != o.shard) continue;
+    ++report->in_shard;
+    if (done.count(i))
+      ++report->already_done;
+    else
+      todo.push_back(i);
+  }
+  return todo;
+}
+
+// A one-pair cache at path, whole or absent.
+bool WritePart(const CachedPair& pair, const fs::path& path, const PrepareOptions& o,
+               std::string* error) {
+  auto write = [&](const std::string& tmp, std::string* why) {
+    auto w = TrainingCacheWriter::Create(tmp, o.width, o.height, o.source, o.deflate, why);
+    if (!w) return false;
+    const bool ok = w->Append(pair);
+    w->Close();
+    if (!ok) *why = "an HDF5 write failed (disk full?)";
+    return ok;
+  };
+  return WriteFileAtomically(path.string(), "a part of the cache", write, error);
+}
+
+// The pool that solves the pairs to do, each into its part. Workers take the next pair; the
+// report, the list of parts and the first write error are shared under the mutex.
+class PartsPool {
+ public:
+  PartsPool(const std::vector<PairRecord>& pairs, std::vector<int64_t> todo, fs::path parts,
+            const PrepareOptions& o, const Progress& progress, PrepareReport* report,
+            std::vector<std::string>* part_files)
+      : pairs_(pairs),
+        todo_(std::move(todo)),
+        parts_(std::move(parts)),
+        o_(o),
+        progress_(progress),
+        report_(report),
+        part_files_(part_files) {}
+
+  // The calling thread is one of the workers, so a progress callback that throws (a kill, in
+  // the tests) leaves from here. false with *error when a part could not be written.
+  bool Run(std::string* error) {
+    std::vector<std::thread> pool;
+    for (int t = 1; t < o_.num_threads; ++t) pool.emplace_back([this] { Work(); });
+    Work();
+    for (auto& t : pool) t.join();
+    *error = write_error_;
+    return write_error_.empty();
+  }
+
+ private:
+  void Work() {
+    for (size_t k; (k = next_.fetch_add(1)) < todo_.size();) {
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (!write_error_.empty()) return;
+      }
+      const int64_t index = todo_[k];
+      std::string error;
+      const auto pair = PreparePair(pairs_[index], index, o_, &error);
+      const bool written = pair && WritePart(*pair, PartPath(parts_, index), o_, &error);
+      Record(index, pair, written, error);
+    }
+  }
+
+  // pair: nullopt when an image did not read (error says which); else written to its part or
+  // not (error says why).
+  void Record(int64_t index, const std::optional<CachedPair>& pair, bool written,
+              const std::string& error) {
+    std::lock_guard<std::mutex> lock(mu_);
+    PrepareReport& r = *report_;
+    if (!pair) {
+      ++r.image_errors;
+      if (r.first_image_error.empty()) r.first_image_error = error;
+    } else if (!written) {
+      if (write_error_.empty()) write_error_ = error;
+    } else {
+      ++r.processed;
+      r.geometry_failed += !pair->geometry_ok();
+      part_files_->push_back(PartPath(parts_, index).string());
+    }
+    const char* status = !pair ? "image error" : pair->geometry_ok() ? "ok" : "geometry failed";
+    if (progress_) progress_(r.already_done + r.processed + r.image_errors, r.in_shard, status);
+  }
+
+  const std::vector<PairRecord>& pairs_;
+  const std::vector<int64_t> todo_;
+  const fs::path parts_;
+  const PrepareOptions& o_;
+  const Progress& progress_;
+  PrepareReport* report_;
+  std::vector<std::string>* part_files_;
+  std::atomic<size_t> next_{0};
+  std::mutex mu_;
+  std::string write_error_;
+};
+
+// OUT and the parts merged into OUT (replaced whole), then the merged parts removed, and their
+// folder unless pairs with image errors are left for a later run.
+bool MergeParts(const std::string& out, const fs::path& parts, const DoneBefore& done,
+                const std::vector<std::string>& part_files, const PrepareOptions& o,
+                PrepareReport* report, std::string* error) {
+  std::vector<std::string> inputs = part_files;
+  if (done.have_out) inputs.insert(inputs.begin(), out);
+  if (!inputs.empty()) {
+    const auto n = MergeTrainingCaches(inputs, out, o.deflate, error);
+    if (!n) return false;
+    report->cache_pairs = *n;
+  }
+  std::error_code ec;
+  if (report->image_errors == 0)
+    fs::remove_all(parts, ec);
+  else
+    for (const std::string& f : part_files) fs::remove(f, ec);  // merged; keep the folder
+  return true;
+}
+
+}  // namespace
+
+std::optional<PrepareReport> PrepareCache(const std::vector<PairRecord>& pairs,
+                                          const std::string& out, const PrepareOptions& o,
+                                          const Progress& progress, std::string* error) {
   o.Check();
-  const auto t0 = std::chrono::steady_clock::now();
+  const Timer timer;
   PrepareReport report;
   const fs::path parts = out + ".parts";
   std::error_code ec;
@@ -120,111 +249,15 @@ std::optional<PrepareReport> PrepareCache(
     *error = parts.string() + ": cannot create (" + ec.message() + ")";
     return std::nullopt;
   }
-  // What is done already: the pairs in OUT and the whole parts (temporaries are half-written).
-  std::set<int64_t> done;
-  const bool have_out = fs::exists(out);
-  if (have_out) {
-    auto existing = TrainingCacheReader::Open(out, error);
-    if (!existing) return std::nullopt;
-    if (existing->width() != o.width || existing->height() != o.height) {
-      *error = out + ": exists with image size " + std::to_string(existing->width()) + "x" +
-               std::to_string(existing->height()) + "; remove it or give the same --width/--height";
-      return std::nullopt;
-    }
-    for (int64_t i : existing->Indices()) done.insert(i);
-  }
-  std::vector<std::string> part_files;
-  for (const auto& e : fs::directory_iterator(parts)) {
-    const std::string name = e.path().filename().string();
-    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) {
-      fs::remove(e.path(), ec);
-      continue;
-    }
-    try {
-      done.insert(std::stoll(name));
-      part_files.push_back(e.path().string());
-    } catch (const std::exception&) {
-    }
-  }
-  std::vector<int64_t> todo;
-  for (int64_t i = 0; i < static_cast<int64_t>(pairs.size()); ++i) {
-    if (i % o.num_shards != o.shard) continue;
-    ++report.in_shard;
-    if (done.count(i))
-      ++report.already_done;
-    else
-      todo.push_back(i);
-  }
-  std::atomic<size_t> next{0};
-  std::mutex mu;
-  std::string write_error;
-  auto worker = [&] {
-    for (size_t k; (k = next.fetch_add(1)) < todo.size();) {
-      {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!write_error.empty()) return;
-      }
-      const int64_t idx = todo[k];
-      std::string err;
-      const auto p = PreparePair(pairs[idx], idx, o, &err);
-      std::string status;
-      bool wrote = false;
-      if (p) {
-        const fs::path final_path = PartPath(parts, idx), tmp = final_path.string() + ".tmp";
-        auto w = TrainingCacheWriter::Create(tmp, o.width, o.height, o.source, o.deflate, &err);
-        wrote = w && w->Append(*p);
-        if (w) w->Close();
-        if (wrote) {
-          std::error_code rename_ec;
-          fs::rename(tmp, final_path, rename_ec);
-          wrote = !rename_ec;
-        }
-        status = p->geometry_ok() ? "ok" : "geometry failed";
-      }
-      std::lock_guard<std::mutex> lock(mu);
-      if (!p) {
-        ++report.image_errors;
-        if (report.first_image_error.empty()) report.first_image_error = err;
-        status = "image error";
-      } else if (!wrote) {
-        write_error = parts.string() + ": cannot write a part (disk full?)";
-      } else {
-        ++report.processed;
-        report.geometry_failed += !p->geometry_ok();
-        part_files.push_back(PartPath(parts, idx).string());
-      }
-      if (progress)
-        progress(report.already_done + report.processed + report.image_errors, report.in_shard,
-                 status);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < o.num_threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (!write_error.empty()) {
-    *error = write_error;
-    return std::nullopt;
-  }
-  // Merge OUT and the parts into OUT (through a temporary, so OUT is never half-written).
-  std::vector<std::string> inputs = part_files;
-  if (have_out) inputs.insert(inputs.begin(), out);
-  const std::string tmp_out = out + ".merge.tmp";
-  if (!inputs.empty()) {
-    const auto n = MergeTrainingCaches(inputs, tmp_out, o.deflate, error);
-    if (!n) return std::nullopt;
-    fs::rename(tmp_out, out, ec);
-    if (ec) {
-      *error = out + ": cannot replace (" + ec.message() + ")";
-      return std::nullopt;
-    }
-    report.cache_pairs = *n;
-  }
-  if (report.image_errors == 0)
-    fs::remove_all(parts, ec);
-  else
-    for (const std::string& f : part_files) fs::remove(f, ec);  // merged; keep the folder
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  DoneBefore done;
+  if (!FindDoneInOut(out, o, &done, error)) return std::nullopt;
+  FindDoneInParts(parts, &done);
+  std::vector<std::string> part_files = done.part_files;
+  PartsPool pool(pairs, PairsToDo(pairs.size(), o, done.indices, &report), parts, o, progress,
+                 &report, &part_files);
+  if (!pool.Run(error)) return std::nullopt;
+  if (!MergeParts(out, parts, done, part_files, o, &report, error)) return std::nullopt;
+  report.seconds = timer.ElapsedSeconds();
   return report;
 }
 

@@ -45,7 +45,8 @@ struct PrepareReport {
 };
 
 // A cache row from a pair already solved (r from SolveImagePair on img0/img1, the images as
-// read, before rot0/rot1).
+// read, before rot0/rot1): its NetworkInput (MakeNetworkInput), the ground truth of the record,
+// the matches in pixels and the report.
 CachedPair CachedPairFromSolution(const PairRecord& record, int64_t index, const cv::Mat& img0,
                                   const cv::Mat& img1, const ImagePairResult& r, int width,
                                   int height);

@@ -7,11 +7,9 @@
 #include <cstdint>
 
 #include "uafusion/data/scene_renderer.h"
+#include "uafusion/util/hash.h"
 
 namespace uafusion {
-
-uint64_t MixHash(uint64_t x);  // splitmix64 finalizer
-double HashUnit(uint64_t h);   // in [0, 1)
 
 // Linear RGB albedo in [0, 1] of `texture` at surface coordinates (u, v); face_seed varies the
 // colours per face.

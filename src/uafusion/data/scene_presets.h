@@ -13,11 +13,21 @@
 #include <string>
 
 #include "uafusion/data/scene_renderer.h"
+#include "uafusion/util/enum_strings.h"
 
 namespace uafusion {
 
 enum class ScenePreset { kIndoor, kObject, kShapes, kPlanar };
 enum class CameraMotion { kGeneral, kForward, kSideways, kRotation };
+inline constexpr EnumTable<ScenePreset, 4> kScenePresetNames = {{{ScenePreset::kIndoor, "indoor"},
+                                                                 {ScenePreset::kObject, "object"},
+                                                                 {ScenePreset::kShapes, "shapes"},
+                                                                 {ScenePreset::kPlanar, "planar"}}};
+inline constexpr EnumTable<CameraMotion, 4> kCameraMotionNames = {
+    {{CameraMotion::kGeneral, "general"},
+     {CameraMotion::kForward, "forward"},
+     {CameraMotion::kSideways, "sideways"},
+     {CameraMotion::kRotation, "rotation"}}};
 std::optional<ScenePreset> ScenePresetFromString(const std::string& s);
 std::optional<CameraMotion> CameraMotionFromString(const std::string& s);
 std::string ToString(ScenePreset p);

@@ -41,12 +41,23 @@ bool SceneRenderer::IsTextured(int surface) const {
   return t.pattern != TexturePattern::kFlat && t.richness > 0.2;
 }
 
-bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit* hit) const {
-  hit->t = std::numeric_limits<double>::infinity();
-  hit->surface = -1;
-  int axis_hit = 0;
-  for (size_t b = 0; b < boxes_.size(); ++b) {
-    const TexturedBox& box = boxes_[b];
+namespace {
+
+// The nearest surface along a ray so far. Surfaces are numbered boxes (6 faces each), then spheres,
+// then cylinders (side, bottom cap, top cap).
+struct Nearest {
+  double t = std::numeric_limits<double>::infinity();
+  int surface = -1;
+  int box_axis = 0;  // the slab axis of the face, when a box face is nearest
+
+  bool Closer(double t_new) const { return t_new > 1e-6 && t_new < t; }
+};
+
+// Slab test per box; an "inside" box (a room) is hit from within, at its far face.
+void IntersectBoxes(const std::vector<TexturedBox>& boxes, const Eigen::Vector3d& o,
+                    const Eigen::Vector3d& d, Nearest* near) {
+  for (size_t b = 0; b < boxes.size(); ++b) {
+    const TexturedBox& box = boxes[b];
     double tn = -std::numeric_limits<double>::infinity(), tf = -tn;
     int an = 0, af = 0;
     bool miss = false;
@@ -63,35 +74,40 @@ bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d
     if (miss || tn > tf) continue;
     const double t = box.inside ? tf : tn;
     const int axis = box.inside ? af : an;
-    if (t > 1e-6 && t < hit->t) {
-      hit->t = t;
-      axis_hit = axis;
+    if (near->Closer(t)) {
+      near->t = t;
+      near->box_axis = axis;
       // The face's side: which slab plane was hit.
       const double coord = o[axis] + t * d[axis];
       const int side = std::abs(coord - box.hi[axis]) < std::abs(coord - box.lo[axis]) ? 1 : 0;
-      hit->surface = 6 * static_cast<int>(b) + 2 * axis + side;
+      near->surface = 6 * static_cast<int>(b) + 2 * axis + side;
     }
   }
-  const int nb = 6 * static_cast<int>(boxes_.size());
-  int sphere_hit = -1;
-  for (size_t s = 0; s < spheres_.size(); ++s) {
-    const Eigen::Vector3d oc = o - spheres_[s].center;
+}
+
+void IntersectSpheres(const std::vector<TexturedSphere>& spheres, int first_surface,
+                      const Eigen::Vector3d& o, const Eigen::Vector3d& d, Nearest* near) {
+  for (size_t s = 0; s < spheres.size(); ++s) {
+    const Eigen::Vector3d oc = o - spheres[s].center;
     const double a = d.squaredNorm(), bq = oc.dot(d),
-                 c = oc.squaredNorm() - spheres_[s].radius * spheres_[s].radius;
+                 c = oc.squaredNorm() - spheres[s].radius * spheres[s].radius;
     const double disc = bq * bq - a * c;
     if (disc < 0) continue;
     const double t = (-bq - std::sqrt(disc)) / a;
-    if (t > 1e-6 && t < hit->t) {
-      hit->t = t;
-      hit->surface = nb + static_cast<int>(s);
-      sphere_hit = static_cast<int>(s);
+    if (near->Closer(t)) {
+      near->t = t;
+      near->surface = first_surface + static_cast<int>(s);
     }
   }
-  const int ns = nb + static_cast<int>(spheres_.size());
-  int cylinder_hit = -1;
-  for (size_t c = 0; c < cylinders_.size(); ++c) {
-    const TexturedCylinder& cy = cylinders_[c];
-    // The side: |(o + t d)_xz - centre| = r, within [y0, y1]; the caps: planes y = y0, y1.
+}
+
+// Vertical cylinders: the side |(o + t d)_xz - centre| = r within [y0, y1], and the caps y = y0,
+// y1.
+void IntersectCylinders(const std::vector<TexturedCylinder>& cylinders, int first_surface,
+                        const Eigen::Vector3d& o, const Eigen::Vector3d& d, Nearest* near) {
+  for (size_t c = 0; c < cylinders.size(); ++c) {
+    const TexturedCylinder& cy = cylinders[c];
+    const int surface = first_surface + 3 * static_cast<int>(c);
     const double ox = o.x() - cy.center.x(), oz = o.z() - cy.center.y();
     const double a = d.x() * d.x() + d.z() * d.z(), bq = ox * d.x() + oz * d.z(),
                  cq = ox * ox + oz * oz - cy.radius * cy.radius;
@@ -99,40 +115,49 @@ bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d
     if (a > 1e-12 && disc >= 0) {
       const double t = (-bq - std::sqrt(disc)) / a;
       const double y = o.y() + t * d.y();
-      if (t > 1e-6 && t < hit->t && y >= cy.y0 && y <= cy.y1) {
-        hit->t = t;
-        hit->surface = ns + 3 * static_cast<int>(c);
-        cylinder_hit = static_cast<int>(c);
-        sphere_hit = -1;
+      if (near->Closer(t) && y >= cy.y0 && y <= cy.y1) {
+        near->t = t;
+        near->surface = surface;
       }
     }
     if (std::abs(d.y()) > 1e-12)
       for (int k = 0; k < 2; ++k) {
         const double t = ((k ? cy.y1 : cy.y0) - o.y()) / d.y();
         const double px = ox + t * d.x(), pz = oz + t * d.z();
-        if (t > 1e-6 && t < hit->t && px * px + pz * pz <= cy.radius * cy.radius) {
-          hit->t = t;
-          hit->surface = ns + 3 * static_cast<int>(c) + 1 + k;
-          cylinder_hit = static_cast<int>(c);
-          sphere_hit = -1;
+        if (near->Closer(t) && px * px + pz * pz <= cy.radius * cy.radius) {
+          near->t = t;
+          near->surface = surface + 1 + k;
         }
       }
   }
+}
+
+}  // namespace
+
+bool SceneRenderer::Intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit* hit) const {
+  const int nb = 6 * static_cast<int>(boxes_.size());
+  const int ns = nb + static_cast<int>(spheres_.size());
+  Nearest near;
+  IntersectBoxes(boxes_, o, d, &near);
+  IntersectSpheres(spheres_, nb, o, d, &near);
+  IntersectCylinders(cylinders_, ns, o, d, &near);
+  hit->t = near.t;
+  hit->surface = near.surface;
   if (hit->surface < 0) return false;
   hit->p = o + hit->t * d;
-  if (cylinder_hit >= 0 && hit->surface >= ns) {
-    const TexturedCylinder& cy = cylinders_[cylinder_hit];
+  if (hit->surface >= ns) {
+    const TexturedCylinder& cy = cylinders_[(hit->surface - ns) / 3];
     const int k = (hit->surface - ns) % 3;
     if (k == 0)
       hit->n =
           Eigen::Vector3d(hit->p.x() - cy.center.x(), 0, hit->p.z() - cy.center.y()).normalized();
     else
       hit->n = Eigen::Vector3d(0, k == 1 ? -1.0 : 1.0, 0);
-  } else if (sphere_hit >= 0) {
-    hit->n = (hit->p - spheres_[sphere_hit].center).normalized();
+  } else if (hit->surface >= nb) {
+    hit->n = (hit->p - spheres_[hit->surface - nb].center).normalized();
   } else {
     hit->n = Eigen::Vector3d::Zero();
-    hit->n[axis_hit] = d[axis_hit] > 0 ? -1.0 : 1.0;  // faces the viewer
+    hit->n[near.box_axis] = d[near.box_axis] > 0 ? -1.0 : 1.0;  // faces the viewer
   }
   return true;
 }

@@ -4,7 +4,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "uafusion/data/random_util.h"
+#include "uafusion/util/random.h"
 
 namespace uafusion {
 

@@ -1,20 +1,216 @@
 #include "uafusion/data/training_cache.h"
 
 #include <algorithm>
-#include <map>
+#include <cstring>
 #include <stdexcept>
 #include <tuple>
 
 #include "uafusion/io/hdf5_file.h"
+#include "uafusion/util/atomic_file.h"
 
 namespace uafusion {
+
+// ------------------------------------------------------------------------------------ schema
+
+namespace {
+
+// The datasets by their position in TrainingCacheSchema.
+enum Dataset : size_t {
+  kImages,
+  kIndex,
+  kImage0,
+  kImage1,
+  kStatus,
+  kThetaG,
+  kLambdaG,
+  kCovarianceG,
+  kThetaGt,
+  kCam1FromCam0,
+  kK0,
+  kK1,
+  kK0Net,
+  kK1Net,
+  kMatchOffset,
+  kMatchCount,
+  kReport,
+  kPx,
+  kNormalized,
+  kInlier,
+  kScore,
+  kNumDatasets
+};
+
+constexpr bool kDeflated = true, kPlain = false;
+constexpr bool kPerMatch = true, kPerPair = false;
+
+}  // namespace
+
+std::vector<CacheDataset> TrainingCacheSchema(int width, int height) {
+  using E = CacheElement;
+  const uint64_t H = height, W = width, R = kNumReportColumns;
+  std::vector<CacheDataset> s(kNumDatasets);
+  s[kImages] = {"images", E::kUint8, {2, H, W, 3}, 1, kDeflated, kPerPair};
+  s[kIndex] = {"pairs/index", E::kInt64, {}, 1024, kPlain, kPerPair};
+  s[kImage0] = {"pairs/image0", E::kString, {}, 256, kPlain, kPerPair};
+  s[kImage1] = {"pairs/image1", E::kString, {}, 256, kPlain, kPerPair};
+  s[kStatus] = {"pairs/status", E::kInt32, {}, 1024, kPlain, kPerPair};
+  s[kThetaG] = {"pairs/theta_g", E::kFloat64, {5}, 256, kPlain, kPerPair};
+  s[kLambdaG] = {"pairs/lambda_g", E::kFloat64, {5}, 256, kPlain, kPerPair};
+  s[kCovarianceG] = {"pairs/covariance_g", E::kFloat64, {5, 5}, 256, kPlain, kPerPair};
+  s[kThetaGt] = {"pairs/theta_gt", E::kFloat64, {5}, 256, kPlain, kPerPair};
+  s[kCam1FromCam0] = {"pairs/T_0to1", E::kFloat64, {4, 4}, 256, kPlain, kPerPair};
+  s[kK0] = {"pairs/K0", E::kFloat64, {4}, 256, kPlain, kPerPair};
+  s[kK1] = {"pairs/K1", E::kFloat64, {4}, 256, kPlain, kPerPair};
+  s[kK0Net] = {"pairs/K0_net", E::kFloat64, {4}, 256, kPlain, kPerPair};
+  s[kK1Net] = {"pairs/K1_net", E::kFloat64, {4}, 256, kPlain, kPerPair};
+  s[kMatchOffset] = {"pairs/match_offset", E::kInt64, {}, 1024, kPlain, kPerPair};
+  s[kMatchCount] = {"pairs/match_count", E::kInt32, {}, 1024, kPlain, kPerPair};
+  s[kReport] = {"pairs/report", E::kFloat64, {R}, 256, kPlain, kPerPair};
+  s[kPx] = {"matches/px", E::kFloat32, {4}, 4096, kDeflated, kPerMatch};
+  s[kNormalized] = {"matches/normalized", E::kFloat32, {4}, 4096, kDeflated, kPerMatch};
+  s[kInlier] = {"matches/inlier", E::kUint8, {}, 4096, kDeflated, kPerMatch};
+  s[kScore] = {"matches/score", E::kFloat32, {}, 4096, kDeflated, kPerMatch};
+  return s;
+}
+
+const std::array<ReportColumn, kNumReportColumns> kReportColumns = {{
+    {"num_matches", [](const GeometricPoseResult& g) { return double(g.num_matches); }},
+    {"num_ransac_inliers",
+     [](const GeometricPoseResult& g) { return double(g.num_ransac_inliers); }},
+    {"num_inliers", [](const GeometricPoseResult& g) { return double(g.num_inliers); }},
+    {"reselect_rounds", [](const GeometricPoseResult& g) { return double(g.reselect_rounds); }},
+    {"ba_iterations", [](const GeometricPoseResult& g) { return double(g.ba_report.iterations); }},
+    {"ba_converged", [](const GeometricPoseResult& g) { return double(g.ba_report.converged); }},
+    {"ba_final_cost", [](const GeometricPoseResult& g) { return g.ba_report.final_cost; }},
+    {"ba_final_rms_px", [](const GeometricPoseResult& g) { return g.ba_report.final_rms_px; }},
+    {"inlier_sigma_px", [](const GeometricPoseResult& g) { return g.inlier_sigma_px; }},
+    {"h_ratio", [](const GeometricPoseResult& g) { return g.h_ratio; }},
+    {"median_parallax", [](const GeometricPoseResult& g) { return g.median_parallax_deg; }},
+    {"configuration",
+     [](const GeometricPoseResult& g) { return double(static_cast<int>(g.configuration)); }},
+    {"condition_number",
+     [](const GeometricPoseResult& g) { return g.uncertainty.condition_number; }},
+    {"flags",  // 1 ill_conditioned, 2 points_ill, 4 rank_deficient
+     [](const GeometricPoseResult& g) {
+       const PoseUncertainty& u = g.uncertainty;
+       return double(u.ill_conditioned * 1 + u.points_ill_conditioned * 2 + u.rank_deficient * 4);
+     }},
+}};
+
+ReportRow MakeReportRow(const GeometricPoseResult& solved) {
+  ReportRow row;
+  for (int i = 0; i < kNumReportColumns; ++i) row[i] = kReportColumns[i].value(solved);
+  return row;
+}
 
 namespace {
 
 constexpr const char* kFormat = "uafusion-training-cache";
 
+// ------------------------------------------------------------------- datasets as typed bytes
+
+size_t ElementSize(CacheElement e) {
+  switch (e) {
+    case CacheElement::kUint8:
+    case CacheElement::kString:  // its text
+      return 1;
+    case CacheElement::kInt32:
+    case CacheElement::kFloat32:
+      return 4;
+    case CacheElement::kInt64:
+    case CacheElement::kFloat64:
+      return 8;
+  }
+  throw std::logic_error("ElementSize: not a CacheElement");
+}
+
+size_t RowBytes(const CacheDataset& d) {
+  size_t n = ElementSize(d.element);
+  for (uint64_t s : d.row_shape) n *= s;
+  return n;
+}
+
+// f(T{}), T the C++ type of the numeric element e; returns f's bool.
+template <typename F>
+bool WithElementType(CacheElement e, F&& f) {
+  switch (e) {
+    case CacheElement::kUint8:
+      return f(uint8_t{});
+    case CacheElement::kInt32:
+      return f(int32_t{});
+    case CacheElement::kInt64:
+      return f(int64_t{});
+    case CacheElement::kFloat32:
+      return f(float{});
+    case CacheElement::kFloat64:
+      return f(double{});
+    case CacheElement::kString:
+      break;
+  }
+  throw std::logic_error("WithElementType: strings have no numeric type");
+}
+
+h5::Handle CreateDataset(hid_t file, const CacheDataset& d, int deflate) {
+  if (d.element == CacheElement::kString) return h5::CreateStringRows(file, d.name, d.chunk_rows);
+  const std::vector<hsize_t> shape(d.row_shape.begin(), d.row_shape.end());
+  h5::Handle h;
+  WithElementType(d.element, [&](auto type) {
+    h = h5::CreateRows<decltype(type)>(file, d.name, shape, d.chunk_rows, d.deflated ? deflate : 0);
+    return h.valid();
+  });
+  return h;
+}
+
+// Appends whole rows (a string dataset: one row, the text).
+bool AppendBytes(hid_t dataset, const CacheDataset& d, const std::vector<unsigned char>& bytes) {
+  if (d.element == CacheElement::kString)
+    return h5::AppendString(dataset, std::string(bytes.begin(), bytes.end()));
+  const hsize_t rows = bytes.size() / RowBytes(d);
+  return WithElementType(d.element, [&](auto type) {
+    return h5::AppendRows(dataset, reinterpret_cast<const decltype(type)*>(bytes.data()), rows);
+  });
+}
+
+// Reads rows [begin, begin + count) (a string dataset: count is 1).
+bool ReadBytes(hid_t dataset, const CacheDataset& d, hsize_t begin, hsize_t count,
+               std::vector<unsigned char>* bytes) {
+  if (d.element == CacheElement::kString) {
+    const std::optional<std::string> text = h5::ReadString(dataset, begin);
+    if (text) bytes->assign(text->begin(), text->end());
+    return text.has_value();
+  }
+  bytes->resize(count * RowBytes(d));
+  return WithElementType(d.element, [&](auto type) {
+    return h5::ReadRows(dataset, begin, count, reinterpret_cast<decltype(type)*>(bytes->data()));
+  });
+}
+
+// ----------------------------------------------------------------------- a pair as raw rows
+
+// One pair's part of every dataset, as the bytes HDF5 writes and reads: its row of each per-pair
+// dataset (the text of a string one), its rows of each per-match one.
+using RawPair = std::array<std::vector<unsigned char>, kNumDatasets>;
+
+template <typename T>
+void Put(RawPair* raw, Dataset d, const T* data, size_t count) {
+  std::vector<unsigned char>& bytes = (*raw)[d];
+  bytes.resize(count * sizeof(T));
+  if (count > 0) std::memcpy(bytes.data(), data, bytes.size());
+}
+
+template <typename T>
+void Get(const RawPair& raw, Dataset d, T* out, size_t count) {
+  if (raw[d].size() != count * sizeof(T)) throw std::logic_error("Get: size differs from schema");
+  if (count > 0) std::memcpy(out, raw[d].data(), raw[d].size());
+}
+
 std::array<double, 4> Intrinsics(const Camera& c) { return {c.fx, c.fy, c.cx, c.cy}; }
-Camera CameraFrom(const double* v) { return Camera{v[0], v[1], v[2], v[3]}; }
+
+Camera CameraFrom(const RawPair& raw, Dataset d) {
+  double v[4];
+  Get(raw, d, v, 4);
+  return Camera{v[0], v[1], v[2], v[3]};
+}
 
 // Row-major copies, so that h5py sees [.., 5, 5] and [.., 4, 4] as written.
 std::vector<double> RowMajor(const Eigen::MatrixXd& M) {
@@ -24,44 +220,83 @@ std::vector<double> RowMajor(const Eigen::MatrixXd& M) {
   return out;
 }
 
-struct Datasets {
-  h5::Handle images, index, image0, image1, status, theta_g, lambda_g, covariance_g, theta_gt,
-      T_0to1, K0, K1, K0_net, K1_net, match_offset, match_count, report, px, normalized, inlier,
-      score;
-  bool AllValid() const {
-    for (const h5::Handle* h :
-         {&images,       &index,       &image0, &image1, &status,     &theta_g, &lambda_g,
-          &covariance_g, &theta_gt,    &T_0to1, &K0,     &K1,         &K0_net,  &K1_net,
-          &match_offset, &match_count, &report, &px,     &normalized, &inlier,  &score})
-      if (!h->valid()) return false;
-    return true;
-  }
-};
+template <typename Matrix>
+void FromRowMajor(const RawPair& raw, Dataset d, Matrix* M) {
+  std::vector<double> v(M->size());
+  Get(raw, d, v.data(), v.size());
+  for (size_t i = 0; i < v.size(); ++i) (*M)(i / M->cols(), i % M->cols()) = v[i];
+}
 
-Datasets OpenAll(hid_t f) {
-  Datasets d;
-  d.images = h5::OpenDataset(f, "images");
-  d.index = h5::OpenDataset(f, "pairs/index");
-  d.image0 = h5::OpenDataset(f, "pairs/image0");
-  d.image1 = h5::OpenDataset(f, "pairs/image1");
-  d.status = h5::OpenDataset(f, "pairs/status");
-  d.theta_g = h5::OpenDataset(f, "pairs/theta_g");
-  d.lambda_g = h5::OpenDataset(f, "pairs/lambda_g");
-  d.covariance_g = h5::OpenDataset(f, "pairs/covariance_g");
-  d.theta_gt = h5::OpenDataset(f, "pairs/theta_gt");
-  d.T_0to1 = h5::OpenDataset(f, "pairs/T_0to1");
-  d.K0 = h5::OpenDataset(f, "pairs/K0");
-  d.K1 = h5::OpenDataset(f, "pairs/K1");
-  d.K0_net = h5::OpenDataset(f, "pairs/K0_net");
-  d.K1_net = h5::OpenDataset(f, "pairs/K1_net");
-  d.match_offset = h5::OpenDataset(f, "pairs/match_offset");
-  d.match_count = h5::OpenDataset(f, "pairs/match_count");
-  d.report = h5::OpenDataset(f, "pairs/report");
-  d.px = h5::OpenDataset(f, "matches/px");
-  d.normalized = h5::OpenDataset(f, "matches/normalized");
-  d.inlier = h5::OpenDataset(f, "matches/inlier");
-  d.score = h5::OpenDataset(f, "matches/score");
-  return d;
+void PutImages(RawPair* raw, const cv::Mat& image0, const cv::Mat& image1) {
+  std::vector<unsigned char>& bytes = (*raw)[kImages];
+  bytes.clear();
+  for (const cv::Mat* image : {&image0, &image1}) {
+    const cv::Mat img = image->clone();  // continuous
+    bytes.insert(bytes.end(), img.data, img.data + img.total() * 3);
+  }
+}
+
+RawPair Encode(const CachedPair& p, int64_t match_offset) {
+  RawPair raw;
+  PutImages(&raw, p.net_image0, p.net_image1);
+  Put(&raw, kIndex, &p.index, 1);
+  Put(&raw, kImage0, p.image0.data(), p.image0.size());
+  Put(&raw, kImage1, p.image1.data(), p.image1.size());
+  const int32_t status = static_cast<int32_t>(p.status), count = static_cast<int32_t>(p.px.size());
+  Put(&raw, kStatus, &status, 1);
+  Put(&raw, kThetaG, p.theta_g.data(), kNumPoseParams);
+  Put(&raw, kLambdaG, p.lambda_g.data(), kNumPoseParams);
+  Put(&raw, kCovarianceG, RowMajor(p.covariance_g).data(), p.covariance_g.size());
+  Put(&raw, kThetaGt, p.theta_gt.data(), kNumPoseParams);
+  Put(&raw, kCam1FromCam0, RowMajor(p.cam1_from_cam0).data(), p.cam1_from_cam0.size());
+  Put(&raw, kK0, Intrinsics(p.camera0).data(), 4);
+  Put(&raw, kK1, Intrinsics(p.camera1).data(), 4);
+  Put(&raw, kK0Net, Intrinsics(p.net_camera0).data(), 4);
+  Put(&raw, kK1Net, Intrinsics(p.net_camera1).data(), 4);
+  Put(&raw, kMatchOffset, &match_offset, 1);
+  Put(&raw, kMatchCount, &count, 1);
+  Put(&raw, kReport, p.report.data(), p.report.size());
+  Put(&raw, kPx, reinterpret_cast<const float*>(p.px.data()), 4 * p.px.size());
+  Put(&raw, kNormalized, reinterpret_cast<const float*>(p.normalized.data()),
+      4 * p.normalized.size());
+  Put(&raw, kInlier, p.inlier.data(), p.inlier.size());
+  Put(&raw, kScore, p.score.data(), p.score.size());
+  return raw;
+}
+
+CachedPair Decode(const RawPair& raw, int width, int height) {
+  CachedPair p;
+  const size_t plane = static_cast<size_t>(width) * height * 3;
+  const unsigned char* images = raw[kImages].data();
+  p.net_image0 = cv::Mat(height, width, CV_8UC3, const_cast<unsigned char*>(images)).clone();
+  p.net_image1 =
+      cv::Mat(height, width, CV_8UC3, const_cast<unsigned char*>(images + plane)).clone();
+  Get(raw, kIndex, &p.index, 1);
+  p.image0.assign(raw[kImage0].begin(), raw[kImage0].end());
+  p.image1.assign(raw[kImage1].begin(), raw[kImage1].end());
+  int32_t status = 0, count = 0;
+  Get(raw, kStatus, &status, 1);
+  p.status = static_cast<GeometricStatus>(status);
+  Get(raw, kThetaG, p.theta_g.data(), kNumPoseParams);
+  Get(raw, kLambdaG, p.lambda_g.data(), kNumPoseParams);
+  FromRowMajor(raw, kCovarianceG, &p.covariance_g);
+  Get(raw, kThetaGt, p.theta_gt.data(), kNumPoseParams);
+  FromRowMajor(raw, kCam1FromCam0, &p.cam1_from_cam0);
+  p.camera0 = CameraFrom(raw, kK0);
+  p.camera1 = CameraFrom(raw, kK1);
+  p.net_camera0 = CameraFrom(raw, kK0Net);
+  p.net_camera1 = CameraFrom(raw, kK1Net);
+  Get(raw, kMatchCount, &count, 1);
+  Get(raw, kReport, p.report.data(), p.report.size());
+  p.px.resize(count);
+  p.normalized.resize(count);
+  p.inlier.resize(count);
+  p.score.resize(count);
+  Get(raw, kPx, reinterpret_cast<float*>(p.px.data()), 4 * p.px.size());
+  Get(raw, kNormalized, reinterpret_cast<float*>(p.normalized.data()), 4 * p.normalized.size());
+  Get(raw, kInlier, p.inlier.data(), p.inlier.size());
+  Get(raw, kScore, p.score.data(), p.score.size());
+  return p;
 }
 
 }  // namespace
@@ -70,7 +305,8 @@ Datasets OpenAll(hid_t f) {
 
 struct TrainingCacheWriter::Impl {
   h5::Handle file;
-  Datasets ds;
+  std::vector<CacheDataset> schema;
+  std::vector<h5::Handle> datasets;  // one a schema entry
   int width = 0, height = 0;
   int64_t num_matches = 0;
 };
@@ -98,36 +334,18 @@ std::optional<TrainingCacheWriter> TrainingCacheWriter::Create(const std::string
   h5::WriteIntAttribute(f, "width", {width});
   h5::WriteIntAttribute(f, "height", {height});
   h5::WriteStringAttribute(f, "source", source);
-  std::string columns;
-  for (const char* c : kReportColumns) columns += std::string(columns.empty() ? "" : ",") + c;
-  const hsize_t H = height, W = width;
-  Datasets& d = impl->ds;
-  d.images = h5::CreateRows<uint8_t>(f, "images", {2, H, W, 3}, 1, deflate);
-  d.index = h5::CreateRows<int64_t>(f, "pairs/index", {}, 1024, 0);
-  d.image0 = h5::CreateStringRows(f, "pairs/image0", 256);
-  d.image1 = h5::CreateStringRows(f, "pairs/image1", 256);
-  d.status = h5::CreateRows<int32_t>(f, "pairs/status", {}, 1024, 0);
-  d.theta_g = h5::CreateRows<double>(f, "pairs/theta_g", {5}, 256, 0);
-  d.lambda_g = h5::CreateRows<double>(f, "pairs/lambda_g", {5}, 256, 0);
-  d.covariance_g = h5::CreateRows<double>(f, "pairs/covariance_g", {5, 5}, 256, 0);
-  d.theta_gt = h5::CreateRows<double>(f, "pairs/theta_gt", {5}, 256, 0);
-  d.T_0to1 = h5::CreateRows<double>(f, "pairs/T_0to1", {4, 4}, 256, 0);
-  d.K0 = h5::CreateRows<double>(f, "pairs/K0", {4}, 256, 0);
-  d.K1 = h5::CreateRows<double>(f, "pairs/K1", {4}, 256, 0);
-  d.K0_net = h5::CreateRows<double>(f, "pairs/K0_net", {4}, 256, 0);
-  d.K1_net = h5::CreateRows<double>(f, "pairs/K1_net", {4}, 256, 0);
-  d.match_offset = h5::CreateRows<int64_t>(f, "pairs/match_offset", {}, 1024, 0);
-  d.match_count = h5::CreateRows<int32_t>(f, "pairs/match_count", {}, 1024, 0);
-  d.report = h5::CreateRows<double>(f, "pairs/report", {kNumReportColumns}, 256, 0);
-  d.px = h5::CreateRows<float>(f, "matches/px", {4}, 4096, deflate);
-  d.normalized = h5::CreateRows<float>(f, "matches/normalized", {4}, 4096, deflate);
-  d.inlier = h5::CreateRows<uint8_t>(f, "matches/inlier", {}, 4096, deflate);
-  d.score = h5::CreateRows<float>(f, "matches/score", {}, 4096, deflate);
-  if (!d.AllValid()) {
-    *error = path + ": cannot create the cache's datasets";
-    return std::nullopt;
+  impl->schema = TrainingCacheSchema(width, height);
+  for (const CacheDataset& d : impl->schema) {
+    impl->datasets.push_back(CreateDataset(f, d, deflate));
+    if (!impl->datasets.back().valid()) {
+      *error = path + ": cannot create the cache's datasets";
+      return std::nullopt;
+    }
   }
-  h5::WriteStringAttribute(d.report.get(), "columns", columns);
+  std::string columns;
+  for (const ReportColumn& c : kReportColumns)
+    columns += (columns.empty() ? "" : ",") + std::string(c.name);
+  h5::WriteStringAttribute(impl->datasets[kReport].get(), "columns", columns);
   impl->width = width;
   impl->height = height;
   return TrainingCacheWriter(std::move(impl));
@@ -141,38 +359,11 @@ bool TrainingCacheWriter::Append(const CachedPair& p) {
   const size_t n = p.px.size();
   if (p.normalized.size() != n || p.inlier.size() != n || p.score.size() != n)
     throw std::invalid_argument("TrainingCacheWriter: match arrays differ in length");
-  std::vector<uint8_t> both(2 * p.net_image0.total() * 3);
-  for (int v = 0; v < 2; ++v) {
-    const cv::Mat img = (v ? p.net_image1 : p.net_image0).clone();  // continuous
-    std::copy(img.data, img.data + img.total() * 3, both.begin() + v * img.total() * 3);
-  }
-  const Datasets& d = m.ds;
-  const int64_t offset = m.num_matches;
-  const int32_t count = static_cast<int32_t>(n), status = p.status;
-  const auto K0 = Intrinsics(p.camera0), K1 = Intrinsics(p.camera1);
-  const auto K0n = Intrinsics(p.net_camera0), K1n = Intrinsics(p.net_camera1);
-  const std::vector<double> cov = RowMajor(p.covariance_g), T = RowMajor(p.T_0to1);
-  bool ok =
-      h5::AppendRows(d.images.get(), both.data(), 1) &&
-      h5::AppendRows(d.index.get(), &p.index, 1) && h5::AppendString(d.image0.get(), p.image0) &&
-      h5::AppendString(d.image1.get(), p.image1) && h5::AppendRows(d.status.get(), &status, 1) &&
-      h5::AppendRows(d.theta_g.get(), p.theta_g.data(), 1) &&
-      h5::AppendRows(d.lambda_g.get(), p.lambda_g.data(), 1) &&
-      h5::AppendRows(d.covariance_g.get(), cov.data(), 1) &&
-      h5::AppendRows(d.theta_gt.get(), p.theta_gt.data(), 1) &&
-      h5::AppendRows(d.T_0to1.get(), T.data(), 1) && h5::AppendRows(d.K0.get(), K0.data(), 1) &&
-      h5::AppendRows(d.K1.get(), K1.data(), 1) && h5::AppendRows(d.K0_net.get(), K0n.data(), 1) &&
-      h5::AppendRows(d.K1_net.get(), K1n.data(), 1) &&
-      h5::AppendRows(d.match_offset.get(), &offset, 1) &&
-      h5::AppendRows(d.match_count.get(), &count, 1) &&
-      h5::AppendRows(d.report.get(), p.report.data(), 1);
-  if (ok && n > 0)
-    ok = h5::AppendRows(d.px.get(), p.px[0].data(), n) &&
-         h5::AppendRows(d.normalized.get(), p.normalized[0].data(), n) &&
-         h5::AppendRows(d.inlier.get(), p.inlier.data(), n) &&
-         h5::AppendRows(d.score.get(), p.score.data(), n);
+  const RawPair raw = Encode(p, m.num_matches);
   m.num_matches += n;
-  return ok;
+  for (size_t d = 0; d < kNumDatasets; ++d)
+    if (!AppendBytes(m.datasets[d].get(), m.schema[d], raw[d])) return false;
+  return true;
 }
 
 void TrainingCacheWriter::Close() {
@@ -185,10 +376,13 @@ void TrainingCacheWriter::Close() {
 
 struct TrainingCacheReader::Impl {
   h5::Handle file;
-  Datasets ds;
+  std::vector<CacheDataset> schema;
+  std::vector<h5::Handle> datasets;  // one a schema entry
   int width = 0, height = 0;
   int64_t size = 0, num_matches = 0;
   std::string source, path;
+
+  bool OpenDatasets(std::string* error);
 };
 
 TrainingCacheReader::TrainingCacheReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -200,6 +394,63 @@ int TrainingCacheReader::width() const { return impl_->width; }
 int TrainingCacheReader::height() const { return impl_->height; }
 std::string TrainingCacheReader::source() const { return impl_->source; }
 
+namespace {
+
+// The file attributes: a cache of this version, with its image size.
+bool ReadAttributes(hid_t f, const std::string& path, int* width, int* height, std::string* error) {
+  const auto format = h5::ReadStringAttribute(f, "format");
+  const auto version = h5::ReadIntAttribute(f, "version");
+  const auto w = h5::ReadIntAttribute(f, "width"), h = h5::ReadIntAttribute(f, "height");
+  if (!format || *format != kFormat) {
+    *error = path + ": not a uafusion training cache (no format attribute)";
+    return false;
+  }
+  if (!version || version->size() != 1 || (*version)[0] != kTrainingCacheVersion) {
+    *error = path + ": training cache version " +
+             (version && !version->empty() ? std::to_string((*version)[0]) : "?") +
+             ", this build reads version " + std::to_string(kTrainingCacheVersion) +
+             "; run uafusion prepare again";
+    return false;
+  }
+  if (!w || !h || w->size() != 1 || h->size() != 1) {
+    *error = path + ": training cache without width/height";
+    return false;
+  }
+  *width = static_cast<int>((*w)[0]);
+  *height = static_cast<int>((*h)[0]);
+  return true;
+}
+
+}  // namespace
+
+// Every dataset of the schema, present, of one length per kind of row and of the schema's row
+// shape (so that a row read fills its buffer exactly).
+bool TrainingCacheReader::Impl::OpenDatasets(std::string* error) {
+  schema = TrainingCacheSchema(width, height);
+  for (const CacheDataset& d : schema) datasets.push_back(h5::OpenDataset(file.get(), d.name));
+  for (const h5::Handle& h : datasets)
+    if (!h.valid()) {
+      *error = path + ": training cache is missing datasets (damaged or written by an older build)";
+      return false;
+    }
+  size = static_cast<int64_t>(h5::NumRows(datasets[kIndex].get()));
+  num_matches = static_cast<int64_t>(h5::NumRows(datasets[kPx].get()));
+  for (size_t i = 0; i < kNumDatasets; ++i) {
+    const CacheDataset& d = schema[i];
+    const hid_t h = datasets[i].get();
+    if (static_cast<int64_t>(h5::NumRows(h)) != (d.per_match ? num_matches : size)) {
+      *error = path + ": training cache datasets differ in length (an interrupted write?)";
+      return false;
+    }
+    if (h5::RowShape(h) != std::vector<hsize_t>(d.row_shape.begin(), d.row_shape.end())) {
+      *error = path + ": " + d.name + " dataset does not match " +
+               (i == kImages ? "width/height" : "the cache schema");
+      return false;
+    }
+  }
+  return true;
+}
+
 std::optional<TrainingCacheReader> TrainingCacheReader::Open(const std::string& path,
                                                              std::string* error) {
   auto impl = std::make_unique<Impl>();
@@ -209,53 +460,16 @@ std::optional<TrainingCacheReader> TrainingCacheReader::Open(const std::string& 
     *error = path + ": not a readable HDF5 file (missing, truncated or damaged)";
     return std::nullopt;
   }
-  const hid_t f = impl->file.get();
-  const auto format = h5::ReadStringAttribute(f, "format");
-  const auto version = h5::ReadIntAttribute(f, "version");
-  const auto width = h5::ReadIntAttribute(f, "width"), height = h5::ReadIntAttribute(f, "height");
-  if (!format || *format != kFormat) {
-    *error = path + ": not a uafusion training cache (no format attribute)";
+  if (!ReadAttributes(impl->file.get(), path, &impl->width, &impl->height, error))
     return std::nullopt;
-  }
-  if (!version || version->size() != 1 || (*version)[0] != kTrainingCacheVersion) {
-    *error = path + ": training cache version " +
-             (version && !version->empty() ? std::to_string((*version)[0]) : "?") +
-             ", this build reads version " + std::to_string(kTrainingCacheVersion) +
-             "; run uafusion prepare again";
-    return std::nullopt;
-  }
-  if (!width || !height || width->size() != 1 || height->size() != 1) {
-    *error = path + ": training cache without width/height";
-    return std::nullopt;
-  }
-  impl->width = static_cast<int>((*width)[0]);
-  impl->height = static_cast<int>((*height)[0]);
-  impl->source = h5::ReadStringAttribute(f, "source").value_or("");
-  impl->ds = OpenAll(f);
-  if (!impl->ds.AllValid()) {
-    *error = path + ": training cache is missing datasets (damaged or written by an older build)";
-    return std::nullopt;
-  }
-  impl->size = static_cast<int64_t>(h5::NumRows(impl->ds.index.get()));
-  impl->num_matches = static_cast<int64_t>(h5::NumRows(impl->ds.px.get()));
-  const Datasets& d = impl->ds;
-  for (const h5::Handle* h : {&d.images, &d.status, &d.theta_g, &d.lambda_g, &d.report,
-                              &d.match_offset, &d.match_count, &d.image0, &d.T_0to1})
-    if (static_cast<int64_t>(h5::NumRows(h->get())) != impl->size) {
-      *error = path + ": training cache datasets differ in length (an interrupted write?)";
-      return std::nullopt;
-    }
-  const std::vector<hsize_t> img_shape = h5::RowShape(d.images.get());
-  if (img_shape != std::vector<hsize_t>{2, hsize_t(impl->height), hsize_t(impl->width), 3}) {
-    *error = path + ": images dataset does not match width/height";
-    return std::nullopt;
-  }
+  impl->source = h5::ReadStringAttribute(impl->file.get(), "source").value_or("");
+  if (!impl->OpenDatasets(error)) return std::nullopt;
   return TrainingCacheReader(std::move(impl));
 }
 
 std::vector<int64_t> TrainingCacheReader::Indices() const {
   std::vector<int64_t> out(impl_->size);
-  if (!out.empty()) h5::ReadRows(impl_->ds.index.get(), 0, out.size(), out.data());
+  if (!out.empty()) h5::ReadRows(impl_->datasets[kIndex].get(), 0, out.size(), out.data());
   return out;
 }
 
@@ -263,114 +477,113 @@ std::optional<CachedPair> TrainingCacheReader::Read(int64_t row, std::string* er
   const Impl& m = *impl_;
   if (row < 0 || row >= m.size)
     throw std::out_of_range("TrainingCacheReader::Read: row out of range");
-  const Datasets& d = m.ds;
-  CachedPair p;
-  std::vector<uint8_t> both(2ull * m.width * m.height * 3);
-  double cov[25], T[16], K0[4], K1[4], K0n[4], K1n[4];
-  int64_t offset = 0;
-  int32_t count = 0, status = 0;
-  const hsize_t r = row;
-  bool ok = h5::ReadRows(d.images.get(), r, 1, both.data()) &&
-            h5::ReadRows(d.index.get(), r, 1, &p.index) &&
-            h5::ReadRows(d.status.get(), r, 1, &status) &&
-            h5::ReadRows(d.theta_g.get(), r, 1, p.theta_g.data()) &&
-            h5::ReadRows(d.lambda_g.get(), r, 1, p.lambda_g.data()) &&
-            h5::ReadRows(d.covariance_g.get(), r, 1, cov) &&
-            h5::ReadRows(d.theta_gt.get(), r, 1, p.theta_gt.data()) &&
-            h5::ReadRows(d.T_0to1.get(), r, 1, T) && h5::ReadRows(d.K0.get(), r, 1, K0) &&
-            h5::ReadRows(d.K1.get(), r, 1, K1) && h5::ReadRows(d.K0_net.get(), r, 1, K0n) &&
-            h5::ReadRows(d.K1_net.get(), r, 1, K1n) &&
-            h5::ReadRows(d.match_offset.get(), r, 1, &offset) &&
-            h5::ReadRows(d.match_count.get(), r, 1, &count) &&
-            h5::ReadRows(d.report.get(), r, 1, p.report.data());
-  const auto name0 = ok ? h5::ReadString(d.image0.get(), r) : std::nullopt;
-  const auto name1 = ok ? h5::ReadString(d.image1.get(), r) : std::nullopt;
-  if (!ok || !name0 || !name1 || offset < 0 || count < 0 || offset + count > m.num_matches) {
+  RawPair raw;
+  bool ok = true;
+  for (size_t d = 0; ok && d < kNumDatasets; ++d)
+    if (!m.schema[d].per_match) ok = ReadBytes(m.datasets[d].get(), m.schema[d], row, 1, &raw[d]);
+  int64_t offset = -1;
+  int32_t count = -1;
+  if (ok) {
+    Get(raw, kMatchOffset, &offset, 1);
+    Get(raw, kMatchCount, &count, 1);
+  }
+  if (!ok || offset < 0 || count < 0 || offset + count > m.num_matches) {
     *error = m.path + ": pair row " + std::to_string(row) + " cannot be read (damaged file)";
     return std::nullopt;
   }
-  p.image0 = *name0;
-  p.image1 = *name1;
-  p.status = status;
-  const size_t plane = static_cast<size_t>(m.width) * m.height * 3;
-  p.net_image0 = cv::Mat(m.height, m.width, CV_8UC3, both.data()).clone();
-  p.net_image1 = cv::Mat(m.height, m.width, CV_8UC3, both.data() + plane).clone();
-  for (int i = 0; i < 25; ++i) p.covariance_g(i / 5, i % 5) = cov[i];
-  for (int i = 0; i < 16; ++i) p.T_0to1(i / 4, i % 4) = T[i];
-  p.camera0 = CameraFrom(K0);
-  p.camera1 = CameraFrom(K1);
-  p.net_camera0 = CameraFrom(K0n);
-  p.net_camera1 = CameraFrom(K1n);
-  p.px.resize(count);
-  p.normalized.resize(count);
-  p.inlier.resize(count);
-  p.score.resize(count);
-  if (count > 0 && !(h5::ReadRows(d.px.get(), offset, count, p.px[0].data()) &&
-                     h5::ReadRows(d.normalized.get(), offset, count, p.normalized[0].data()) &&
-                     h5::ReadRows(d.inlier.get(), offset, count, p.inlier.data()) &&
-                     h5::ReadRows(d.score.get(), offset, count, p.score.data()))) {
+  for (size_t d = 0; ok && d < kNumDatasets; ++d)
+    if (m.schema[d].per_match)
+      ok = ReadBytes(m.datasets[d].get(), m.schema[d], offset, count, &raw[d]);
+  if (!ok) {
     *error = m.path + ": matches of pair row " + std::to_string(row) + " cannot be read";
     return std::nullopt;
   }
-  return p;
+  return Decode(raw, m.width, m.height);
 }
 
 // ------------------------------------------------------------------------------------- merge
 
-std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& inputs,
-                                           const std::string& output, int deflate,
-                                           std::string* error) {
-  // First the indices of every input, with only one file open at a time (there may be tens of
-  // thousands of parts, each with HDF5's chunk caches), then the pairs in index order.
-  std::vector<std::tuple<int64_t, size_t, int64_t>> order;  // (pair index, input, row)
-  int width = 0, height = 0;
-  std::string source;
+namespace {
+
+struct MergePlan {
+  std::vector<std::tuple<int64_t, size_t, int64_t>> order;  // (pair index, input, row), sorted
+  int width = 0, height = 0;                                // of every input
+  std::string source;                                       // the first input's
+};
+
+// The rows of every input in pair-index order, with only one file open at a time (there may be
+// tens of thousands of parts, each with HDF5's chunk caches).
+std::optional<MergePlan> PlanMerge(const std::vector<std::string>& inputs, std::string* error) {
+  if (inputs.empty()) {
+    *error = "merge: no input caches";
+    return std::nullopt;
+  }
+  MergePlan plan;
   for (size_t k = 0; k < inputs.size(); ++k) {
     auto r = TrainingCacheReader::Open(inputs[k], error);
     if (!r) return std::nullopt;
     if (k == 0) {
-      width = r->width(), height = r->height(), source = r->source();
-    } else if (r->width() != width || r->height() != height) {
+      plan.width = r->width(), plan.height = r->height(), plan.source = r->source();
+    } else if (r->width() != plan.width || r->height() != plan.height) {
       *error = inputs[k] + ": image size " + std::to_string(r->width()) + "x" +
                std::to_string(r->height()) + " differs from " + inputs[0] + "'s";
       return std::nullopt;
     }
     const std::vector<int64_t> idx = r->Indices();
     for (size_t row = 0; row < idx.size(); ++row)
-      order.emplace_back(idx[row], k, static_cast<int64_t>(row));
+      plan.order.emplace_back(idx[row], k, static_cast<int64_t>(row));
   }
-  if (inputs.empty()) {
-    *error = "merge: no input caches";
-    return std::nullopt;
-  }
-  std::sort(order.begin(), order.end());
-  for (size_t i = 1; i < order.size(); ++i)
-    if (std::get<0>(order[i]) == std::get<0>(order[i - 1])) {
-      *error = "merge: pair " + std::to_string(std::get<0>(order[i])) + " is in both " +
-               inputs[std::get<1>(order[i - 1])] + " and " + inputs[std::get<1>(order[i])] +
-               " (overlapping shards?)";
+  std::sort(plan.order.begin(), plan.order.end());
+  for (size_t i = 1; i < plan.order.size(); ++i)
+    if (std::get<0>(plan.order[i]) == std::get<0>(plan.order[i - 1])) {
+      *error = "merge: pair " + std::to_string(std::get<0>(plan.order[i])) + " is in both " +
+               inputs[std::get<1>(plan.order[i - 1])] + " and " +
+               inputs[std::get<1>(plan.order[i])] + " (overlapping shards?)";
       return std::nullopt;
     }
-  auto writer = TrainingCacheWriter::Create(output, width, height, source, deflate, error);
-  if (!writer) return std::nullopt;
+  return plan;
+}
+
+// The planned rows appended to writer, each input opened once as the order reaches it.
+bool CopyRows(const MergePlan& plan, const std::vector<std::string>& inputs,
+              TrainingCacheWriter* writer, std::string* error) {
   std::optional<TrainingCacheReader> open;
   size_t open_input = inputs.size();
-  for (const auto& [index, input, row] : order) {
+  for (const auto& [index, input, row] : plan.order) {
     if (input != open_input) {
       open.reset();
       open = TrainingCacheReader::Open(inputs[input], error);
-      if (!open) return std::nullopt;
+      if (!open) return false;
       open_input = input;
     }
     const auto pair = open->Read(row, error);
-    if (!pair) return std::nullopt;
+    if (!pair) return false;
     if (!writer->Append(*pair)) {
-      *error = output + ": write failed (disk full?)";
-      return std::nullopt;
+      *error = "an HDF5 write failed (disk full?)";
+      return false;
     }
   }
-  writer->Close();
-  return static_cast<int64_t>(order.size());
+  return true;
+}
+
+}  // namespace
+
+std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& inputs,
+                                           const std::string& output, int deflate,
+                                           std::string* error) {
+  if (deflate < 0 || deflate > 9)  // a programmer error, thrown here and not reported as a write
+    throw std::invalid_argument("TrainingCacheWriter: width/height >= 8 and deflate in [0, 9]");
+  const std::optional<MergePlan> plan = PlanMerge(inputs, error);
+  if (!plan) return std::nullopt;
+  auto write = [&](const std::string& tmp, std::string* why) {
+    auto writer =
+        TrainingCacheWriter::Create(tmp, plan->width, plan->height, plan->source, deflate, why);
+    if (!writer || !CopyRows(*plan, inputs, &*writer, why)) return false;
+    writer->Close();
+    return true;
+  };
+  if (!WriteFileAtomically(output, "the merged training cache", write, error)) return std::nullopt;
+  return static_cast<int64_t>(plan->order.size());
 }
 
 }  // namespace uafusion

@@ -6,7 +6,7 @@
 //   images               uint8   [N, 2, H, W, 3]  both views, RGB, resized to W x H
 //   pairs/index          int64   [N]        position of the pair in the source list
 //   pairs/image0, image1 string  [N]        source image names
-//   pairs/status         int32   [N]        0: geometry succeeded; else GeometricStatus (1..4)
+//   pairs/status         int32   [N]        GeometricStatus: 0 geometry succeeded, else 1..4
 //   pairs/theta_g        float64 [N, 5]     geometric (alpha, beta, yaw, pitch, roll), radians
 //   pairs/lambda_g       float64 [N, 5]     its inverse variances, 1/rad^2; 0 where status != 0
 //   pairs/covariance_g   float64 [N, 5, 5]
@@ -21,48 +21,68 @@
 //   matches/normalized   float32 [M, 4]     the same, K-normalized (K^-1 x)
 //   matches/inlier       uint8   [M]        final geometric inlier
 //   matches/score        float32 [M]        matcher confidence
+//
+// TrainingCacheSchema() is this table in code: the writer creates and appends, the reader opens,
+// checks and reads, and so the merge copies, through it alone.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <memory>
-#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "uafusion/geometry/camera.h"
 #include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/pipeline/geometric_pose.h"
+#include "uafusion/pipeline/network_input.h"
 
 namespace uafusion {
 
 inline constexpr int kTrainingCacheVersion = 1;
+
+// ------------------------------------------------------------------------------------ schema
+
+enum class CacheElement { kUint8, kInt32, kInt64, kFloat32, kFloat64, kString };
+
+struct CacheDataset {
+  const char* name;                 // path in the file
+  CacheElement element;             // stored type (strings: variable-length UTF-8)
+  std::vector<uint64_t> row_shape;  // the shape of one row, after the row dimension
+  uint64_t chunk_rows;              // rows per HDF5 chunk
+  bool deflated;                    // compressed at the cache's deflate level, else stored plain
+  bool per_match;                   // one row a correspondence (matches/*), else one a pair
+};
+
+// Every dataset of a cache of width x height images, in the order they are created.
+std::vector<CacheDataset> TrainingCacheSchema(int width, int height);
+
+// pairs/report: the solver's report of a pair, one column a quantity of its GeometricPoseResult.
+struct ReportColumn {
+  const char* name;                             // in the dataset's "columns" attribute
+  double (*value)(const GeometricPoseResult&);  // what the column holds
+};
 inline constexpr int kNumReportColumns = 14;
-inline constexpr std::array<const char*, kNumReportColumns> kReportColumns = {
-    "num_matches",      "num_ransac_inliers",
-    "num_inliers",      "reselect_rounds",
-    "ba_iterations",    "ba_converged",
-    "ba_final_cost",    "ba_final_rms_px",
-    "inlier_sigma_px",  "h_ratio",
-    "median_parallax",  "configuration",
-    "condition_number", "flags"};  // flags: 1 ill_conditioned, 2 points_ill, 4 rank_deficient
+extern const std::array<ReportColumn, kNumReportColumns> kReportColumns;
+using ReportRow = std::array<double, kNumReportColumns>;
+ReportRow MakeReportRow(const GeometricPoseResult& solved);
 
-struct CachedPair {
-  int64_t index = -1;
-  std::string image0, image1;
-  int status = 0;
-  cv::Mat net_image0, net_image1;  // CV_8UC3 RGB, width x height
-  PoseVector theta_g = PoseVector::Zero(), lambda_g = PoseVector::Zero();
-  PoseMatrix covariance_g = PoseMatrix::Zero();
-  PoseVector theta_gt = PoseVector::Zero();
-  Eigen::Matrix4d T_0to1 = Eigen::Matrix4d::Identity();
-  Camera camera0, camera1, net_camera0, net_camera1;
-  std::vector<Eigen::Vector4f> px, normalized;  // one row a match
-  std::vector<uint8_t> inlier;
-  std::vector<float> score;
-  std::array<double, kNumReportColumns> report{};
+// ------------------------------------------------------------------------------------- a row
 
-  bool geometry_ok() const { return status == 0; }
+// One pair: what the network reads (NetworkInput: images, normalized points, inlier flags,
+// status, theta_g, lambda_g), and what training, the studies and the reports read besides.
+struct CachedPair : NetworkInput {
+  int64_t index = -1;                            // position of the pair in the source list
+  std::string image0, image1;                    // source image names
+  PoseMatrix covariance_g = PoseMatrix::Zero();  // of theta_g; 0 where geometry failed
+  PoseVector theta_gt = PoseVector::Zero();      // ground truth, theta_g's convention
+  Eigen::Matrix4d cam1_from_cam0 = Eigen::Matrix4d::Identity();  // ground truth, metric t
+  Camera camera0, camera1;          // of the images the keypoints (px) are in
+  std::vector<Eigen::Vector4f> px;  // x0 y0 x1 y1 in pixels, the rows of `normalized`
+  std::vector<float> score;         // matcher confidence, one a match
+  ReportRow report{};               // MakeReportRow of the solver's result
 };
 
 class TrainingCacheWriter {
@@ -108,9 +128,10 @@ class TrainingCacheReader {
   std::unique_ptr<Impl> impl_;
 };
 
-// Streams the pairs of `inputs` into `output`, sorted by pair index, one pair in memory at a time.
-// The inputs must share the image size; an index in two inputs is an error (overlapping shards).
-// Returns the number of pairs written; nullopt with *error.
+// Streams the pairs of `inputs` into `output`, sorted by pair index, one pair in memory at a time,
+// through output's temporary (util/atomic_file.h), so output is whole or absent. The inputs must
+// share the image size; an index in two inputs is an error (overlapping shards). Returns the
+// number of pairs written; nullopt with *error.
 std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& inputs,
                                            const std::string& output, int deflate,
                                            std::string* error);

@@ -11,29 +11,10 @@
 namespace uafusion {
 
 std::optional<RansacMethod> RansacMethodFromString(const std::string& name) {
-  if (name == "ransac") return RansacMethod::kRansac;
-  if (name == "lmeds") return RansacMethod::kLmeds;
-  if (name == "usac") return RansacMethod::kUsacDefault;
-  if (name == "magsac") return RansacMethod::kUsacMagsac;
-  if (name == "usac-accurate") return RansacMethod::kUsacAccurate;
-  return std::nullopt;
+  return EnumFromString(kRansacMethodNames, name);
 }
 
-std::string ToString(RansacMethod method) {
-  switch (method) {
-    case RansacMethod::kRansac:
-      return "ransac";
-    case RansacMethod::kLmeds:
-      return "lmeds";
-    case RansacMethod::kUsacDefault:
-      return "usac";
-    case RansacMethod::kUsacMagsac:
-      return "magsac";
-    case RansacMethod::kUsacAccurate:
-      return "usac-accurate";
-  }
-  return "?";
-}
+std::string ToString(RansacMethod method) { return EnumToString(kRansacMethodNames, method); }
 
 void EssentialRansacOptions::Check() const {
   if (!(threshold_px > 0.0))
@@ -70,6 +51,76 @@ int OpenCvMethod(RansacMethod m) {
   return cv::RANSAC;
 }
 
+// The matches in each camera's normalized coordinates (K^-1 x), as OpenCV's solvers take them.
+void NormalizedPoints(const Correspondences& m, const Camera& c0, const Camera& c1,
+                      std::vector<cv::Point2d>* p0, std::vector<cv::Point2d>* p1) {
+  p0->resize(m.size());
+  p1->resize(m.size());
+  for (size_t i = 0; i < m.size(); ++i) {
+    const Eigen::Vector2d a = c0.Normalize(m.x0[i]);
+    const Eigen::Vector2d b = c1.Normalize(m.x1[i]);
+    (*p0)[i] = {a.x(), a.y()};
+    (*p1)[i] = {b.x(), b.y()};
+  }
+}
+
+// Near pure rotation recoverPose's cheirality test rejects about half of the inliers (or all):
+// their depth sign is noise. Chooses among the four decompositions of E the one that puts the
+// most RANSAC inliers in front or within the noise of zero parallax.
+void BestDecompositionNearRotation(const cv::Mat& E, const std::vector<cv::Point2d>& p0,
+                                   const std::vector<cv::Point2d>& p1, const cv::Mat& ransac_mask,
+                                   double noise_parallax_deg, EssentialRansacResult* result) {
+  const size_t n = p0.size();
+  cv::Mat R1, R2, tc;
+  cv::decomposeEssentialMat(E, R1, R2, tc);
+  int best = -1;
+  for (const cv::Mat& Rc : {R1, R2})
+    for (double sign : {1.0, -1.0}) {
+      RelativePose cand;
+      cv::cv2eigen(Rc, cand.R);
+      Eigen::Vector3d te;
+      cv::cv2eigen(tc, te);
+      cand.t = sign * te.normalized();
+      std::vector<bool> m(n, false);
+      int count = 0;
+      for (size_t i = 0; i < n; ++i) {
+        if (!ransac_mask.at<uchar>(static_cast<int>(i))) continue;
+        const auto X = TriangulatePointAnyDepth(cand, {p0[i].x, p0[i].y}, {p1[i].x, p1[i].y});
+        m[i] = X && (X->in_front || X->parallax_deg < noise_parallax_deg);
+        count += m[i];
+      }
+      if (count > best) {
+        best = count;
+        result->pose = cand;
+        result->inlier_mask = m;
+      }
+    }
+  result->num_inliers = best;
+}
+
+// recoverPose's cheirality test on E; where it keeps too few of RANSAC's inliers (near pure
+// rotation), the decomposition that fits best instead.
+void RecoverPose(const cv::Mat& E, const std::vector<cv::Point2d>& p0,
+                 const std::vector<cv::Point2d>& p1, cv::Mat mask, double threshold,
+                 EssentialRansacResult* result) {
+  const size_t n = p0.size();
+  const cv::Mat ransac_mask = mask.clone();
+  cv::Mat R, t;
+  const int good = cv::recoverPose(E, p0, p1, cv::Mat::eye(3, 3, CV_64F), R, t, mask);
+  result->inlier_mask.assign(n, false);
+  if (good >= 5 && good >= result->num_ransac_inliers / 2) {
+    cv::cv2eigen(R, result->pose.R);
+    Eigen::Vector3d te;
+    cv::cv2eigen(t, te);
+    result->pose.t = te.normalized();
+    for (size_t i = 0; i < n; ++i)
+      result->inlier_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
+    result->num_inliers = good;
+  } else {
+    BestDecompositionNearRotation(E, p0, p1, ransac_mask, threshold * 180.0 / M_PI, result);
+  }
+}
+
 }  // namespace
 
 EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, const Camera& camera0,
@@ -79,18 +130,12 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
   camera0.Check();
   camera1.Check();
   EssentialRansacResult result;
-  const size_t n = matches.size();
-  if (n < 5) {
-    result.message = "fewer than 5 matches (" + std::to_string(n) + ")";
+  if (matches.size() < 5) {
+    result.message = "fewer than 5 matches (" + std::to_string(matches.size()) + ")";
     return result;
   }
-  std::vector<cv::Point2d> p0(n), p1(n);
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d a = camera0.Normalize(matches.x0[i]);
-    const Eigen::Vector2d b = camera1.Normalize(matches.x1[i]);
-    p0[i] = {a.x(), a.y()};
-    p1[i] = {b.x(), b.y()};
-  }
+  std::vector<cv::Point2d> p0, p1;
+  NormalizedPoints(matches, camera0, camera1, &p0, &p1);
   const double focal = 0.5 * (camera0.MeanFocal() + camera1.MeanFocal());
   const double threshold = options.threshold_px / focal;
   cv::Mat mask;
@@ -109,48 +154,7 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
   // findEssentialMat may stack several solutions; recoverPose takes the first 3x3.
   E = E.rowRange(0, 3).clone();
   result.num_ransac_inliers = cv::countNonZero(mask);
-  const cv::Mat ransac_mask = mask.clone();
-  cv::Mat R, t;
-  const int good = cv::recoverPose(E, p0, p1, cv::Mat::eye(3, 3, CV_64F), R, t, mask);
-  result.inlier_mask.assign(n, false);
-  if (good >= 5 && good >= result.num_ransac_inliers / 2) {
-    cv::cv2eigen(R, result.pose.R);
-    Eigen::Vector3d te;
-    cv::cv2eigen(t, te);
-    result.pose.t = te.normalized();
-    for (size_t i = 0; i < n; ++i) result.inlier_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
-    result.num_inliers = good;
-  } else {
-    // Near pure rotation recoverPose's cheirality test rejects about half of the inliers (or all):
-    // their depth sign is noise. Choose among the four decompositions of E the one that puts
-    // the most inliers in front or within the noise of zero parallax.
-    const double noise_parallax_deg = threshold * 180.0 / M_PI;
-    cv::Mat R1, R2, tc;
-    cv::decomposeEssentialMat(E, R1, R2, tc);
-    int best = -1;
-    for (const cv::Mat& Rc : {R1, R2})
-      for (double sign : {1.0, -1.0}) {
-        RelativePose cand;
-        cv::cv2eigen(Rc, cand.R);
-        Eigen::Vector3d te;
-        cv::cv2eigen(tc, te);
-        cand.t = sign * te.normalized();
-        std::vector<bool> m(n, false);
-        int count = 0;
-        for (size_t i = 0; i < n; ++i) {
-          if (!ransac_mask.at<uchar>(static_cast<int>(i))) continue;
-          const auto X = TriangulatePointAnyDepth(cand, {p0[i].x, p0[i].y}, {p1[i].x, p1[i].y});
-          m[i] = X && (X->in_front || X->parallax_deg < noise_parallax_deg);
-          count += m[i];
-        }
-        if (count > best) {
-          best = count;
-          result.pose = cand;
-          result.inlier_mask = m;
-        }
-      }
-    result.num_inliers = best;
-  }
+  RecoverPose(E, p0, p1, mask, threshold, &result);
   if (result.num_inliers < 5) {
     result.message = "too few RANSAC inliers in front of both cameras (" +
                      std::to_string(result.num_inliers) + ")";

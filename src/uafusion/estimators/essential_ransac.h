@@ -10,10 +10,17 @@
 #include "uafusion/features/correspondences.h"
 #include "uafusion/geometry/camera.h"
 #include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/util/enum_strings.h"
 
 namespace uafusion {
 
 enum class RansacMethod { kRansac, kLmeds, kUsacDefault, kUsacMagsac, kUsacAccurate };
+inline constexpr EnumTable<RansacMethod, 5> kRansacMethodNames = {
+    {{RansacMethod::kRansac, "ransac"},
+     {RansacMethod::kLmeds, "lmeds"},
+     {RansacMethod::kUsacDefault, "usac"},
+     {RansacMethod::kUsacMagsac, "magsac"},
+     {RansacMethod::kUsacAccurate, "usac-accurate"}}};
 std::optional<RansacMethod> RansacMethodFromString(const std::string& name);
 std::string ToString(RansacMethod method);
 

@@ -14,13 +14,6 @@ PoseErrors ComputePoseErrors(const RelativePose& est, const RelativePose& gt) {
   return e;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::vector<double> PoseAuc(std::vector<double> errors, const std::vector<double>& thresholds) {
   std::vector<double> out;
   if (errors.empty()) return std::vector<double>(thresholds.size(), 0.0);
@@ -53,12 +46,9 @@ ErrorSummary SummarizeErrors(const std::vector<PoseErrors>& errors, int failures
     if (!std::isnan(e.trans_deg)) t.push_back(e.trans_deg);
     m.push_back(std::isnan(e.trans_deg) ? e.rot_deg : std::max(e.rot_deg, e.trans_deg));
   }
-  auto mean = [](const std::vector<double>& v) {
-    return v.empty() ? std::nan("") : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
-  };
-  s.rot_err_mean = mean(r);
+  s.rot_err_mean = Mean(r);
   s.rot_err_median = Median(r);
-  s.trans_err_mean = mean(t);
+  s.trans_err_mean = Mean(t);
   s.trans_err_median = Median(t);
   const auto auc = PoseAuc(m, {5.0, 10.0, 20.0});
   s.auc5 = auc[0];

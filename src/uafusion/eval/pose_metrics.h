@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/util/statistics.h"
 
 namespace uafusion {
 
@@ -34,7 +35,5 @@ struct ErrorSummary {
 std::vector<double> PoseAuc(std::vector<double> errors, const std::vector<double>& thresholds);
 
 ErrorSummary SummarizeErrors(const std::vector<PoseErrors>& errors, int failures);
-
-double Median(std::vector<double> v);
 
 }  // namespace uafusion

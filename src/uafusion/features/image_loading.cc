@@ -62,7 +62,7 @@ PreparedImage PrepareImage(const cv::Mat& image, const Camera& camera, int rot, 
   return out;
 }
 
-RelativePose RotatePoseInplane(const Eigen::Matrix4d& T_0to1, int rot0, int rot1) {
+RelativePose RotatePoseInplane(const Eigen::Matrix4d& cam1_from_cam0, int rot0, int rot1) {
   // The image rotated counter-clockwise by k * 90 degrees is a camera rotated about z.
   auto Rz = [](int rot) {
     static const double deg[4] = {0, 270, 180, 90};
@@ -71,7 +71,7 @@ RelativePose RotatePoseInplane(const Eigen::Matrix4d& T_0to1, int rot0, int rot1
     T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     return T;
   };
-  const Eigen::Matrix4d T = Rz(rot1) * T_0to1 * Rz(rot0).inverse();
+  const Eigen::Matrix4d T = Rz(rot1) * cam1_from_cam0 * Rz(rot0).inverse();
   RelativePose p;
   p.R = T.topLeftCorner<3, 3>();
   p.t = T.topRightCorner<3, 1>();

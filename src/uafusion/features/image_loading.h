@@ -26,6 +26,6 @@ struct PreparedImage {
 PreparedImage PrepareImage(const cv::Mat& image, const Camera& camera, int rot, int max_side);
 
 // The ground truth after both images are rotated in-plane (SuperGlue's rotate_pose_inplane).
-RelativePose RotatePoseInplane(const Eigen::Matrix4d& T_0to1, int rot0, int rot1);
+RelativePose RotatePoseInplane(const Eigen::Matrix4d& cam1_from_cam0, int rot0, int rot1);
 
 }  // namespace uafusion

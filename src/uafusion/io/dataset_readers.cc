@@ -2,6 +2,7 @@
 
 #include "uafusion/io/demon_h5.h"
 #include "uafusion/io/scannet_banet.h"
+#include "uafusion/util/parse_number.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -43,22 +44,12 @@ std::optional<std::vector<Line>> ReadLines(const fs::path& path, std::string* er
   return out;
 }
 
-bool ToDouble(const std::string& s, double* v) {
-  try {
-    size_t used = 0;
-    *v = std::stod(s, &used);
-    return used == s.size() && std::isfinite(*v);
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 // Numbers from tokens[first, first + count); false on a non-number.
 bool Numbers(const Line& l, size_t first, size_t count, std::vector<double>* v) {
   if (l.tokens.size() < first + count) return false;
   v->resize(count);
   for (size_t i = 0; i < count; ++i)
-    if (!ToDouble(l.tokens[first + i], &(*v)[i])) return false;
+    if (!ParseDouble(l.tokens[first + i], &(*v)[i])) return false;
   return true;
 }
 
@@ -77,7 +68,7 @@ Eigen::Matrix4d RelativeFromWorldPoses(const Eigen::Matrix4d& world_from_cam0,
 }
 
 PairRecord MakePair(int line, const fs::path& img0, const fs::path& img1, const Camera& c0,
-                    const Camera& c1, const Eigen::Matrix4d& T_0to1) {
+                    const Camera& c1, const Eigen::Matrix4d& cam1_from_cam0) {
   PairRecord r;
   r.line = line;
   r.image0 = img0.string();
@@ -86,7 +77,7 @@ PairRecord MakePair(int line, const fs::path& img0, const fs::path& img1, const 
   r.camera0 = c0;
   r.camera1 = c1;
   r.has_ground_truth = true;
-  r.T_0to1 = T_0to1;
+  r.cam1_from_cam0 = cam1_from_cam0;
   return r;
 }
 
@@ -146,7 +137,7 @@ std::optional<std::vector<PairRecord>> ReadTum(const std::string& dir, const Tum
   std::vector<Frame> frames;
   for (const Line& l : *rgb) {
     double ts;
-    if (l.tokens.size() != 2 || !ToDouble(l.tokens[0], &ts))
+    if (l.tokens.size() != 2 || !ParseDouble(l.tokens[0], &ts))
       return fail(Where(rgb_path, l) + "expected 'timestamp filename'");
     auto it = std::lower_bound(poses.begin(), poses.end(), ts,
                                [](const auto& p, double t) { return p.first < t; });
@@ -227,24 +218,33 @@ std::optional<std::vector<PairRecord>> ReadKitti(const std::string& seq_dir, con
 
 // ------------------------------------------------------------------------------------- COLMAP
 
-std::optional<std::vector<PairRecord>> ReadColmap(const std::string& model_dir,
-                                                  const ColmapOptions& o, std::string* error) {
-  auto fail = [&](const std::string& why) -> std::optional<std::vector<PairRecord>> {
-    if (error) *error = why;
-    return std::nullopt;
-  };
-  const fs::path model(model_dir);
-  const fs::path cameras_path = model / "cameras.txt", images_path = model / "images.txt";
-  const auto cam_lines = ReadLines(cameras_path, error);
-  if (!cam_lines) return std::nullopt;
-  std::map<std::string, Camera> cameras;
-  for (const Line& l : *cam_lines) {
+namespace {
+
+// A COLMAP image: its pose line, and the 3D points it observes (for covisibility).
+struct ColmapImage {
+  int line;
+  std::string name, camera;
+  Eigen::Matrix4d cam_from_world;
+  std::set<long> points;
+};
+
+bool Fail(const std::string& why, std::string* error) {
+  if (error) *error = why;
+  return false;
+}
+
+// cameras.txt: pinhole models only (a distortion-free radial model is accepted as pinhole).
+bool ReadColmapCameras(const fs::path& path, std::map<std::string, Camera>* cameras,
+                       std::string* error) {
+  const auto lines = ReadLines(path, error);
+  if (!lines) return false;
+  for (const Line& l : *lines) {
     if (l.tokens.size() < 5)
-      return fail(Where(cameras_path, l) + "expected 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]'");
+      return Fail(Where(path, l) + "expected 'CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]'", error);
     const std::string& m = l.tokens[1];
     std::vector<double> p;
     if (!Numbers(l, 4, l.tokens.size() - 4, &p))
-      return fail(Where(cameras_path, l) + "parameters must be numbers");
+      return Fail(Where(path, l) + "parameters must be numbers", error);
     Camera c;
     if (m == "SIMPLE_PINHOLE" && p.size() == 3)
       c = {p[0], p[0], p[1], p[2]};
@@ -254,54 +254,100 @@ std::optional<std::vector<PairRecord>> ReadColmap(const std::string& model_dir,
              (m == "RADIAL" && p.size() == 5 && p[3] == 0.0 && p[4] == 0.0))
       c = {p[0], p[0], p[1], p[2]};
     else
-      return fail(Where(cameras_path, l) + "camera model " + m +
-                  " with distortion is not supported; undistort first (colmap image_undistorter)");
-    if (!c.IsValid()) return fail(Where(cameras_path, l) + "non-positive focal length");
+      return Fail(Where(path, l) + "camera model " + m +
+                      " with distortion is not supported; undistort first (colmap "
+                      "image_undistorter)",
+                  error);
+    if (!c.IsValid()) return Fail(Where(path, l) + "non-positive focal length", error);
     // COLMAP puts the centre of the top-left pixel at (0.5, 0.5); OpenCV at (0, 0).
     c.cx -= 0.5;
     c.cy -= 0.5;
-    cameras[l.tokens[0]] = c;
+    (*cameras)[l.tokens[0]] = c;
   }
-  const auto img_lines = ReadLines(images_path, error);
-  if (!img_lines) return std::nullopt;
-  struct Image {
-    int line;
-    std::string name, camera;
-    Eigen::Matrix4d cam_from_world;
-    std::set<long> points;
-  };
-  std::vector<Image> images;
-  // images.txt alternates a pose line and a points line; ReadLines drops an empty points line, so
-  // a pose line is recognized by its 10 tokens with a quaternion.
-  for (size_t i = 0; i < img_lines->size(); ++i) {
-    const Line& l = (*img_lines)[i];
+  return true;
+}
+
+// images.txt alternates a pose line and a points line; ReadLines drops an empty points line, so a
+// pose line is recognized by its 10 tokens with a quaternion.
+bool ReadColmapImages(const fs::path& path, const std::map<std::string, Camera>& cameras,
+                      std::vector<ColmapImage>* images, std::string* error) {
+  const auto lines = ReadLines(path, error);
+  if (!lines) return false;
+  for (size_t i = 0; i < lines->size(); ++i) {
+    const Line& l = (*lines)[i];
     std::vector<double> v;
     if (l.tokens.size() != 10 || !Numbers(l, 1, 7, &v))
-      return fail(Where(images_path, l) +
-                  "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'");
+      return Fail(Where(path, l) + "expected 'IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME'",
+                  error);
     const Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
     if (std::abs(q.norm() - 1.0) > 1e-3)
-      return fail(Where(images_path, l) + "quaternion is not a rotation");
+      return Fail(Where(path, l) + "quaternion is not a rotation", error);
     if (!cameras.count(l.tokens[8]))
-      return fail(Where(images_path, l) + "unknown CAMERA_ID " + l.tokens[8]);
-    Image im;
+      return Fail(Where(path, l) + "unknown CAMERA_ID " + l.tokens[8], error);
+    ColmapImage im;
     im.line = l.number;
     im.camera = l.tokens[8];
     im.name = l.tokens[9];
     im.cam_from_world.setIdentity();
     im.cam_from_world.topLeftCorner<3, 3>() = q.normalized().toRotationMatrix();
     im.cam_from_world.topRightCorner<3, 1>() << v[4], v[5], v[6];
-    if (i + 1 < img_lines->size() && (*img_lines)[i + 1].number == l.number + 1) {
-      const Line& pts = (*img_lines)[++i];
+    if (i + 1 < lines->size() && (*lines)[i + 1].number == l.number + 1) {
+      const Line& pts = (*lines)[++i];
       if (pts.tokens.size() % 3 != 0)
-        return fail(Where(images_path, pts) + "expected 'X Y POINT3D_ID' triples");
+        return Fail(Where(path, pts) + "expected 'X Y POINT3D_ID' triples", error);
       for (size_t k = 2; k < pts.tokens.size(); k += 3) {
         const long id = std::atol(pts.tokens[k].c_str());
         if (id >= 0) im.points.insert(id);
       }
     }
-    images.push_back(std::move(im));
+    images->push_back(std::move(im));
   }
+  return true;
+}
+
+// The pairs of a pairs file of image names, in its order.
+bool ColmapPairsFromFile(const std::string& pairs_file, const std::vector<ColmapImage>& images,
+                         std::vector<std::pair<size_t, size_t>>* chosen, std::string* error) {
+  std::map<std::string, size_t> by_name;
+  for (size_t i = 0; i < images.size(); ++i) by_name[images[i].name] = i;
+  const auto lines = ReadLines(pairs_file, error);
+  if (!lines) return false;
+  for (const Line& l : *lines) {
+    if (l.tokens.size() < 2 || !by_name.count(l.tokens[0]) || !by_name.count(l.tokens[1]))
+      return Fail(Where(pairs_file, l) + "expected two image names of the model", error);
+    chosen->emplace_back(by_name[l.tokens[0]], by_name[l.tokens[1]]);
+  }
+  return true;
+}
+
+// The most covisible pairs (at least min_covisible shared 3D points), most shared first.
+std::vector<std::pair<size_t, size_t>> MostCovisiblePairs(const std::vector<ColmapImage>& images,
+                                                          const ColmapOptions& o) {
+  std::vector<std::tuple<size_t, size_t, size_t>> scored;  // shared points, i, j
+  for (size_t i = 0; i < images.size(); ++i)
+    for (size_t j = i + 1; j < images.size(); ++j) {
+      size_t shared = 0;
+      for (long id : images[i].points) shared += images[j].points.count(id);
+      if (static_cast<int>(shared) >= o.min_covisible) scored.emplace_back(shared, i, j);
+    }
+  std::sort(scored.begin(), scored.end(),
+            [](const auto& a, const auto& b) { return std::get<0>(a) > std::get<0>(b); });
+  if (static_cast<int>(scored.size()) > o.max_pairs) scored.resize(o.max_pairs);
+  std::vector<std::pair<size_t, size_t>> chosen;
+  for (const auto& [s, i, j] : scored) chosen.emplace_back(i, j);
+  return chosen;
+}
+
+}  // namespace
+
+std::optional<std::vector<PairRecord>> ReadColmap(const std::string& model_dir,
+                                                  const ColmapOptions& o, std::string* error) {
+  const fs::path model(model_dir);
+  std::map<std::string, Camera> cameras;
+  std::vector<ColmapImage> images;
+  if (!ReadColmapCameras(model / "cameras.txt", &cameras, error) ||
+      !ReadColmapImages(model / "images.txt", cameras, &images, error))
+    return std::nullopt;
   fs::path images_dir = o.images_dir;
   if (images_dir.empty()) {
     images_dir = model.parent_path() / "images";
@@ -309,31 +355,13 @@ std::optional<std::vector<PairRecord>> ReadColmap(const std::string& model_dir,
   }
   std::vector<std::pair<size_t, size_t>> chosen;
   if (!o.pairs_file.empty()) {
-    std::map<std::string, size_t> by_name;
-    for (size_t i = 0; i < images.size(); ++i) by_name[images[i].name] = i;
-    const auto lines = ReadLines(o.pairs_file, error);
-    if (!lines) return std::nullopt;
-    for (const Line& l : *lines) {
-      if (l.tokens.size() < 2 || !by_name.count(l.tokens[0]) || !by_name.count(l.tokens[1]))
-        return fail(Where(o.pairs_file, l) + "expected two image names of the model");
-      chosen.emplace_back(by_name[l.tokens[0]], by_name[l.tokens[1]]);
-    }
+    if (!ColmapPairsFromFile(o.pairs_file, images, &chosen, error)) return std::nullopt;
   } else {
-    std::vector<std::tuple<size_t, size_t, size_t>> scored;  // shared points, i, j
-    for (size_t i = 0; i < images.size(); ++i)
-      for (size_t j = i + 1; j < images.size(); ++j) {
-        size_t shared = 0;
-        for (long id : images[i].points) shared += images[j].points.count(id);
-        if (static_cast<int>(shared) >= o.min_covisible) scored.emplace_back(shared, i, j);
-      }
-    std::sort(scored.begin(), scored.end(),
-              [](const auto& a, const auto& b) { return std::get<0>(a) > std::get<0>(b); });
-    if (static_cast<int>(scored.size()) > o.max_pairs) scored.resize(o.max_pairs);
-    for (const auto& [s, i, j] : scored) chosen.emplace_back(i, j);
+    chosen = MostCovisiblePairs(images, o);
   }
   std::vector<PairRecord> out;
   for (const auto& [i, j] : chosen) {
-    const Image &a = images[i], &b = images[j];
+    const ColmapImage &a = images[i], &b = images[j];
     out.push_back(MakePair(a.line, images_dir / a.name, images_dir / b.name, cameras[a.camera],
                            cameras[b.camera], b.cam_from_world * a.cam_from_world.inverse()));
   }
@@ -343,97 +371,133 @@ std::optional<std::vector<PairRecord>> ReadColmap(const std::string& model_dir,
 // --------------------------------------------------------------------------------------- spec
 
 namespace {
-constexpr const char* kDatasetKinds = "tum, kitti, colmap, pairs, demon-h5, scannet-banet";
-}  // namespace
 
-std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std::string* error) {
-  const size_t colon = spec.find(':');
-  if (colon == std::string::npos) {
-    if (error)
-      *error = "dataset '" + spec + "' must be KIND:PATH (" + std::string(kDatasetKinds) + ")";
-    return std::nullopt;
-  }
-  const std::string kind = spec.substr(0, colon);
-  std::vector<std::string> parts;
-  std::stringstream ss(spec.substr(colon + 1));
-  for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
-  if (parts.empty() || parts[0].empty()) {
-    if (error) *error = "dataset '" + spec + "' has no path";
-    return std::nullopt;
-  }
-  std::map<std::string, std::string> kv;
-  for (size_t i = 1; i < parts.size(); ++i) {
-    const size_t eq = parts[i].find('=');
-    if (eq == std::string::npos) {
-      if (error) *error = "dataset option '" + parts[i] + "' must be key=value";
-      return std::nullopt;
-    }
-    kv[parts[i].substr(0, eq)] = parts[i].substr(eq + 1);
-  }
-  auto take_int = [&](const char* key, int* v) {
-    if (!kv.count(key)) return true;
+constexpr const char* kDatasetKinds = "tum, kitti, colmap, pairs, demon-h5, scannet-banet";
+
+// KIND:PATH[,key=value...]: options are taken one by one; what is left over is an error.
+struct DatasetSpec {
+  std::string kind, path;
+  std::map<std::string, std::string> options;
+
+  bool TakeInt(const char* key, int* v) {
+    if (!options.count(key)) return true;
     try {
-      *v = std::stoi(kv[key]);
+      *v = std::stoi(options[key]);
     } catch (const std::exception&) {
       return false;
     }
-    kv.erase(key);
+    options.erase(key);
     return true;
+  }
+  bool TakeDouble(const char* key, double* v) {
+    if (!options.count(key)) return true;
+    if (!ParseDouble(options[key], v)) return false;
+    options.erase(key);
+    return true;
+  }
+  template <typename T>
+  void TakeString(const char* key, T* v) {
+    if (options.count(key)) *v = options[key], options.erase(key);
+  }
+};
+
+// nullopt with *error when the spec is not KIND:PATH[,key=value...].
+std::optional<DatasetSpec> ParseDatasetSpec(const std::string& spec, std::string* error) {
+  auto fail = [&](const std::string& why) -> std::optional<DatasetSpec> {
+    if (error) *error = why;
+    return std::nullopt;
   };
+  const size_t colon = spec.find(':');
+  if (colon == std::string::npos)
+    return fail("dataset '" + spec + "' must be KIND:PATH (" + std::string(kDatasetKinds) + ")");
+  DatasetSpec d;
+  d.kind = spec.substr(0, colon);
+  std::vector<std::string> parts;
+  std::stringstream ss(spec.substr(colon + 1));
+  for (std::string p; std::getline(ss, p, ',');) parts.push_back(p);
+  if (parts.empty() || parts[0].empty()) return fail("dataset '" + spec + "' has no path");
+  d.path = parts[0];
+  for (size_t i = 1; i < parts.size(); ++i) {
+    const size_t eq = parts[i].find('=');
+    if (eq == std::string::npos) return fail("dataset option '" + parts[i] + "' must be key=value");
+    d.options[parts[i].substr(0, eq)] = parts[i].substr(eq + 1);
+  }
+  return d;
+}
+
+// The reader's options from the spec; an empty string, or why they are wrong.
+std::string TumOptionsFrom(DatasetSpec* d, TumOptions* o) {
+  if (!d->TakeInt("gap", &o->gap) || !d->TakeInt("stride", &o->stride))
+    return "gap/stride must be integers";
+  if (!d->TakeDouble("max_dt", &o->max_dt)) return "max_dt must be a number";
+  if (d->options.count("K")) {
+    std::string k = d->options["K"];
+    std::replace(k.begin(), k.end(), ':', ',');
+    o->camera = Camera::Parse(k);
+    if (!o->camera || !o->camera->IsValid())
+      return "K must be fx:fy:cx:cy with positive focal lengths";
+    d->options.erase("K");
+  }
+  return "";
+}
+
+std::string KittiOptionsFrom(DatasetSpec* d, KittiOptions* o) {
+  if (!d->TakeInt("gap", &o->gap) || !d->TakeInt("stride", &o->stride))
+    return "gap/stride must be integers";
+  d->TakeString("poses", &o->poses_file);
+  return "";
+}
+
+std::string ColmapOptionsFrom(DatasetSpec* d, ColmapOptions* o) {
+  if (!d->TakeInt("min_covisible", &o->min_covisible) || !d->TakeInt("max_pairs", &o->max_pairs))
+    return "min_covisible/max_pairs must be integers";
+  d->TakeString("images", &o->images_dir);
+  d->TakeString("pairs", &o->pairs_file);
+  return "";
+}
+
+std::string ScannetBanetOptionsFrom(DatasetSpec* d, ScannetBanetOptions* o) {
+  if (!d->TakeInt("width", &o->width) || !d->TakeInt("height", &o->height))
+    return "width/height must be integers";
+  d->TakeString("root", &o->root);
+  return "";
+}
+
+}  // namespace
+
+std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std::string* error) {
+  std::optional<DatasetSpec> d = ParseDatasetSpec(spec, error);
+  if (!d) return std::nullopt;
   auto bad = [&](const std::string& why) -> std::optional<std::vector<PairRecord>> {
     if (error) *error = "dataset '" + spec + "': " + why;
     return std::nullopt;
   };
-  std::optional<std::vector<PairRecord>> out;
-  if (kind == "pairs") {
-    out = ReadPairsFile(parts[0], error);
-  } else if (kind == "tum") {
+  // Runs a reader once its options are taken and none is left over.
+  auto run = [&](const std::string& why, auto read) -> std::optional<std::vector<PairRecord>> {
+    if (!why.empty()) return bad(why);
+    if (!d->options.empty()) return bad("unknown option " + d->options.begin()->first);
+    return read();
+  };
+  const std::string& path = d->path;
+  if (d->kind == "pairs") return ReadPairsFile(path, error);
+  if (d->kind == "tum") {
     TumOptions o;
-    if (!take_int("gap", &o.gap) || !take_int("stride", &o.stride))
-      return bad("gap/stride must be integers");
-    if (kv.count("max_dt")) {
-      if (!ToDouble(kv["max_dt"], &o.max_dt)) return bad("max_dt must be a number");
-      kv.erase("max_dt");
-    }
-    if (kv.count("K")) {
-      std::string k = kv["K"];
-      std::replace(k.begin(), k.end(), ':', ',');
-      o.camera = Camera::Parse(k);
-      if (!o.camera || !o.camera->IsValid())
-        return bad("K must be fx:fy:cx:cy with positive focal lengths");
-      kv.erase("K");
-    }
-    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
-    out = ReadTum(parts[0], o, error);
-  } else if (kind == "kitti") {
-    KittiOptions o;
-    if (!take_int("gap", &o.gap) || !take_int("stride", &o.stride))
-      return bad("gap/stride must be integers");
-    if (kv.count("poses")) o.poses_file = kv["poses"], kv.erase("poses");
-    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
-    out = ReadKitti(parts[0], o, error);
-  } else if (kind == "colmap") {
-    ColmapOptions o;
-    if (!take_int("min_covisible", &o.min_covisible) || !take_int("max_pairs", &o.max_pairs))
-      return bad("min_covisible/max_pairs must be integers");
-    if (kv.count("images")) o.images_dir = kv["images"], kv.erase("images");
-    if (kv.count("pairs")) o.pairs_file = kv["pairs"], kv.erase("pairs");
-    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
-    out = ReadColmap(parts[0], o, error);
-  } else if (kind == "demon-h5") {
-    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
-    out = ReadDemonH5(parts[0], error);
-  } else if (kind == "scannet-banet") {
-    ScannetBanetOptions o;
-    if (!take_int("width", &o.width) || !take_int("height", &o.height))
-      return bad("width/height must be integers");
-    if (kv.count("root")) o.root = kv["root"], kv.erase("root");
-    if (!kv.empty()) return bad("unknown option " + kv.begin()->first);
-    out = ReadScannetBanet(parts[0], o, error);
-  } else {
-    return bad("unknown kind '" + kind + "' (" + kDatasetKinds + ")");
+    return run(TumOptionsFrom(&*d, &o), [&] { return ReadTum(path, o, error); });
   }
-  return out;
+  if (d->kind == "kitti") {
+    KittiOptions o;
+    return run(KittiOptionsFrom(&*d, &o), [&] { return ReadKitti(path, o, error); });
+  }
+  if (d->kind == "colmap") {
+    ColmapOptions o;
+    return run(ColmapOptionsFrom(&*d, &o), [&] { return ReadColmap(path, o, error); });
+  }
+  if (d->kind == "demon-h5") return run("", [&] { return ReadDemonH5(path, error); });
+  if (d->kind == "scannet-banet") {
+    ScannetBanetOptions o;
+    return run(ScannetBanetOptionsFrom(&*d, &o), [&] { return ReadScannetBanet(path, o, error); });
+  }
+  return bad("unknown kind '" + d->kind + "' (" + kDatasetKinds + ")");
 }
 
 }  // namespace uafusion

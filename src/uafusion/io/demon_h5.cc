@@ -96,8 +96,8 @@ std::optional<std::vector<PairRecord>> ReadDemonH5(const std::string& path, std:
     rec.camera1 = cams[1];
     rec.has_ground_truth = true;
     const Eigen::Matrix3d R01 = R[1] * R[0].transpose();
-    rec.T_0to1.topLeftCorner<3, 3>() = R01;
-    rec.T_0to1.topRightCorner<3, 1>() = t[1] - R01 * t[0];
+    rec.cam1_from_cam0.topLeftCorner<3, 3>() = R01;
+    rec.cam1_from_cam0.topRightCorner<3, 1>() = t[1] - R01 * t[0];
     out.push_back(rec);
   }
   return out;

@@ -19,7 +19,7 @@ std::optional<cv::Mat> ReadPairImage(const PairRecord& r, int view, std::string*
 }
 
 RelativePose GroundTruthPose(const PairRecord& r) {
-  const RelativePose raw = RotatePoseInplane(r.T_0to1, r.rot0, r.rot1);
+  const RelativePose raw = RotatePoseInplane(r.cam1_from_cam0, r.rot0, r.rot1);
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(raw.R, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const double n = raw.t.norm();
   return RelativePose{svd.matrixU() * svd.matrixV().transpose(),

@@ -5,21 +5,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "uafusion/util/parse_number.h"
+
 namespace uafusion {
-
-namespace {
-
-bool ParseDouble(const std::string& s, double* v) {
-  try {
-    size_t used = 0;
-    *v = std::stod(s, &used);
-    return used == s.size() && std::isfinite(*v);
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
-}  // namespace
 
 std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, std::string* error) {
   std::ifstream in(path);
@@ -75,11 +63,11 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
       r.camera1 = *c1;
     }
     if (tok.size() == 38) {
-      for (int i = 0; i < 16; ++i) r.T_0to1(i / 4, i % 4) = v[22 + i];
-      const Eigen::Matrix3d R = r.T_0to1.topLeftCorner<3, 3>();
+      for (int i = 0; i < 16; ++i) r.cam1_from_cam0(i / 4, i % 4) = v[22 + i];
+      const Eigen::Matrix3d R = r.cam1_from_cam0.topLeftCorner<3, 3>();
       if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0.0)
         return fail("T_0to1 rotation is not a rotation matrix");
-      if ((r.T_0to1.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+      if ((r.cam1_from_cam0.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
         return fail("T_0to1 last row must be 0 0 0 1");
       r.has_ground_truth = true;
     }

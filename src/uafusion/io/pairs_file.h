@@ -21,7 +21,8 @@ struct PairRecord {
   bool has_intrinsics = false;
   Camera camera0, camera1;
   bool has_ground_truth = false;
-  Eigen::Matrix4d T_0to1 = Eigen::Matrix4d::Identity();  // cam1_from_cam0
+  Eigen::Matrix4d cam1_from_cam0 =
+      Eigen::Matrix4d::Identity();  // x1 = R x0 + t (the file's T_0to1)
   // Non-empty: image0/image1 are view groups inside this HDF5 file (the DeMoN h5 layout).
   std::string container;
   // Non-zero: resize the image to this size before use; K0/K1 refer to the resized image.

@@ -1,11 +1,18 @@
 #include "uafusion/io/result_json.h"
 
 #include <cmath>
+#include <initializer_list>
 
 namespace uafusion {
 
 nlohmann::json JsonNumber(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
+nlohmann::json PoseVectorToJson(const PoseVector& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(JsonNumber(v[i]));
+  return a;
 }
 
 namespace {
@@ -21,60 +28,174 @@ nlohmann::json Rows(const M& m) {
   return a;
 }
 
-}  // namespace
-
-nlohmann::json PoseVectorToJson(const PoseVector& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (int i = 0; i < v.size(); ++i) a.push_back(JsonNumber(v[i]));
-  return a;
+nlohmann::json Translation(const RelativePose& pose) {
+  return {pose.t.x(), pose.t.y(), pose.t.z()};
 }
 
-nlohmann::json GeometricResultToJson(const GeometricPoseResult& r) {
-  nlohmann::json j;
-  j["status"] = ToString(r.status);
-  if (!r.ok()) j["message"] = r.message;
-  j["matches"] = r.num_matches;
-  j["ransac_inliers"] = r.num_ransac_inliers;
-  j["inliers"] = r.num_inliers;
-  const double total = r.timings.ransac_ms + r.timings.refine_ms + r.timings.uncertainty_ms;
+// timings_ms and time_ms from the one list of stages, so that time_ms is always their sum.
+void SetTimings(nlohmann::json& j, std::initializer_list<std::pair<const char*, double>> stages) {
+  double total = 0.0;
+  j["timings_ms"] = nlohmann::json::object();
+  for (const auto& [name, ms] : stages) {
+    j["timings_ms"][name] = ms;
+    total += ms;
+  }
   j["time_ms"] = total;
-  j["timings_ms"] = {{"ransac", r.timings.ransac_ms},
-                     {"refine", r.timings.refine_ms},
-                     {"uncertainty", r.timings.uncertainty_ms}};
-  if (!r.ok()) return j;
-  const EulerAngles e{r.theta[kYaw], r.theta[kPitch], r.theta[kRoll]};
+}
+
+nlohmann::json EulerDegrees(const PoseVector& theta) {
+  nlohmann::json j;
+  for (const int p : {kYaw, kPitch, kRoll}) j[kPoseParamNames[p]] = theta[p] * 180 / M_PI;
+  return j;
+}
+
+nlohmann::json UncertaintyToJson(const PoseUncertainty& u) {
+  return {{"valid", u.valid},
+          {"rank_deficient", u.rank_deficient},
+          {"ill_conditioned", u.ill_conditioned},
+          {"points_ill_conditioned", u.points_ill_conditioned},
+          {"full_condition_estimate", JsonNumber(u.full_condition_estimate)},
+          {"condition_number", JsonNumber(u.condition_number)},
+          {"residual_variance_px2", JsonNumber(u.residual_variance)},
+          {"dof", u.dof}};
+}
+
+nlohmann::json BundleAdjustmentToJson(const TwoViewBAReport& b) {
+  return {{"converged", b.converged},
+          {"termination", b.termination},
+          {"iterations", b.iterations},
+          {"initial_cost", JsonNumber(b.initial_cost)},
+          {"final_cost", JsonNumber(b.final_cost)},
+          {"initial_rms_px", JsonNumber(b.initial_rms_px)},
+          {"final_rms_px", JsonNumber(b.final_rms_px)}};
+}
+
+// The pose, its uncertainty and the reports of a geometric result that succeeded.
+void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   j["R"] = Rows(r.pose.R);
-  j["t"] = {r.pose.t.x(), r.pose.t.y(), r.pose.t.z()};
+  j["t"] = Translation(r.pose);
   j["theta_g"] = PoseVectorToJson(r.theta);
-  j["theta_names"] = {"alpha", "beta", "yaw", "pitch", "roll"};
-  j["euler_deg"] = {
-      {"yaw", e.yaw * 180 / M_PI}, {"pitch", e.pitch * 180 / M_PI}, {"roll", e.roll * 180 / M_PI}};
-  const auto& u = r.uncertainty;
+  j["theta_names"] = kPoseParamNames;
+  j["euler_deg"] = EulerDegrees(r.theta);
+  const PoseUncertainty& u = r.uncertainty;
   j["lambda_g"] = PoseVectorToJson(u.inverse_variances);
   // The covariance of an unobservable direction is infinite: left out rather than made up.
   j["covariance_g"] = u.rank_deficient ? nlohmann::json() : Rows(u.covariance);
-  j["uncertainty"] = {{"valid", u.valid},
-                      {"rank_deficient", u.rank_deficient},
-                      {"ill_conditioned", u.ill_conditioned},
-                      {"points_ill_conditioned", u.points_ill_conditioned},
-                      {"full_condition_estimate", JsonNumber(u.full_condition_estimate)},
-                      {"condition_number", JsonNumber(u.condition_number)},
-                      {"residual_variance_px2", JsonNumber(u.residual_variance)},
-                      {"dof", u.dof}};
+  j["uncertainty"] = UncertaintyToJson(u);
   j["configuration"] = ToString(r.configuration);
   j["h_ratio"] = JsonNumber(r.h_ratio);
   j["median_parallax_deg"] = JsonNumber(r.median_parallax_deg);
   j["inlier_sigma_px"] = JsonNumber(r.inlier_sigma_px);
   j["reselect_rounds"] = r.reselect_rounds;
   j["planar_alternative_taken"] = r.planar_alternative_taken;
-  const auto& b = r.ba_report;
-  j["ba"] = {{"converged", b.converged},
-             {"termination", b.termination},
-             {"iterations", b.iterations},
-             {"initial_cost", JsonNumber(b.initial_cost)},
-             {"final_cost", JsonNumber(b.final_cost)},
-             {"initial_rms_px", JsonNumber(b.initial_rms_px)},
-             {"final_rms_px", JsonNumber(b.final_rms_px)}};
+  j["ba"] = BundleAdjustmentToJson(r.ba_report);
+}
+
+// The fusion is per parameter: the covariance is diagonal, 1 / lambda_f (0 where lambda_f is 0).
+nlohmann::json FusedCovariance(const PoseVector& lambda_f) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < kNumPoseParams; ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < kNumPoseParams; ++c)
+      row.push_back(r == c && lambda_f[r] > 0 ? 1.0 / lambda_f[r] : 0.0);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+nlohmann::json GeometricRecordToJson(const ImagePairResult& solved) {
+  const GeometricPoseResult& r = solved.geometric;
+  nlohmann::json j;
+  j["status"] = ToString(r.status);
+  if (!r.ok()) j["message"] = r.message;
+  j["matches"] = r.num_matches;
+  j["ransac_inliers"] = r.num_ransac_inliers;
+  j["inliers"] = r.num_inliers;
+  SetTimings(j, {{"match", solved.match_ms},
+                 {"ransac", r.timings.ransac_ms},
+                 {"refine", r.timings.refine_ms},
+                 {"uncertainty", r.timings.uncertainty_ms}});
+  if (r.ok()) AddGeometricPose(r, j);
+  return j;
+}
+
+nlohmann::json NetworkRecordToJson(const ImagePairResult& solved, const NetworkEstimate& e) {
+  const GeometricPoseResult& g = solved.geometric;
+  const bool ok = g.ok();
+  nlohmann::json j;
+  j["status"] = "success";
+  j["geometric_status"] = ToString(g.status);
+  j["inliers"] = g.num_inliers;
+  j["matches"] = g.num_matches;
+  j["theta_g"] = PoseVectorToJson(ok ? g.theta : PoseVector::Zero());
+  j["lambda_g"] = PoseVectorToJson(ok ? e.lambda_g : PoseVector::Zero());
+  j["theta_d"] = PoseVectorToJson(e.theta_d);
+  j["lambda_d"] = PoseVectorToJson(e.lambda_d);
+  j["theta_f"] = PoseVectorToJson(e.theta_f);
+  j["lambda_f"] = PoseVectorToJson(e.lambda_f);
+  j["weight_g"] = PoseVectorToJson(e.weight_g);
+  const RelativePose fused = PoseFromTheta(e.theta_f);
+  j["R"] = Rows(fused.R);
+  j["t"] = Translation(fused);
+  j["covariance_f"] = FusedCovariance(e.lambda_f);
+  // lambda_g, lambda_d and lambda_f above are the calibrated ones when a calibration is in use.
+  j["sigma_calibration"] = e.calibrated ? nlohmann::json{{"source", e.calibration_source},
+                                                         {"fit_pairs", e.calibration_pairs}}
+                                        : nlohmann::json(nullptr);
+  SetTimings(j,
+             {{"match", solved.match_ms}, {"geometric", g.timings.total_ms()}, {"network", e.ms}});
+  return j;
+}
+
+nlohmann::json OpenCvRecordToJson(const ImagePairResult& solved, const EssentialRansacResult& cv,
+                                  double ransac_ms) {
+  nlohmann::json j;
+  j["status"] = cv.success ? "success" : "ransac_failed";
+  if (!cv.success) j["message"] = cv.message;
+  j["matches"] = solved.matches.size();
+  j["inliers"] = cv.num_inliers;
+  SetTimings(j, {{"match", solved.match_ms}, {"ransac", ransac_ms}});
+  if (cv.success) j["theta"] = PoseVectorToJson(ThetaFromPose(cv.pose));
+  return j;
+}
+
+nlohmann::json NetworkEvalRecordToJson(const ImagePairResult& solved, const NetworkEstimate& e,
+                                       const NetworkErrors& errors) {
+  nlohmann::json j = NetworkRecordToJson(solved, e);
+  j["h_ratio"] = JsonNumber(solved.geometric.h_ratio);
+  j["configuration"] = ToString(solved.geometric.configuration);
+  j["theta_gt"] = PoseVectorToJson(errors.theta_gt);
+  const std::pair<const char*, const PoseErrors*> methods[] = {
+      {"g", &errors.geometric}, {"d", &errors.network}, {"f", &errors.fused}};
+  for (const auto& [suffix, err] : methods) {
+    j[std::string("err_R_") + suffix] = JsonNumber(err->rot_deg);
+    j[std::string("err_t_") + suffix] = JsonNumber(err->trans_deg);
+  }
+  return j;
+}
+
+nlohmann::json ImageErrorRecordToJson(const std::string& message) {
+  return {{"status", "image_error"}, {"message", message}};
+}
+
+nlohmann::json LabeledRecordToJson(const RecordLabel& label, nlohmann::json record) {
+  record["img0"] = label.image0;
+  record["img1"] = label.image1;
+  record["method"] = label.method;
+  if (!label.note.empty()) record["note"] = label.note;
+  return record;
+}
+
+nlohmann::json EvalLineToJson(const PairRecord& pair, const std::string& method,
+                              const ImagePairResult* solved, nlohmann::json record,
+                              const PoseErrors& errors) {
+  nlohmann::json j = LabeledRecordToJson({pair.image0, pair.image1, method, ""}, std::move(record));
+  j["line"] = pair.line;
+  if (solved) j["keypoints"] = {solved->num_keypoints0, solved->num_keypoints1};
+  j["err_R"] = JsonNumber(errors.rot_deg);
+  j["err_t"] = JsonNumber(errors.trans_deg);
   return j;
 }
 
@@ -88,6 +209,17 @@ nlohmann::json ErrorSummaryToJson(const ErrorSummary& s) {
           {"auc5", JsonNumber(s.auc5)},
           {"auc10", JsonNumber(s.auc10)},
           {"auc20", JsonNumber(s.auc20)}};
+}
+
+nlohmann::json EvalSummaryToJson(const std::string& source,
+                                 const std::vector<std::pair<std::string, ErrorSummary>>& methods) {
+  nlohmann::json per_method;
+  for (const auto& [method, summary] : methods) per_method[method] = ErrorSummaryToJson(summary);
+  nlohmann::json top = per_method[methods.front().first];
+  top["method"] = methods.front().first;
+  top["source"] = source;
+  top["methods"] = per_method;
+  return top;
 }
 
 }  // namespace uafusion

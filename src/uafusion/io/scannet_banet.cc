@@ -92,8 +92,8 @@ std::optional<std::vector<PairRecord>> ReadScannetBanet(const std::string& list,
     r.resize_width = o.width;
     r.resize_height = o.height;
     r.has_ground_truth = true;
-    r.T_0to1 = c2w1.inverse() * c2w0;
-    const Eigen::Matrix3d R = r.T_0to1.topLeftCorner<3, 3>();
+    r.cam1_from_cam0 = c2w1.inverse() * c2w0;
+    const Eigen::Matrix3d R = r.cam1_from_cam0.topLeftCorner<3, 3>();
     if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3) {
       *error = list + ":" + std::to_string(i + 1) + ": the poses do not give a rotation";
       return std::nullopt;

@@ -3,23 +3,21 @@
 #include <filesystem>
 #include <map>
 
+#include "uafusion/util/atomic_file.h"
+
 namespace uafusion {
 
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {
-  const std::string tmp = path + ".tmp";
-  try {
+  auto write = [&](const std::string& tmp, std::string*) {
     torch::serialize::OutputArchive archive;
     net->save(archive);
     archive.write("uafusion_config", c10::IValue(ToJson(net->config()).dump()));
+    if (net->calibration())  // absent otherwise, so an uncalibrated model's bytes do not change
+      archive.write("uafusion_calibration", c10::IValue(ToJson(*net->calibration()).dump()));
     archive.save_to(tmp);
-  } catch (const std::exception& e) {
-    *error = path + ": cannot write the model (" + std::string(e.what()).substr(0, 200) + ")";
-    return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) *error = path + ": cannot write the model (" + ec.message() + ")";
-  return !ec;
+    return true;
+  };
+  return WriteFileAtomically(path, "the model", write, error);
 }
 
 std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
@@ -63,6 +61,16 @@ std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
       *error = path + ": parameters do not fit the model's config (" + p.key() + ")";
       return std::nullopt;
     }
+  c10::IValue calibration_value;
+  if (archive.try_read("uafusion_calibration", calibration_value)) {
+    try {
+      net->set_calibration(
+          SigmaCalibrationFromJson(nlohmann::json::parse(calibration_value.toStringRef())));
+    } catch (const std::exception& e) {
+      *error = path + ": bad sigma calibration (" + std::string(e.what()).substr(0, 160) + ")";
+      return std::nullopt;
+    }
+  }
   net->eval();
   return net;
 }

@@ -1,5 +1,6 @@
-// Model files: the network's parameters and buffers with its NetConfig as JSON, in one LibTorch
-// archive, so that a model loads with no other file. Writes go to a temporary name, then rename.
+// Model files: the network's parameters and buffers with its NetConfig as JSON (and, once
+// `uafusion calibrate` has run, its sigma calibration as JSON), in one LibTorch archive, so that a
+// model loads with no other file. Writes go to a temporary name, then rename.
 #pragma once
 
 #include <optional>

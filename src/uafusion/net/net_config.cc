@@ -4,48 +4,18 @@
 
 namespace uafusion {
 
-std::string ToString(PointEncoder v) {
-  switch (v) {
-    case PointEncoder::kAttentionGnn:
-      return "attention_gnn";
-    case PointEncoder::kMeanGnn:
-      return "mean_gnn";
-    case PointEncoder::kPointNet:
-      return "pointnet";
-    case PointEncoder::kNone:
-      return "none";
-  }
-  return "?";
-}
-
-std::string ToString(UncertaintyMode v) {
-  switch (v) {
-    case UncertaintyMode::kFused:
-      return "fused";
-    case UncertaintyMode::kAleatoric:
-      return "aleatoric";
-    case UncertaintyMode::kMedian:
-      return "median";
-    case UncertaintyMode::kNone:
-      return "none";
-  }
-  return "?";
-}
-
-std::string ToString(TranslationOutput v) {
-  return v == TranslationOutput::kVector ? "vector" : "angles";
-}
+std::string ToString(PointEncoder v) { return EnumToString(kPointEncoderNames, v); }
+std::string ToString(UncertaintyMode v) { return EnumToString(kUncertaintyModeNames, v); }
+std::string ToString(TranslationOutput v) { return EnumToString(kTranslationOutputNames, v); }
 
 namespace {
 
-template <typename E>
-E EnumFrom(const std::string& field, const std::string& s, std::initializer_list<E> all) {
-  std::string names;
-  for (E e : all) {
-    if (ToString(e) == s) return e;
-    names += (names.empty() ? "" : ", ") + ToString(e);
-  }
-  throw std::invalid_argument("config field " + field + ": '" + s + "' is not one of " + names);
+// The enum of a config field from its name; the message lists the accepted names.
+template <typename E, size_t N>
+E EnumFrom(const std::string& field, const std::string& s, const EnumTable<E, N>& table) {
+  if (const auto e = EnumFromString(table, s)) return *e;
+  throw std::invalid_argument("config field " + field + ": '" + s + "' is not one of " +
+                              EnumNames(table));
 }
 
 }  // namespace
@@ -106,9 +76,7 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
       else if (key == "resnet_width")
         c.resnet_width = value.get<int>();
       else if (key == "point_encoder")
-        c.point_encoder = EnumFrom(key, value.get<std::string>(),
-                                   {PointEncoder::kAttentionGnn, PointEncoder::kMeanGnn,
-                                    PointEncoder::kPointNet, PointEncoder::kNone});
+        c.point_encoder = EnumFrom(key, value.get<std::string>(), kPointEncoderNames);
       else if (key == "gnn_dim")
         c.gnn_dim = value.get<int>();
       else if (key == "gnn_layers")
@@ -120,12 +88,9 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
       else if (key == "head_hidden")
         c.head_hidden = value.get<int>();
       else if (key == "uncertainty")
-        c.uncertainty = EnumFrom(key, value.get<std::string>(),
-                                 {UncertaintyMode::kFused, UncertaintyMode::kAleatoric,
-                                  UncertaintyMode::kMedian, UncertaintyMode::kNone});
+        c.uncertainty = EnumFrom(key, value.get<std::string>(), kUncertaintyModeNames);
       else if (key == "translation")
-        c.translation = EnumFrom(key, value.get<std::string>(),
-                                 {TranslationOutput::kVector, TranslationOutput::kAngles});
+        c.translation = EnumFrom(key, value.get<std::string>(), kTranslationOutputNames);
       else if (key == "median_log_lambda")
         c.median_log_lambda = value.get<std::array<double, 5>>();
       else if (key == "image_mean")

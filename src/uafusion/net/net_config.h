@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "uafusion/util/enum_strings.h"
+
 namespace uafusion {
 
 // Bumped when a model file's layout changes; a file of another version is refused with a message.
@@ -28,6 +30,20 @@ enum class TranslationOutput {
   kVector,  // predict (tx, ty, tz), normalize, convert to (alpha, beta): continuous
   kAngles,  // ablation "Discontinuity": predict (alpha, beta) directly
 };
+
+// The names in config files and model files.
+inline constexpr EnumTable<PointEncoder, 4> kPointEncoderNames = {
+    {{PointEncoder::kAttentionGnn, "attention_gnn"},
+     {PointEncoder::kMeanGnn, "mean_gnn"},
+     {PointEncoder::kPointNet, "pointnet"},
+     {PointEncoder::kNone, "none"}}};
+inline constexpr EnumTable<UncertaintyMode, 4> kUncertaintyModeNames = {
+    {{UncertaintyMode::kFused, "fused"},
+     {UncertaintyMode::kAleatoric, "aleatoric"},
+     {UncertaintyMode::kMedian, "median"},
+     {UncertaintyMode::kNone, "none"}}};
+inline constexpr EnumTable<TranslationOutput, 2> kTranslationOutputNames = {
+    {{TranslationOutput::kVector, "vector"}, {TranslationOutput::kAngles, "angles"}}};
 
 std::string ToString(PointEncoder v);
 std::string ToString(UncertaintyMode v);

@@ -7,6 +7,7 @@
 
 #include <torch/torch.h>
 
+#include "uafusion/eval/sigma_calibration.h"
 #include "uafusion/net/net_config.h"
 #include "uafusion/net/point_encoders.h"
 #include "uafusion/net/resnet.h"
@@ -31,9 +32,13 @@ class PoseNetImpl : public torch::nn::Module {
   explicit PoseNetImpl(const NetConfig& config);
   PoseNetOutput forward(const PoseNetInput& input, bool want_attention = false);
   const NetConfig& config() const { return config_; }
+  // The sigma scales `uafusion calibrate` fitted for this model, if any (saved in the model file).
+  const std::optional<SigmaCalibration>& calibration() const { return calibration_; }
+  void set_calibration(std::optional<SigmaCalibration> c) { calibration_ = std::move(c); }
 
  private:
   NetConfig config_;
+  std::optional<SigmaCalibration> calibration_;
   ResNet resnet_{nullptr};
   AttentionGnn gnn_{nullptr};
   PointNet pointnet_{nullptr};

@@ -12,6 +12,7 @@
 #include "uafusion/geometry/pose_parameterization.h"
 #include "uafusion/refine/two_view_ba.h"
 #include "uafusion/uncertainty/pose_uncertainty.h"
+#include "uafusion/util/enum_strings.h"
 
 namespace uafusion {
 
@@ -22,6 +23,13 @@ enum class GeometricStatus {
   kTooFewInliers,   // fewer than min_inliers survive re-selection and cheirality
   kBaNotConverged,  // Ceres hit its iteration cap or failed
 };
+// The names in JSON and in the training cache's documentation; the cache stores the integer.
+inline constexpr EnumTable<GeometricStatus, 5> kGeometricStatusNames = {
+    {{GeometricStatus::kSuccess, "success"},
+     {GeometricStatus::kTooFewMatches, "too_few_matches"},
+     {GeometricStatus::kRansacFailed, "ransac_failed"},
+     {GeometricStatus::kTooFewInliers, "too_few_inliers"},
+     {GeometricStatus::kBaNotConverged, "ba_not_converged"}}};
 std::string ToString(GeometricStatus status);
 
 // COLMAP-style description of the two-view configuration.
@@ -31,6 +39,11 @@ enum class TwoViewConfiguration {
   kLowParallax,  // median triangulation angle below low_parallax_deg (near pure rotation)
   kUndefined,    // the solver failed
 };
+inline constexpr EnumTable<TwoViewConfiguration, 4> kTwoViewConfigurationNames = {
+    {{TwoViewConfiguration::kGeneral, "general"},
+     {TwoViewConfiguration::kPlanar, "planar"},
+     {TwoViewConfiguration::kLowParallax, "low_parallax"},
+     {TwoViewConfiguration::kUndefined, "undefined"}}};
 std::string ToString(TwoViewConfiguration c);
 
 struct GeometricPoseOptions {

@@ -1,9 +1,9 @@
 #include "uafusion/pipeline/image_pair_solver.h"
 
-#include <chrono>
 #include <stdexcept>
 
 #include "uafusion/features/image_loading.h"
+#include "uafusion/util/timer.h"
 
 namespace uafusion {
 
@@ -40,7 +40,7 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
                                const Camera& camera1, const ImagePairOptions& options,
                                const Correspondences* imported, int rot0, int rot1) {
   options.Check();
-  const auto t0 = std::chrono::steady_clock::now();
+  const Timer timer;
   const PreparedImage p0 = PrepareImage(image0, camera0, rot0, options.max_side);
   const PreparedImage p1 = PrepareImage(image1, camera1, rot1, options.max_side);
   ImagePairResult out;
@@ -64,8 +64,7 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
     out.num_keypoints0 = sift.num_keypoints0;
     out.num_keypoints1 = sift.num_keypoints1;
   }
-  out.match_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.match_ms = timer.ElapsedMs();
   out.geometric = EstimateGeometricPose(out.matches, out.camera0, out.camera1, options.geometric);
   return out;
 }

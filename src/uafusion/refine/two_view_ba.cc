@@ -10,26 +10,11 @@
 namespace uafusion {
 
 std::optional<RobustLoss> RobustLossFromString(const std::string& name) {
-  if (name == "none" || name == "trivial") return RobustLoss::kNone;
-  if (name == "huber") return RobustLoss::kHuber;
-  if (name == "cauchy") return RobustLoss::kCauchy;
-  if (name == "soft_l1") return RobustLoss::kSoftLOne;
-  return std::nullopt;
+  if (name == "trivial") return RobustLoss::kNone;
+  return EnumFromString(kRobustLossNames, name);
 }
 
-std::string ToString(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kNone:
-      return "none";
-    case RobustLoss::kHuber:
-      return "huber";
-    case RobustLoss::kCauchy:
-      return "cauchy";
-    case RobustLoss::kSoftLOne:
-      return "soft_l1";
-  }
-  return "?";
-}
+std::string ToString(RobustLoss loss) { return EnumToString(kRobustLossNames, loss); }
 
 void TwoViewBAOptions::Check() const {
   if (!(loss_scale_px > 0.0)) throw std::invalid_argument("TwoViewBAOptions: loss_scale_px <= 0");

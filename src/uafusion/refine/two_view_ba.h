@@ -9,10 +9,16 @@
 #include "uafusion/features/correspondences.h"
 #include "uafusion/geometry/camera.h"
 #include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/util/enum_strings.h"
 
 namespace uafusion {
 
 enum class RobustLoss { kNone, kHuber, kCauchy, kSoftLOne };
+inline constexpr EnumTable<RobustLoss, 4> kRobustLossNames = {{{RobustLoss::kNone, "none"},
+                                                               {RobustLoss::kHuber, "huber"},
+                                                               {RobustLoss::kCauchy, "cauchy"},
+                                                               {RobustLoss::kSoftLOne, "soft_l1"}}};
+// Also takes "trivial" (Ceres' name for no loss).
 std::optional<RobustLoss> RobustLossFromString(const std::string& name);
 std::string ToString(RobustLoss loss);
 

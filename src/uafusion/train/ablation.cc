@@ -4,10 +4,10 @@
 
 #include <filesystem>
 #include <fstream>
-#include <numeric>
 
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/net/model_io.h"
+#include "uafusion/util/statistics.h"
 
 namespace uafusion {
 
@@ -34,10 +34,6 @@ std::vector<AblationVariant> Table3Variants() {
 
 namespace {
 
-double Mean(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
-}
-
 nlohmann::json ToJson(const AblationResult& r) {
   return {{"name", r.name},
           {"key", r.key},
@@ -61,6 +57,23 @@ AblationResult FromJson(const nlohmann::json& j) {
   r.t_mean_dnn = j.at("t_mean_dnn");
   r.R_mean_dnn = j.at("R_mean_dnn");
   r.pairs = j.at("pairs");
+  return r;
+}
+
+// The variant's row of the table. An empty test cache has means of 0, as this table always had
+// (util's Mean is NaN there); its medians are NaN.
+AblationResult Summarize(const AblationVariant& v, const CacheEvaluation& ev) {
+  auto mean = [](const std::vector<double>& x) { return x.empty() ? 0.0 : Mean(x); };
+  AblationResult r;
+  r.name = v.name;
+  r.key = v.key;
+  r.t_mean = mean(ev.output.err_t);
+  r.t_median = Median(ev.output.err_t);
+  r.R_mean = mean(ev.output.err_R);
+  r.R_median = Median(ev.output.err_R);
+  r.t_mean_dnn = mean(ev.network.err_t);
+  r.R_mean_dnn = mean(ev.network.err_R);
+  r.pairs = static_cast<int>(ev.output.err_t.size());
   return r;
 }
 
@@ -108,16 +121,7 @@ std::optional<std::vector<AblationResult>> RunAblation(
     if (!net) return std::nullopt;
     const auto ev = EvaluateOnCache(*net, test_cache, base.batch_size, error);
     if (!ev) return std::nullopt;
-    AblationResult r;
-    r.name = v.name;
-    r.key = v.key;
-    r.t_mean = Mean(ev->err_t[2]);
-    r.t_median = Median(ev->err_t[2]);
-    r.R_mean = Mean(ev->err_R[2]);
-    r.R_median = Median(ev->err_R[2]);
-    r.t_mean_dnn = Mean(ev->err_t[1]);
-    r.R_mean_dnn = Mean(ev->err_R[1]);
-    r.pairs = static_cast<int>(ev->err_t[2].size());
+    const AblationResult r = Summarize(v, *ev);
     std::ofstream(done) << ToJson(r).dump(2) << "\n";
     out.push_back(r);
   }

@@ -49,27 +49,27 @@ torch::Tensor PoseTensor(const PoseVector& v) {
 
 }  // namespace
 
-PoseBatch MakePoseBatch(const std::vector<CachedPair>& pairs, const NetConfig& c,
+PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const NetConfig& c,
                         const std::vector<uint64_t>* seeds) {
-  const int64_t B = static_cast<int64_t>(pairs.size());
+  const int64_t B = static_cast<int64_t>(inputs.size());
   const int C = c.point_channels();
   std::vector<std::vector<int>> chosen;
   int64_t N = 0;
-  for (size_t i = 0; i < pairs.size(); ++i) {
+  for (size_t i = 0; i < inputs.size(); ++i) {
     std::mt19937_64 rng(seeds ? seeds->at(i) : 0);
-    chosen.push_back(SelectPoints(static_cast<int>(pairs[i].normalized.size()), c.max_points,
+    chosen.push_back(SelectPoints(static_cast<int>(inputs[i]->normalized.size()), c.max_points,
                                   seeds ? &rng : nullptr));
     N = std::max<int64_t>(N, chosen.back().size());
   }
   PoseBatch b;
-  std::vector<torch::Tensor> images, theta_g, log_lambda_g, theta_gt;
+  std::vector<torch::Tensor> images, theta_g, log_lambda_g;
   b.input.points = torch::zeros({B, N, C});
   b.input.mask = torch::zeros({B, N}, torch::kBool);
   b.geometry_ok = torch::zeros({B}, torch::kBool);
   auto points = b.input.points.accessor<float, 3>();
   auto mask = b.input.mask.accessor<bool, 2>();
   for (int64_t i = 0; i < B; ++i) {
-    const CachedPair& p = pairs[i];
+    const NetworkInput& p = *inputs[i];
     images.push_back(torch::cat({ImageTensor(p.net_image0, c), ImageTensor(p.net_image1, c)}, 0));
     for (size_t k = 0; k < chosen[i].size(); ++k) {
       const int m = chosen[i][k];
@@ -83,12 +83,23 @@ PoseBatch MakePoseBatch(const std::vector<CachedPair>& pairs, const NetConfig& c
       ll[j] = p.geometry_ok() && p.lambda_g[j] > 0 ? std::max(kLogZero, std::log(p.lambda_g[j]))
                                                    : kLogZero;
     log_lambda_g.push_back(PoseTensor(ll));
-    theta_gt.push_back(PoseTensor(p.theta_gt));
     b.geometry_ok[i] = p.geometry_ok();
   }
   b.input.images = torch::stack(images);
   b.theta_g = torch::stack(theta_g);
   b.log_lambda_g = torch::stack(log_lambda_g);
+  return b;
+}
+
+PoseBatch MakePoseBatch(const std::vector<CachedPair>& pairs, const NetConfig& c,
+                        const std::vector<uint64_t>* seeds) {
+  std::vector<const NetworkInput*> inputs;
+  std::vector<torch::Tensor> theta_gt;
+  for (const CachedPair& p : pairs) {
+    inputs.push_back(&p);
+    theta_gt.push_back(PoseTensor(p.theta_gt));
+  }
+  PoseBatch b = MakePoseBatch(inputs, c, seeds);
   b.theta_gt = torch::stack(theta_gt);
   return b;
 }

@@ -1,8 +1,8 @@
 #include "uafusion/train/inference.h"
 
-#include <chrono>
-
 #include "uafusion/train/pose_step.h"
+#include "uafusion/train/sigma_calibration_fit.h"
+#include "uafusion/util/timer.h"
 
 namespace uafusion {
 
@@ -13,13 +13,42 @@ PoseVector Row(const torch::Tensor& t) {
   for (int j = 0; j < 5; ++j) v[j] = d[j].item<double>();
   return v;
 }
+// The fusion of the calibrated branches (the same function `uafusion calibrate` fitted the fused
+// scale through), for a calibration that reweights.
+void Refuse(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
+  CalibrationSample s;
+  s.geometry_ok = input.geometry_ok();
+  s.theta_g = input.theta_g;
+  s.lambda_g = input.lambda_g;
+  s.theta_d = e->theta_d;
+  s.lambda_d = e->lambda_d;
+  const CalibratedFusion f = FuseCalibrated(s, c);
+  e->theta_f = f.theta_f;
+  e->lambda_f = f.lambda_f;
+  e->weight_g = f.weight_g;
+}
+
+// Scales the reported inverse variances. Without c.reweight the pose and the weights stay exactly
+// as the network and the fusion gave them.
+void ApplyCalibration(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
+  if (c.reweight)
+    Refuse(c, input, e);
+  else
+    e->lambda_f = ScaleInverseVariances(e->lambda_f, c.fused_scale);
+  e->lambda_g = ScaleInverseVariances(input.lambda_g, c.geometric_scale);
+  e->lambda_d = ScaleInverseVariances(e->lambda_d, c.network_scale);
+  e->calibrated = true;
+  e->calibration_source = c.source;
+  e->calibration_pairs = c.fit_pairs;
+}
+
 }  // namespace
 
-NetworkEstimate EstimateWithNetwork(PoseNet& net, const CachedPair& pair) {
-  const auto t0 = std::chrono::steady_clock::now();
+NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input) {
+  const Timer timer;
   torch::NoGradGuard no_grad;
   net->eval();
-  const PoseBatch b = MakePoseBatch({pair}, net->config(), nullptr);
+  const PoseBatch b = MakePoseBatch({&input}, net->config(), nullptr);
   const PoseStep s = RunPoseStep(net, b);
   NetworkEstimate e;
   e.theta_d = Row(s.net.theta[0]);
@@ -27,7 +56,10 @@ NetworkEstimate EstimateWithNetwork(PoseNet& net, const CachedPair& pair) {
   e.theta_f = Row(s.theta_output[0]);
   e.lambda_f = Row(torch::exp(s.fused.log_lambda[0]));
   e.weight_g = Row(s.fused.weight_g[0]);
-  e.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  e.lambda_g = input.lambda_g;
+  if (net->calibration() && net->config().uncertainty != UncertaintyMode::kNone)
+    ApplyCalibration(*net->calibration(), input, &e);
+  e.ms = timer.ElapsedMs();
   return e;
 }
 

@@ -4,6 +4,19 @@
 
 namespace uafusion {
 
+namespace {
+
+// Eq. 10 on what the model reports; the aleatoric ablation trains the network alone on the
+// Gaussian negative log-likelihood instead.
+torch::Tensor StepLoss(UncertaintyMode mode, const PoseStep& s, const torch::Tensor& theta_gt,
+                       double w) {
+  if (mode == UncertaintyMode::kAleatoric)
+    return GaussianNll(s.net.theta, s.net.log_lambda, theta_gt);
+  return PoseLoss(s.theta_output, theta_gt, w);
+}
+
+}  // namespace
+
 PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_attention) {
   const NetConfig& c = net->config();
   PoseStep s;
@@ -18,21 +31,19 @@ PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_atten
     case UncertaintyMode::kMedian:
       s.fused = FusePose(b.theta_g, b.log_lambda_g, s.net.theta, s.net.log_lambda);
       s.theta_output = s.fused.theta;
-      s.loss = PoseLoss(s.fused.theta, b.theta_gt, w);
       break;
     case UncertaintyMode::kAleatoric:
       // Trained on the network alone; fused with geometry only at inference.
       s.fused =
           FusePose(b.theta_g, b.log_lambda_g, s.net.theta.detach(), s.net.log_lambda.detach());
       s.theta_output = s.fused.theta;
-      s.loss = GaussianNll(s.net.theta, s.net.log_lambda, b.theta_gt);
       break;
     case UncertaintyMode::kNone:
       s.fused = FusedPose{s.net.theta, s.net.log_lambda, torch::zeros_like(s.net.theta)};
       s.theta_output = s.net.theta;
-      s.loss = PoseLoss(s.net.theta, b.theta_gt, w);
       break;
   }
+  if (b.theta_gt.defined()) s.loss = StepLoss(c.uncertainty, s, b.theta_gt, w);
   return s;
 }
 

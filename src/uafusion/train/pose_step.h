@@ -13,7 +13,7 @@ struct PoseStep {
   PoseNetOutput net;           // theta_d, log lambda_d (constant in the median mode)
   FusedPose fused;             // theta_f, log lambda_f (= the network's in the "none" mode)
   torch::Tensor theta_output;  // what the model reports: theta_f, or theta_d without fusion
-  torch::Tensor loss;          // scalar
+  torch::Tensor loss;          // scalar; undefined for a batch without theta_gt (inference)
 };
 
 PoseStep RunPoseStep(PoseNet& net, const PoseBatch& batch, double rotation_weight = 1.0,

@@ -1,7 +1,6 @@
 #include "uafusion/train/trainer.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -9,11 +8,14 @@
 #include <random>
 #include <stdexcept>
 
-#include "uafusion/data/procedural_texture.h"
 #include "uafusion/data/training_cache.h"
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/net/model_io.h"
 #include "uafusion/train/pose_step.h"
+#include "uafusion/util/atomic_file.h"
+#include "uafusion/util/hash.h"
+#include "uafusion/util/statistics.h"
+#include "uafusion/util/timer.h"
 
 namespace uafusion {
 
@@ -50,6 +52,29 @@ nlohmann::json EpochResult::ToJson() const {
           {"best", best}};
 }
 
+EpochResult EpochResult::FromJson(const nlohmann::json& j) {
+  auto num = [](const nlohmann::json& v) { return v.is_null() ? NAN : v.get<double>(); };
+  // Absent: the default (a record written before the field existed).
+  auto optional_num = [&](const char* key, double* v) {
+    if (j.contains(key)) *v = num(j.at(key));
+  };
+  EpochResult r;
+  r.epoch = j.at("epoch").get<int>();
+  r.train_loss = num(j.at("train_loss"));
+  r.val_loss = num(j.at("val_loss"));
+  r.best = j.at("best").get<bool>();
+  optional_num("lr", &r.lr);
+  optional_num("val_err_t_g", &r.val_err_t_g);
+  optional_num("val_err_t_d", &r.val_err_t_d);
+  optional_num("val_err_t_f", &r.val_err_t_f);
+  optional_num("val_err_R_g", &r.val_err_R_g);
+  optional_num("val_err_R_d", &r.val_err_R_d);
+  optional_num("val_err_R_f", &r.val_err_R_f);
+  optional_num("seconds", &r.seconds);
+  optional_num("pairs_per_second", &r.pairs_per_second);
+  return r;
+}
+
 std::optional<std::array<double, 5>> MedianLogLambda(const std::string& path, int max_pairs,
                                                      std::string* error) {
   auto cache = TrainingCacheReader::Open(path, error);
@@ -76,8 +101,15 @@ std::optional<std::array<double, 5>> MedianLogLambda(const std::string& path, in
 
 namespace {
 
-uint64_t EpochSeed(uint64_t seed, int epoch, int batch) {
-  return MixHash(MixHash(seed * 7919ULL + epoch) + 104729ULL * batch);
+// Every draw of an epoch comes from its own stream, a pure function of (seed, epoch, stream), so
+// a resumed run draws what an uninterrupted one does: kShuffleStream orders the epoch's pairs,
+// and SubsetStream(k) draws the point subset of the pair at position k of that order (whichever
+// process and batch it falls to).
+constexpr int kShuffleStream = -1;
+int SubsetStream(int64_t position) { return static_cast<int>(position) + 1; }
+
+uint64_t EpochSeed(uint64_t seed, int epoch, int stream) {
+  return MixHash(MixHash(seed * 7919ULL + epoch) + 104729ULL * stream);
 }
 
 double CosineLr(const TrainOptions& o, int64_t step, int64_t total) {
@@ -98,10 +130,12 @@ std::optional<std::vector<CachedPair>> ReadRows(const TrainingCacheReader& cache
   return out;
 }
 
-PoseErrors ErrorsOf(const torch::Tensor& theta_row, const PoseVector& gt) {
+void Add(const torch::Tensor& theta_row, const PoseVector& gt, MethodErrors* errors) {
   PoseVector v;
   for (int j = 0; j < 5; ++j) v[j] = theta_row[j].item<double>();
-  return ComputePoseErrors(PoseFromTheta(v), PoseFromTheta(gt));
+  const PoseErrors e = ComputePoseErrors(PoseFromTheta(v), PoseFromTheta(gt));
+  errors->err_t.push_back(e.trans_deg);
+  errors->err_R.push_back(e.rot_deg);
 }
 
 // Every pair of a cache through the network, a batch at a time, in eval mode.
@@ -123,22 +157,19 @@ std::optional<CacheEvaluation> Evaluate(PoseNet& net, const TrainingCacheReader&
     loss += s.loss.item<double>() * rows.size();
     for (size_t i = 0; i < rows.size(); ++i) {
       const CachedPair& p = (*pairs)[i];
-      const PoseErrors e[3] = {p.geometry_ok() ? ErrorsOf(b.theta_g[i], p.theta_gt) : PoseErrors{},
-                               ErrorsOf(s.net.theta[i], p.theta_gt),
-                               ErrorsOf(s.theta_output[i], p.theta_gt)};
-      for (int k = 0; k < 3; ++k) {
-        ev.err_t[k].push_back(e[k].trans_deg);
-        ev.err_R[k].push_back(e[k].rot_deg);
+      if (p.geometry_ok()) {
+        Add(b.theta_g[i], p.theta_gt, &ev.geometric);
+      } else {
+        ev.geometric.err_t.push_back(PoseErrors{}.trans_deg);
+        ev.geometric.err_R.push_back(PoseErrors{}.rot_deg);
       }
+      Add(s.net.theta[i], p.theta_gt, &ev.network);
+      Add(s.theta_output[i], p.theta_gt, &ev.output);
       ev.geometry_ok.push_back(p.geometry_ok());
     }
   }
   if (n > 0) ev.loss = loss / n;
   return ev;
-}
-
-double MeanOf(const std::vector<double>& v) {
-  return v.empty() ? NAN : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
 }
 
 }  // namespace
@@ -152,10 +183,40 @@ std::optional<CacheEvaluation> EvaluateOnCache(PoseNet& net, const std::string& 
 
 namespace {
 
+// ------------------------------------------------------------------------ a run's files
+
+struct RunFiles {
+  std::string checkpoint;  // the network, Adam's state and the record, at each epoch's end
+  std::string model;       // the best epoch's network
+  std::string log;         // one JSON line an epoch
+};
+
+RunFiles MakeRunFiles(const std::string& out_dir) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  const fs::path d(out_dir);
+  return {(d / "checkpoint.pt").string(), (d / "model.pt").string(), (d / "log.jsonl").string()};
+}
+
+// Checkpoint keys. The selection loss was written as best_val_loss before, and is read so too.
+constexpr const char* kBestLossKey = "best_selection_loss";
+constexpr const char* kOldBestLossKey = "best_val_loss";
+
+nlohmann::json CheckpointState(const NetConfig& config, int next_epoch, const TrainResult& r) {
+  const double best = r.best_selection_loss;
+  nlohmann::json state = {
+      {"config", ToJson(config)},
+      {"next_epoch", next_epoch},
+      {"best_epoch", r.best_epoch},
+      {kBestLossKey, std::isfinite(best) ? nlohmann::json(best) : nlohmann::json()},
+      {"epochs", nlohmann::json::array()}};
+  for (const EpochResult& e : r.epochs) state["epochs"].push_back(e.ToJson());
+  return state;
+}
+
 bool SaveCheckpoint(PoseNet& net, torch::optim::Adam& adam, const nlohmann::json& state,
                     const std::string& path, std::string* error) {
-  const std::string tmp = path + ".tmp";
-  try {
+  auto write = [&](const std::string& tmp, std::string*) {
     torch::serialize::OutputArchive archive, model, optim;
     net->save(model);
     adam.save(optim);
@@ -163,14 +224,204 @@ bool SaveCheckpoint(PoseNet& net, torch::optim::Adam& adam, const nlohmann::json
     archive.write("optimizer", optim);
     archive.write("state", c10::IValue(state.dump()));
     archive.save_to(tmp);
-  } catch (const std::exception& e) {
-    *error = path + ": cannot write the checkpoint (" + std::string(e.what()).substr(0, 160) + ")";
+    return true;
+  };
+  return WriteFileAtomically(path, "the checkpoint", write, error);
+}
+
+// The network, Adam and the record of the epochs before next_epoch (*start_epoch), from the
+// checkpoint of a run with this network config. Throws on a damaged checkpoint.
+bool LoadCheckpoint(const std::string& path, const NetConfig& config, PoseNet& net,
+                    torch::optim::Adam& adam, TrainResult* result, int* start_epoch,
+                    std::string* error) {
+  torch::serialize::InputArchive archive, model, optim;
+  archive.load_from(path);
+  c10::IValue state_value;
+  archive.read("state", state_value);
+  const nlohmann::json state = nlohmann::json::parse(state_value.toStringRef());
+  if (state.at("config") != ToJson(config)) {
+    *error = path + ": the checkpoint's network config differs from this run's";
     return false;
   }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) *error = path + ": cannot write the checkpoint (" + ec.message() + ")";
-  return !ec;
+  archive.read("model", model);
+  archive.read("optimizer", optim);
+  net->load(model);
+  adam.load(optim);
+  *start_epoch = state.at("next_epoch").get<int>();
+  result->best_epoch = state.at("best_epoch").get<int>();
+  const nlohmann::json& best =
+      state.at(state.contains(kBestLossKey) ? kBestLossKey : kOldBestLossKey);
+  result->best_selection_loss = best.is_null() ? INFINITY : best.get<double>();
+  for (const auto& e : state.at("epochs")) result->epochs.push_back(EpochResult::FromJson(e));
+  return true;
+}
+
+bool Resume(const std::string& path, const NetConfig& config, PoseNet& net,
+            torch::optim::Adam& adam, TrainResult* result, int* start_epoch, std::string* error) {
+  if (!fs::exists(path)) {
+    *error = path + ": no checkpoint to resume from";
+    return false;
+  }
+  try {
+    return LoadCheckpoint(path, config, net, adam, result, start_epoch, error);
+  } catch (const std::exception& e) {
+    *error = path + ": cannot resume (" + std::string(e.what()).substr(0, 200) + ")";
+    return false;
+  }
+}
+
+// The log holds the epochs up to the checkpoint; a killed run's later lines are dropped.
+void KeepLogBefore(const std::string& path, int start_epoch) {
+  std::vector<std::string> keep;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    try {
+      if (nlohmann::json::parse(line).at("epoch").get<int>() < start_epoch) keep.push_back(line);
+    } catch (const std::exception&) {
+    }
+  }
+  std::ofstream out(path, std::ios::trunc);
+  for (const std::string& l : keep) out << l << "\n";
+}
+
+// ------------------------------------------------------------------------------- an epoch
+
+// What the epochs of a run share.
+struct TrainRun {
+  const TrainOptions& o;
+  const ParallelContext& par;
+  const TrainingCacheReader& train;
+  int64_t n_train;  // the first this many cache rows are trained on
+  int64_t batches;  // global batches an epoch
+  PoseNet& net;
+  torch::optim::Adam& adam;
+};
+
+void SetLr(torch::optim::Adam& adam, double lr) {
+  for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+}
+
+// This process's slice [lo, hi) of the global batch [begin, end) of the epoch's order, forward
+// and backward, its loss scaled by the slice's share of the global batch (0 for an empty slice).
+std::optional<double> BackwardOnSlice(const TrainRun& run, int epoch,
+                                      const std::vector<int64_t>& order, int64_t begin, int64_t end,
+                                      std::string* error) {
+  const int64_t n = end - begin;
+  const int64_t lo = begin + n * run.par.rank / run.par.world_size,
+                hi = begin + n * (run.par.rank + 1) / run.par.world_size;
+  if (hi <= lo) return 0.0;
+  const auto pairs =
+      ReadRows(run.train, std::vector<int64_t>(order.begin() + lo, order.begin() + hi), error);
+  if (!pairs) return std::nullopt;
+  std::vector<uint64_t> seeds;
+  for (int64_t k = lo; k < hi; ++k) seeds.push_back(EpochSeed(run.o.seed, epoch, SubsetStream(k)));
+  const PoseBatch batch = MakePoseBatch(*pairs, run.o.net, &seeds);
+  const PoseStep s = RunPoseStep(run.net, batch, run.o.rotation_weight);
+  // The mean over the global batch, whatever its split.
+  const torch::Tensor loss = s.loss * (double(hi - lo) / double(n));
+  loss.backward();
+  return loss.item<double>();
+}
+
+// With several processes, the gradients and the loss summed over them: the global batch's.
+double SumOverProcesses(const TrainRun& run, double local_loss) {
+  if (run.par.world_size <= 1) return local_loss;
+  std::vector<torch::Tensor> grads;
+  for (auto& p : run.net->parameters()) {
+    if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
+    grads.push_back(p.grad());
+  }
+  grads.push_back(torch::tensor({local_loss}, torch::kFloat64));
+  run.par.all_reduce_sum(grads);
+  return grads.back().item<double>();
+}
+
+// One pass over the training pairs in the epoch's order, an optimizer step a global batch: sets
+// er's lr (the last step's) and train_loss.
+bool TrainEpoch(const TrainRun& run, int epoch, const TrainProgress& progress, EpochResult* er,
+                std::string* error) {
+  std::vector<int64_t> order(run.n_train);
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 shuffle_rng(EpochSeed(run.o.seed, epoch, kShuffleStream));
+  std::shuffle(order.begin(), order.end(), shuffle_rng);
+  double loss_sum = 0;
+  for (int64_t b = 0; b < run.batches; ++b) {
+    const int64_t begin = b * run.o.batch_size,
+                  end = std::min<int64_t>(run.n_train, begin + run.o.batch_size);
+    er->lr = CosineLr(run.o, epoch * run.batches + b, run.batches * run.o.epochs);
+    SetLr(run.adam, er->lr);
+    run.adam.zero_grad();
+    const std::optional<double> local_loss = BackwardOnSlice(run, epoch, order, begin, end, error);
+    if (!local_loss) return false;
+    const double loss = SumOverProcesses(run, *local_loss);
+    run.adam.step();
+    loss_sum += loss;
+    if (progress)
+      progress(epoch, static_cast<int>(b + 1), static_cast<int>(run.batches),
+               loss_sum / double(b + 1));
+  }
+  er->train_loss = loss_sum / double(run.batches);
+  return true;
+}
+
+// er's validation loss and mean errors; NaN loss without a validation cache.
+bool Validate(const TrainRun& run, const TrainingCacheReader* val, EpochResult* er,
+              std::string* error) {
+  if (!val) {
+    er->val_loss = NAN;
+    return true;
+  }
+  const auto v = Evaluate(run.net, *val, run.o.batch_size, run.o.rotation_weight, error);
+  if (!v) return false;
+  run.net->train();
+  er->val_loss = v->loss;
+  er->val_err_t_g = Mean(v->geometric.err_t), er->val_err_t_d = Mean(v->network.err_t);
+  er->val_err_t_f = Mean(v->output.err_t);
+  er->val_err_R_g = Mean(v->geometric.err_R), er->val_err_R_d = Mean(v->network.err_R);
+  er->val_err_R_f = Mean(v->output.err_R);
+  return true;
+}
+
+// The epoch's end: the best epoch so far keeps its model (selected by best_selection_loss);
+// rank 0 appends the log line and writes the checkpoint.
+bool RecordEpoch(const TrainRun& run, const RunFiles& files, EpochResult er, TrainResult* result,
+                 std::string* error) {
+  const double selection_loss = std::isfinite(er.val_loss) ? er.val_loss : er.train_loss;
+  er.best = selection_loss < result->best_selection_loss;
+  const bool rank0 = run.par.rank == 0;
+  if (er.best) {
+    result->best_selection_loss = selection_loss;
+    result->best_epoch = er.epoch;
+    if (rank0 && !SaveModel(run.net, files.model, error)) return false;
+  }
+  result->epochs.push_back(er);
+  if (!rank0) return true;
+  std::ofstream(files.log, std::ios::app) << er.ToJson().dump() << "\n";
+  return SaveCheckpoint(run.net, run.adam, CheckpointState(run.o.net, er.epoch + 1, *result),
+                        files.checkpoint, error);
+}
+
+// The training cache (the first n_train of its rows are used) and the validation cache.
+bool OpenCaches(const TrainOptions& o, std::optional<TrainingCacheReader>* train,
+                std::optional<TrainingCacheReader>* val, int64_t* n_train, std::string* error) {
+  *train = TrainingCacheReader::Open(o.train_cache, error);
+  if (!*train) return false;
+  if (!o.val_cache.empty()) {
+    *val = TrainingCacheReader::Open(o.val_cache, error);
+    if (!*val) return false;
+  }
+  const int64_t size = (*train)->size();
+  *n_train = o.max_train_pairs > 0 ? std::min<int64_t>(o.max_train_pairs, size) : size;
+  if (*n_train == 0) {
+    *error = o.train_cache + ": no pairs";
+    return false;
+  }
+  return true;
+}
+
+PoseNet SeededNet(const NetConfig& config, uint64_t seed) {
+  torch::manual_seed(seed);
+  return PoseNet(config);
 }
 
 }  // namespace
@@ -180,179 +431,39 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
   TrainOptions o = o_in;
   o.Check();
   torch::set_num_threads(o.threads);
-  auto train = TrainingCacheReader::Open(o.train_cache, error);
-  if (!train) return std::nullopt;
-  std::optional<TrainingCacheReader> val;
-  if (!o.val_cache.empty()) {
-    val = TrainingCacheReader::Open(o.val_cache, error);
-    if (!val) return std::nullopt;
-  }
-  const int64_t n_train =
-      o.max_train_pairs > 0 ? std::min<int64_t>(o.max_train_pairs, train->size()) : train->size();
-  if (n_train == 0) {
-    *error = o.train_cache + ": no pairs";
-    return std::nullopt;
-  }
+  std::optional<TrainingCacheReader> train, val;
+  int64_t n_train = 0;
+  if (!OpenCaches(o, &train, &val, &n_train, error)) return std::nullopt;
   if (o.net.uncertainty == UncertaintyMode::kMedian) {
     const auto m = MedianLogLambda(o.train_cache, o.max_train_pairs, error);
     if (!m) return std::nullopt;
     o.net.median_log_lambda = *m;
   }
-  std::error_code ec;
-  fs::create_directories(o.out_dir, ec);
-  const std::string ckpt = (fs::path(o.out_dir) / "checkpoint.pt").string();
-  const std::string model_path = (fs::path(o.out_dir) / "model.pt").string();
-  const std::string log_path = (fs::path(o.out_dir) / "log.jsonl").string();
-
-  torch::manual_seed(o.seed);
-  PoseNet net(o.net);
+  const RunFiles files = MakeRunFiles(o.out_dir);
+  PoseNet net = SeededNet(o.net, o.seed);
   torch::optim::Adam adam(net->parameters(),
                           torch::optim::AdamOptions(o.lr).weight_decay(o.weight_decay));
   TrainResult result;
-  result.model_path = model_path;
-  result.best_val_loss = INFINITY;
+  result.model_path = files.model;
+  result.best_selection_loss = INFINITY;
   int start_epoch = 0;
-  if (o.resume) {
-    if (!fs::exists(ckpt)) {
-      *error = ckpt + ": no checkpoint to resume from";
-      return std::nullopt;
-    }
-    try {
-      torch::serialize::InputArchive archive, model, optim;
-      archive.load_from(ckpt);
-      c10::IValue state_value;
-      archive.read("state", state_value);
-      const nlohmann::json state = nlohmann::json::parse(state_value.toStringRef());
-      if (state.at("config") != ToJson(o.net)) {
-        *error = ckpt + ": the checkpoint's network config differs from this run's";
-        return std::nullopt;
-      }
-      archive.read("model", model);
-      archive.read("optimizer", optim);
-      net->load(model);
-      adam.load(optim);
-      start_epoch = state.at("next_epoch").get<int>();
-      result.best_epoch = state.at("best_epoch").get<int>();
-      result.best_val_loss =
-          state.at("best_val_loss").is_null() ? INFINITY : state.at("best_val_loss").get<double>();
-      for (const auto& e : state.at("epochs")) {
-        EpochResult r;
-        r.epoch = e.at("epoch");
-        r.train_loss = e.at("train_loss").is_null() ? NAN : e.at("train_loss").get<double>();
-        r.val_loss = e.at("val_loss").is_null() ? NAN : e.at("val_loss").get<double>();
-        r.best = e.at("best");
-        result.epochs.push_back(r);
-      }
-    } catch (const std::exception& e) {
-      *error = ckpt + ": cannot resume (" + std::string(e.what()).substr(0, 200) + ")";
-      return std::nullopt;
-    }
-  }
-  // The log holds the epochs up to the checkpoint; a killed run's later lines are dropped.
-  {
-    std::vector<std::string> keep;
-    std::ifstream in(log_path);
-    for (std::string line; std::getline(in, line);) {
-      try {
-        if (nlohmann::json::parse(line).at("epoch").get<int>() < start_epoch) keep.push_back(line);
-      } catch (const std::exception&) {
-      }
-    }
-    std::ofstream out(log_path, std::ios::trunc);
-    for (const std::string& l : keep) out << l << "\n";
-  }
-  const int64_t batches = (n_train + o.batch_size - 1) / o.batch_size;
-  const int64_t total_steps = batches * o.epochs;
+  if (o.resume && !Resume(files.checkpoint, o.net, net, adam, &result, &start_epoch, error))
+    return std::nullopt;
+  KeepLogBefore(files.log, start_epoch);
+  const TrainRun run{o,   par, *train, n_train, (n_train + o.batch_size - 1) / o.batch_size,
+                     net, adam};
   net->train();
-  int epochs_this_run = 0;
-  for (int epoch = start_epoch; epoch < o.epochs; ++epoch) {
-    const auto t0 = std::chrono::steady_clock::now();
-    std::vector<int64_t> order(n_train);
-    std::iota(order.begin(), order.end(), 0);
-    std::mt19937_64 shuffle_rng(EpochSeed(o.seed, epoch, -1));
-    std::shuffle(order.begin(), order.end(), shuffle_rng);
-    double loss_sum = 0;
+  for (int epoch = start_epoch, this_run = 0; epoch < o.epochs; ++epoch) {
+    const Timer timer;
     EpochResult er;
     er.epoch = epoch;
-    for (int64_t b = 0; b < batches; ++b) {
-      const int64_t begin = b * o.batch_size,
-                    end = std::min<int64_t>(n_train, begin + o.batch_size);
-      // This process's slice of the global batch.
-      const int64_t n = end - begin;
-      const int64_t lo = begin + n * par.rank / par.world_size,
-                    hi = begin + n * (par.rank + 1) / par.world_size;
-      const double lr = CosineLr(o, epoch * batches + b, total_steps);
-      for (auto& g : adam.param_groups())
-        static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
-      er.lr = lr;
-      adam.zero_grad();
-      double local_loss = 0;
-      if (hi > lo) {
-        const auto pairs =
-            ReadRows(*train, std::vector<int64_t>(order.begin() + lo, order.begin() + hi), error);
-        if (!pairs) return std::nullopt;
-        // The subset draws depend on the pair's place in the epoch, not on which process has it.
-        std::vector<uint64_t> seeds;
-        for (int64_t k = lo; k < hi; ++k) seeds.push_back(EpochSeed(o.seed, epoch, int(k) + 1));
-        const PoseBatch batch = MakePoseBatch(*pairs, o.net, &seeds);
-        const PoseStep s = RunPoseStep(net, batch, o.rotation_weight);
-        // The mean over the global batch, whatever its split.
-        const torch::Tensor loss = s.loss * (double(hi - lo) / double(n));
-        loss.backward();
-        local_loss = loss.item<double>();
-      }
-      if (par.world_size > 1) {
-        std::vector<torch::Tensor> grads;
-        for (auto& p : net->parameters()) {
-          if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
-          grads.push_back(p.grad());
-        }
-        grads.push_back(torch::tensor({local_loss}, torch::kFloat64));
-        par.all_reduce_sum(grads);
-        local_loss = grads.back().item<double>();
-      }
-      adam.step();
-      loss_sum += local_loss;
-      if (progress)
-        progress(epoch, static_cast<int>(b + 1), static_cast<int>(batches),
-                 loss_sum / double(b + 1));
-    }
-    er.train_loss = loss_sum / double(batches);
-    if (val) {
-      const auto v = Evaluate(net, *val, o.batch_size, o.rotation_weight, error);
-      if (!v) return std::nullopt;
-      net->train();
-      er.val_loss = v->loss;
-      er.val_err_t_g = MeanOf(v->err_t[0]), er.val_err_t_d = MeanOf(v->err_t[1]);
-      er.val_err_t_f = MeanOf(v->err_t[2]);
-      er.val_err_R_g = MeanOf(v->err_R[0]), er.val_err_R_d = MeanOf(v->err_R[1]);
-      er.val_err_R_f = MeanOf(v->err_R[2]);
-    } else {
-      er.val_loss = NAN;
-    }
-    er.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!TrainEpoch(run, epoch, progress, &er, error) ||
+        !Validate(run, val ? &*val : nullptr, &er, error))
+      return std::nullopt;
+    er.seconds = timer.ElapsedSeconds();
     er.pairs_per_second = n_train / er.seconds;
-    const double score = std::isfinite(er.val_loss) ? er.val_loss : er.train_loss;
-    er.best = score < result.best_val_loss;
-    if (er.best) {
-      result.best_val_loss = score;
-      result.best_epoch = epoch;
-      if (par.rank == 0 && !SaveModel(net, model_path, error)) return std::nullopt;
-    }
-    result.epochs.push_back(er);
-    if (par.rank == 0) {
-      std::ofstream(log_path, std::ios::app) << er.ToJson().dump() << "\n";
-      nlohmann::json state = {{"config", ToJson(o.net)},
-                              {"next_epoch", epoch + 1},
-                              {"best_epoch", result.best_epoch},
-                              {"best_val_loss", std::isfinite(result.best_val_loss)
-                                                    ? nlohmann::json(result.best_val_loss)
-                                                    : nlohmann::json()},
-                              {"epochs", nlohmann::json::array()}};
-      for (const EpochResult& e : result.epochs) state["epochs"].push_back(e.ToJson());
-      if (!SaveCheckpoint(net, adam, state, ckpt, error)) return std::nullopt;
-    }
-    if (o.stop_after_epochs > 0 && ++epochs_this_run >= o.stop_after_epochs) break;
+    if (!RecordEpoch(run, files, er, &result, error)) return std::nullopt;
+    if (o.stop_after_epochs > 0 && ++this_run >= o.stop_after_epochs) break;
   }
   return result;
 }

@@ -46,13 +46,17 @@ struct EpochResult {
   double seconds = 0.0;
   double pairs_per_second = 0.0;
   bool best = false;
-  nlohmann::json ToJson() const;
+  nlohmann::json ToJson() const;  // non-finite numbers as null
+  // The inverse of ToJson (null: NaN). Throws nlohmann::json::exception without epoch,
+  // train_loss, val_loss or best; the other fields keep their defaults when absent.
+  static EpochResult FromJson(const nlohmann::json& j);
 };
 
 struct TrainResult {
   std::vector<EpochResult> epochs;  // this run's and, after --resume, the earlier ones
   int best_epoch = -1;
-  double best_val_loss = 0.0;
+  double best_selection_loss = 0.0;  // what picks the best epoch: its validation loss, or its
+                                     // training loss when there is no validation cache
   std::string model_path;
 };
 
@@ -71,10 +75,17 @@ using TrainProgress = std::function<void(int, int, int, double)>;
 std::optional<TrainResult> Train(const TrainOptions& options, const TrainProgress& progress,
                                  std::string* error, const ParallelContext& parallel = {});
 
-// Errors of a model on every pair of a cache: geometry (180 where it failed), the network alone,
-// and the model's output (fused, or the network without fusion), in degrees.
+// The errors of one estimate on every pair of a cache, in degrees.
+struct MethodErrors {
+  std::vector<double> err_t;  // translation direction
+  std::vector<double> err_R;  // rotation
+};
+
+// Errors of a model on every pair of a cache, in cache order.
 struct CacheEvaluation {
-  std::vector<double> err_t[3], err_R[3];  // [0] geometric, [1] network, [2] output
+  MethodErrors geometric;  // the geometric pose (180 where geometry failed)
+  MethodErrors network;    // the network alone
+  MethodErrors output;     // the model's output: fused, or the network's for a model without fusion
   std::vector<bool> geometry_ok;
   double loss = NAN;  // mean training loss of the output over the cache
 };

@@ -1,0 +1,28 @@
+// The homography side of the two-view configuration: how much of a match set one homography
+// explains (COLMAP's H inlier ratio, which flags a planar scene or a pure rotation), and the
+// physical decompositions of that homography (a plane has two poses that fit equally up to noise,
+// the "planar twin").
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "uafusion/features/correspondences.h"
+#include "uafusion/geometry/camera.h"
+#include "uafusion/geometry/pose_parameterization.h"
+
+namespace uafusion {
+
+// The share of the masked matches that one homography (OpenCV RANSAC, 500 iterations, confidence
+// 0.99) fits within threshold_px of transfer error, with that homography in pixels in *H_px.
+// 0 (and *H_px untouched) with fewer than 4 masked matches or no fit.
+double HomographyInlierRatio(const Correspondences& matches, const std::vector<bool>& mask,
+                             double threshold_px, Eigen::Matrix3d* H_px);
+
+// The decompositions of a pixel homography from image 0 to image 1 into cam1_from_cam0 poses with
+// unit t (cv::decomposeHomographyMat on K1^-1 H K0), in OpenCV's order; those whose translation
+// vanishes (a pure rotation has no direction) are left out.
+std::vector<RelativePose> HomographyDecompositions(const Eigen::Matrix3d& H_px,
+                                                   const Camera& camera0, const Camera& camera1);
+
+}  // namespace uafusion

@@ -1,0 +1,22 @@
+// What the network and the fusion found on one pair (train/inference.h computes it). A plain
+// struct in the core layers so that io/result_json.h can write it without LibTorch.
+#pragma once
+
+#include <string>
+
+#include "uafusion/geometry/pose_parameterization.h"
+
+namespace uafusion {
+
+struct NetworkEstimate {
+  PoseVector theta_d, lambda_d;  // the network alone
+  PoseVector theta_f, lambda_f;  // fused with geometry (theta_d when the model does not fuse)
+  PoseVector weight_g;           // geometry's share of each fused parameter, in [0, 1]
+  PoseVector lambda_g = PoseVector::Zero();  // the geometric inverse variances the fusion used
+  bool calibrated = false;  // the model's sigma calibration scaled lambda_g, lambda_d, lambda_f
+  std::string calibration_source;  // when calibrated: the pairs `uafusion calibrate` fitted on
+  int calibration_pairs = 0;       // ... and how many
+  double ms = 0.0;                 // network and fusion time
+};
+
+}  // namespace uafusion

@@ -1,0 +1,151 @@
+#include "uafusion/train/sigma_calibration_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+
+#include "uafusion/fusion/bayes_fusion.h"
+#include "uafusion/util/statistics.h"
+
+namespace uafusion {
+
+void CalibrationOptions::Check() const {
+  if (!(fit_share > 0.0 && fit_share < 1.0))
+    throw std::invalid_argument("CalibrationOptions: fit_share must be in (0, 1)");
+  if (min_fit_samples < 1) throw std::invalid_argument("CalibrationOptions: min_fit_samples < 1");
+}
+
+namespace {
+
+torch::Tensor Row(const PoseVector& v) {
+  return torch::tensor({v[0], v[1], v[2], v[3], v[4]}, torch::kFloat64).view({1, 5});
+}
+
+PoseVector FromRow(const torch::Tensor& t) {
+  PoseVector v;
+  for (int j = 0; j < 5; ++j) v[j] = t[0][j].item<double>();
+  return v;
+}
+
+const std::vector<std::string> kBranches = {"geometric", "dnn", "fused"};
+
+}  // namespace
+
+CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c) {
+  const PoseVector ones = PoseVector::Ones();
+  const PoseVector& scale_g = c.reweight ? c.geometric_scale : ones;
+  const PoseVector& scale_d = c.reweight ? c.network_scale : ones;
+  const PoseVector lambda_g =
+      s.geometry_ok ? ScaleInverseVariances(s.lambda_g, scale_g) : PoseVector::Zero();
+  const PoseVector lambda_d = ScaleInverseVariances(s.lambda_d, scale_d);
+  const FusedPose f = FusePose(Row(s.theta_g), LogInverseVariance(Row(lambda_g)), Row(s.theta_d),
+                               LogInverseVariance(Row(lambda_d)));
+  CalibratedFusion out;
+  out.theta_f = FromRow(f.theta);
+  out.lambda_f = ScaleInverseVariances(FromRow(torch::exp(f.log_lambda)), c.fused_scale);
+  out.weight_g = FromRow(f.weight_g);
+  return out;
+}
+
+std::vector<double> ZScores(const std::vector<CalibrationSample>& samples,
+                            const std::string& branch, int p, const SigmaCalibration& c) {
+  std::vector<double> z;
+  for (const CalibrationSample& s : samples) {
+    PoseVector theta, lambda;
+    if (branch == "geometric") {
+      if (!s.geometry_ok) continue;
+      theta = s.theta_g;
+      lambda = ScaleInverseVariances(s.lambda_g, c.geometric_scale);
+    } else if (branch == "dnn") {
+      theta = s.theta_d;
+      lambda = ScaleInverseVariances(s.lambda_d, c.network_scale);
+    } else if (branch == "fused") {
+      const CalibratedFusion f = FuseCalibrated(s, c);
+      theta = f.theta_f;
+      lambda = f.lambda_f;
+    } else {
+      throw std::invalid_argument("ZScores: unknown branch '" + branch + "'");
+    }
+    if (!(lambda[p] > 0.0) || !std::isfinite(lambda[p])) continue;
+    z.push_back(ThetaDifference(s.theta_gt, theta)[p] * std::sqrt(lambda[p]));
+  }
+  return z;
+}
+
+namespace {
+
+// The seeded split: the first round(fit_share * n) of a shuffle are fitted on.
+void Split(const std::vector<CalibrationSample>& all, const CalibrationOptions& o,
+           std::vector<CalibrationSample>* fit, std::vector<CalibrationSample>* held_out) {
+  std::vector<size_t> order(all.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(o.seed);
+  std::shuffle(order.begin(), order.end(), rng);
+  const size_t n_fit = static_cast<size_t>(std::lround(o.fit_share * all.size()));
+  for (size_t k = 0; k < order.size(); ++k) (k < n_fit ? fit : held_out)->push_back(all[order[k]]);
+}
+
+// The scale of one branch per parameter; false with *error when a parameter has too few samples.
+bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& branch,
+               const SigmaCalibration& c, int min_samples, PoseVector* scale, std::string* error) {
+  for (int p = 0; p < kNumPoseParams; ++p) {
+    const std::vector<double> z = ZScores(fit, branch, p, c);
+    if (static_cast<int>(z.size()) < min_samples) {
+      *error = "calibrate: " + std::to_string(z.size()) + " " + branch + " samples of " +
+               kPoseParamNames[p] + " in the fitting split, need " + std::to_string(min_samples) +
+               " (give more labelled pairs)";
+      return false;
+    }
+    (*scale)[p] = FitSigmaScale(z);
+  }
+  return true;
+}
+
+// Coverage on the held-out split under c, per branch and parameter.
+nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c) {
+  nlohmann::json out;
+  for (const std::string& branch : kBranches)
+    for (int p = 0; p < kNumPoseParams; ++p) {
+      const std::vector<double> z = ZScores(held_out, branch, p, c);
+      std::vector<double> z2;
+      for (double v : z) z2.push_back(v * v);
+      out[branch][kPoseParamNames[p]] = {{"samples", z.size()},
+                                         {"within_1_sigma", ShareWithin(z, 1.0)},
+                                         {"within_2_sigma", ShareWithin(z, 2.0)},
+                                         {"median_z2", Median(z2)}};
+    }
+  return out;
+}
+
+}  // namespace
+
+std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<CalibrationSample>& samples,
+                                                    const CalibrationOptions& options,
+                                                    const std::string& source, std::string* error) {
+  options.Check();
+  std::vector<CalibrationSample> fit, held_out;
+  Split(samples, options, &fit, &held_out);
+  SigmaCalibration c;
+  c.reweight = options.reweight;
+  c.source = source;
+  c.fit_pairs = static_cast<int>(fit.size());
+  const int need = options.min_fit_samples;
+  if (!FitBranch(fit, "geometric", c, need, &c.geometric_scale, error) ||
+      !FitBranch(fit, "dnn", c, need, &c.network_scale, error) ||
+      !FitBranch(fit, "fused", c, need, &c.fused_scale, error))
+    return std::nullopt;
+  SigmaCalibration identity;
+  identity.reweight = c.reweight;
+  const nlohmann::json before = Coverage(held_out, identity);
+  c.report = {{"held_out_pairs", held_out.size()},
+              {"before", before},
+              {"after", Coverage(held_out, c)},
+              {"fit_share", options.fit_share},
+              {"seed", options.seed}};
+  c.Check();
+  return c;
+}
+
+}  // namespace uafusion

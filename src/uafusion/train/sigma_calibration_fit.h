@@ -1,0 +1,57 @@
+// `uafusion calibrate`: fits per-parameter scales of sigma (eval/sigma_calibration.h) on a user's
+// labelled pairs, so that a new camera or domain gets honest sigma without retraining.
+//
+// The geometric and network scales are fitted on each branch's own z-scores; the branches are
+// then fused with the scaled inverse variances (Bayes' rule wants honest inputs) and the fused
+// scale is fitted on what remains. Each fit matches the median z^2 to a Gaussian's, so gross
+// failures (a wrong pose with a small sigma) do not decide it. Coverage before and after is
+// reported on pairs that were not fitted on.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uafusion/eval/sigma_calibration.h"
+#include "uafusion/geometry/pose_parameterization.h"
+
+namespace uafusion {
+
+// One labelled pair: the truth, and both branches as the model gave them (uncalibrated).
+struct CalibrationSample {
+  PoseVector theta_gt = PoseVector::Zero();
+  bool geometry_ok = false;  // geometry gave a pose (else theta_g, lambda_g are unused)
+  PoseVector theta_g = PoseVector::Zero(), lambda_g = PoseVector::Zero();
+  PoseVector theta_d = PoseVector::Zero(), lambda_d = PoseVector::Zero();
+};
+
+struct CalibrationOptions {
+  double fit_share = 0.5;   // share of the pairs fitted on; the rest is held out for the report
+  uint64_t seed = 0;        // which pairs are held out (a seeded shuffle)
+  int min_fit_samples = 8;  // per branch and parameter in the fitting split; fewer is an error
+  bool reweight = false;    // let the branch scales change the fusion weights (SigmaCalibration)
+
+  void Check() const;
+};
+
+// The fusion under a calibration: with c.reweight, lambda_g and lambda_d scaled, then fused per
+// parameter by FusePose (circular for the angles); without, fused as they are. Then lambda_f
+// scaled by the fused scale.
+struct CalibratedFusion {
+  PoseVector theta_f, lambda_f, weight_g;
+};
+CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c);
+
+// z-scores of one branch ("geometric", "dnn" or "fused") for parameter p over the samples, under
+// the calibration c (identity scales: the raw sigma). Geometry counts only where it gave a pose.
+std::vector<double> ZScores(const std::vector<CalibrationSample>& samples,
+                            const std::string& branch, int p, const SigmaCalibration& c);
+
+// nullopt with *error when the fitting split has too few samples. The result's report holds, per
+// branch and parameter, the share within 1 and 2 sigma and the median z^2 on the held-out split,
+// before and after.
+std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<CalibrationSample>& samples,
+                                                    const CalibrationOptions& options,
+                                                    const std::string& source, std::string* error);
+
+}  // namespace uafusion

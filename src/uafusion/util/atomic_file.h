@@ -1,0 +1,22 @@
+// Files that are whole or absent: written under a temporary sibling name, then renamed over the
+// final one (rename is atomic within a file system), so a killed writer never leaves a partial
+// file under the final name.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace uafusion {
+
+// The temporary name WriteFileAtomically writes `path` under.
+std::string TemporaryPathFor(const std::string& path);
+
+// write(tmp, error) writes the whole content to tmp; it returns false with *error or throws a
+// std::exception. Then tmp is renamed to path. On any failure the temporary is removed and
+// *error reads "PATH: cannot write WHAT (reason)". Returns success.
+bool WriteFileAtomically(
+    const std::string& path, const std::string& what,
+    const std::function<bool(const std::string& tmp, std::string* error)>& write,
+    std::string* error);
+
+}  // namespace uafusion

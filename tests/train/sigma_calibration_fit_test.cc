@@ -1,0 +1,105 @@
+#include "uafusion/train/sigma_calibration_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace uafusion {
+namespace {
+
+// Pairs whose errors are Gaussian with sigma_g and sigma_d per parameter, while the branches
+// report sigma_g / shrink_g and sigma_d / shrink_d; geometry fails on every tenth.
+std::vector<CalibrationSample> Samples(int n, double shrink_g, double shrink_d, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.3, 2.8);
+  const PoseVector sigma_g = (PoseVector() << 0.02, 0.03, 0.002, 0.003, 0.001).finished();
+  const PoseVector sigma_d = (PoseVector() << 0.3, 0.4, 0.05, 0.05, 0.04).finished();
+  std::vector<CalibrationSample> out;
+  for (int i = 0; i < n; ++i) {
+    CalibrationSample s;
+    s.theta_gt << u(rng), u(rng) - 1.5, 0.1 * g(rng), 0.1 * g(rng), 0.1 * g(rng);
+    s.geometry_ok = i % 10 != 0;
+    for (int p = 0; p < 5; ++p) {
+      s.theta_g[p] = s.theta_gt[p] + sigma_g[p] * g(rng);
+      s.theta_d[p] = s.theta_gt[p] + sigma_d[p] * g(rng);
+      s.lambda_g[p] = std::pow(shrink_g / sigma_g[p], 2);
+      s.lambda_d[p] = std::pow(shrink_d / sigma_d[p], 2);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(SigmaCalibrationFit, RecoversASigmaShrunkThreeTimes) {
+  const auto samples = Samples(2000, 3.0, 1.0, 5);
+  std::string error;
+  const auto c = FitSigmaCalibration(samples, CalibrationOptions{}, "synthetic", &error);
+  ASSERT_TRUE(c.has_value()) << error;
+  CalibrationOptions reweight;
+  reweight.reweight = true;
+  const auto r = FitSigmaCalibration(samples, reweight, "synthetic", &error);
+  ASSERT_TRUE(r.has_value()) << error;
+  for (int p = 0; p < 5; ++p) {
+    EXPECT_NEAR(c->geometric_scale[p], 3.0, 0.3) << kPoseParamNames[p];  // within 10%
+    EXPECT_NEAR(c->network_scale[p], 1.0, 0.1) << kPoseParamNames[p];
+    // The weights stay: geometry dominates the fusion where it succeeds (sigma 3x too small there),
+    // and the network passes through with an honest sigma on the tenth where it fails, so the
+    // median lands between the two.
+    EXPECT_GT(c->fused_scale[p], 2.2) << kPoseParamNames[p];
+    EXPECT_LT(c->fused_scale[p], 3.0) << kPoseParamNames[p];
+    EXPECT_EQ(r->geometric_scale[p], c->geometric_scale[p]);
+    EXPECT_NEAR(r->fused_scale[p], 1.0, 0.1) << kPoseParamNames[p];  // honest inputs fuse honestly
+  }
+  EXPECT_FALSE(c->reweight);
+  EXPECT_TRUE(r->reweight);
+  EXPECT_EQ(c->fit_pairs, 1000);
+  EXPECT_EQ(c->source, "synthetic");
+  // Held out: over-confident before (a third of sigma: ~26% within 1 sigma), honest after.
+  const auto& before = c->report["before"]["geometric"]["alpha"];
+  const auto& after = c->report["after"]["geometric"]["alpha"];
+  EXPECT_LT(before["within_1_sigma"].get<double>(), 0.35);
+  EXPECT_NEAR(after["within_1_sigma"].get<double>(), 0.683, 0.05);
+  EXPECT_NEAR(after["within_2_sigma"].get<double>(), 0.954, 0.03);
+  EXPECT_NEAR(c->report["after"]["fused"]["beta"]["within_1_sigma"].get<double>(), 0.683, 0.05);
+}
+
+TEST(SigmaCalibrationFit, FusionOfCalibratedBranchesFollowsBayes) {
+  CalibrationSample s;
+  s.geometry_ok = true;
+  s.theta_g << 1.0, 0.5, 0.1, 0.0, 0.0;
+  s.theta_d << 1.2, 0.5, 0.1, 0.0, 0.0;
+  s.lambda_g = PoseVector::Constant(100.0);
+  s.lambda_d = PoseVector::Constant(100.0);
+  SigmaCalibration c;
+  c.reweight = true;
+  c.geometric_scale = PoseVector::Constant(3.0);  // lambda_g -> 100 / 9
+  const CalibratedFusion f = FuseCalibrated(s, c);
+  EXPECT_NEAR(f.weight_g[0], (100.0 / 9) / (100.0 / 9 + 100.0), 1e-9);
+  EXPECT_NEAR(f.theta_f[0], f.weight_g[0] * 1.0 + (1 - f.weight_g[0]) * 1.2, 1e-9);
+  EXPECT_NEAR(f.lambda_f[0], 100.0 / 9 + 100.0, 1e-6);
+  s.geometry_ok = false;  // failed geometry: the network passes through
+  const CalibratedFusion d = FuseCalibrated(s, c);
+  EXPECT_NEAR(d.theta_f[0], 1.2, 1e-9);
+  EXPECT_LT(d.weight_g[0], 1e-30);
+  // Without reweighting the scales leave the weights alone and only the fused scale applies.
+  s.geometry_ok = true;
+  c.reweight = false;
+  c.fused_scale = PoseVector::Constant(2.0);
+  const CalibratedFusion n = FuseCalibrated(s, c);
+  EXPECT_NEAR(n.weight_g[0], 0.5, 1e-12);
+  EXPECT_NEAR(n.lambda_f[0], 200.0 / 4, 1e-9);
+}
+
+TEST(SigmaCalibrationFit, TooFewPairsIsAnErrorNotAFit) {
+  std::string error;
+  EXPECT_FALSE(
+      FitSigmaCalibration(Samples(10, 1.0, 1.0, 1), CalibrationOptions{}, "x", &error).has_value());
+  EXPECT_NE(error.find("give more labelled pairs"), std::string::npos) << error;
+  CalibrationOptions bad;
+  bad.fit_share = 1.0;
+  EXPECT_THROW(FitSigmaCalibration(Samples(100, 1, 1, 1), bad, "x", &error), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uafusion
