@@ -295,6 +295,10 @@ constexpr double kZBinWidth = 0.5;  // in sigma
 std::vector<int> ZHistogram(const std::vector<double>& z) {
   std::vector<int> counts(kZBins + 2, 0);
   for (double v : z) {
+    if (std::isnan(v)) {  // no bin holds it: counted with the overflow, never cast to an int
+      counts[kZBins + 1]++;
+      continue;
+    }
     const double b = std::floor((v + kZBins * kZBinWidth / 2) / kZBinWidth);
     counts[b < 0 ? 0 : b >= kZBins ? kZBins + 1 : static_cast<int>(b) + 1]++;
   }

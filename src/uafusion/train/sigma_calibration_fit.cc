@@ -49,9 +49,9 @@ CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibrati
   return out;
 }
 
-std::vector<double> ZScores(const std::vector<CalibrationSample>& samples,
-                            const std::string& branch, int p, const SigmaCalibration& c) {
-  std::vector<double> z;
+ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
+                         const SigmaCalibration& c) {
+  ParameterZScores z;
   for (const CalibrationSample& s : samples) {
     PoseVector theta, lambda;
     if (branch == "geometric") {
@@ -68,8 +68,9 @@ std::vector<double> ZScores(const std::vector<CalibrationSample>& samples,
     } else {
       throw std::invalid_argument("ZScores: unknown branch '" + branch + "'");
     }
-    if (!(lambda[p] > 0.0) || !std::isfinite(lambda[p])) continue;
-    z.push_back(ThetaDifference(s.theta_gt, theta)[p] * std::sqrt(lambda[p]));
+    const PoseVector e = ThetaDifference(s.theta_gt, theta);
+    for (int p = 0; p < kNumPoseParams; ++p)
+      if (lambda[p] > 0.0 && std::isfinite(lambda[p])) z[p].push_back(e[p] * std::sqrt(lambda[p]));
   }
   return z;
 }
@@ -90,8 +91,9 @@ void Split(const std::vector<CalibrationSample>& all, const CalibrationOptions& 
 // The scale of one branch per parameter; false with *error when a parameter has too few samples.
 bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& branch,
                const SigmaCalibration& c, int min_samples, PoseVector* scale, std::string* error) {
+  const ParameterZScores all = ZScores(fit, branch, c);
   for (int p = 0; p < kNumPoseParams; ++p) {
-    const std::vector<double> z = ZScores(fit, branch, p, c);
+    const std::vector<double>& z = all[p];
     if (static_cast<int>(z.size()) < min_samples) {
       *error = "calibrate: " + std::to_string(z.size()) + " " + branch + " samples of " +
                kPoseParamNames[p] + " in the fitting split, need " + std::to_string(min_samples) +
@@ -106,9 +108,10 @@ bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& bra
 // Coverage on the held-out split under c, per branch and parameter.
 nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c) {
   nlohmann::json out;
-  for (const std::string& branch : kBranches)
+  for (const std::string& branch : kBranches) {
+    const ParameterZScores all = ZScores(held_out, branch, c);
     for (int p = 0; p < kNumPoseParams; ++p) {
-      const std::vector<double> z = ZScores(held_out, branch, p, c);
+      const std::vector<double>& z = all[p];
       std::vector<double> z2;
       for (double v : z) z2.push_back(v * v);
       out[branch][kPoseParamNames[p]] = {{"samples", z.size()},
@@ -116,6 +119,7 @@ nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const Si
                                          {"within_2_sigma", ShareWithin(z, 2.0)},
                                          {"median_z2", Median(z2)}};
     }
+  }
   return out;
 }
 

@@ -8,6 +8,7 @@
 // reported on pairs that were not fitted on.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,10 +43,12 @@ struct CalibratedFusion {
 };
 CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c);
 
-// z-scores of one branch ("geometric", "dnn" or "fused") for parameter p over the samples, under
-// the calibration c (identity scales: the raw sigma). Geometry counts only where it gave a pose.
-std::vector<double> ZScores(const std::vector<CalibrationSample>& samples,
-                            const std::string& branch, int p, const SigmaCalibration& c);
+// z-scores of one branch ("geometric", "dnn" or "fused") under the calibration c (identity
+// scales: the raw sigma), one list per parameter; each sample's estimate is formed once.
+// Geometry counts only where it gave a pose, and a parameter only where its lambda is positive.
+using ParameterZScores = std::array<std::vector<double>, kNumPoseParams>;
+ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
+                         const SigmaCalibration& c);
 
 // nullopt with *error when the fitting split has too few samples. The result's report holds, per
 // branch and parameter, the share within 1 and 2 sigma and the median z^2 on the held-out split,
