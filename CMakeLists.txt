@@ -61,6 +61,8 @@ add_executable(uafusion
   src/cli/eval_command.cc
   src/cli/synth_command.cc
   src/cli/prepare_command.cc
+  src/cli/gencorr_command.cc
+  src/cli/cache_build_flags.cc
   src/cli/progress_bar.cc
   src/cli/pipeline_flags.cc
   src/cli/network_flags.cc
@@ -75,11 +77,11 @@ target_link_libraries(uafusion PRIVATE uafusion::core CLI11::CLI11 fmt::fmt)
 #   net, fusion -> train (which also links the core's data and eval)
 if(UAFUSION_WITH_TORCH)
   find_package(Gloo REQUIRED)  # libgloo-dev: the headers ProcessGroupGloo.hpp includes
-  uafusion_add_layer(net DEPS eval PUBLIC_LIBS ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
-  uafusion_add_layer(fusion PUBLIC_LIBS ${TORCH_LIBRARIES})
+  uafusion_add_layer(net DEPS eval fusion PUBLIC_LIBS ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
+  uafusion_add_layer(fusion DEPS geometry PUBLIC_LIBS ${TORCH_LIBRARIES})
   uafusion_add_layer(train DEPS net fusion data PRIVATE_LIBS gloo fmt::fmt)
   target_compile_definitions(uafusion_train PRIVATE USE_C10D_GLOO)
-  uafusion_add_group(torch net fusion train)
+  uafusion_add_group(torch fusion net train)
   target_compile_definitions(uafusion_torch INTERFACE UAFUSION_WITH_TORCH=1)
   target_sources(uafusion PRIVATE src/cli/train_command.cc src/cli/calibrate_command.cc)
   target_link_libraries(uafusion PRIVATE uafusion::torch)

@@ -29,6 +29,7 @@ set(UAFUSION_TESTS
   io/scannet_banet_test
   data/scene_renderer_test
   data/training_cache_test
+  data/correspondence_generator_test
   cli/cli_test
 )
 foreach(t ${UAFUSION_TESTS})
@@ -51,7 +52,7 @@ target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion
 
 # The network, fusion and training tests, when LibTorch is there.
 if(UAFUSION_WITH_TORCH)
-  foreach(t net/pose_net_test fusion/bayes_fusion_test train/trainer_test train/distributed_test
+  foreach(t net/pose_net_test fusion/bayes_fusion_test fusion/fusion_gate_test train/trainer_test train/distributed_test
             train/attention_study_test train/sigma_calibration_fit_test)
     get_filename_component(name ${t} NAME)
     add_executable(${name} ${t}.cc)

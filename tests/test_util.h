@@ -1,10 +1,26 @@
 // Helpers shared by the tests: seeded synthetic problems and their BA optimum.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
 #include "uafusion/data/synthetic_two_view.h"
 #include "uafusion/refine/two_view_ba.h"
 
 namespace uafusion::testing {
+
+// An empty folder for one test: ctest runs each test in its own process, in parallel, so the
+// process id keeps them apart.
+inline std::filesystem::path FreshTestDir(const std::string& suite, const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path d =
+      fs::temp_directory_path() / ("uafusion_" + suite + "_" + std::to_string(getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
 
 // A problem with only inliers and the BA optimum on them, started from the truth.
 struct SolvedProblem {

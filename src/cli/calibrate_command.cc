@@ -29,6 +29,7 @@ namespace {
 struct CalibrateArgs {
   std::string pairs, dataset, model, out;
   CalibrationOptions calibration;
+  GateFlags gate;
   int max_pairs = 0;
   bool quiet = false;
   ImagePairOptions options;
@@ -87,7 +88,8 @@ int Run(CalibrateArgs& a) {
   const std::vector<PairRecord> pairs =
       ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "calibrate");
   const std::string source = a.pairs.empty() ? a.dataset : a.pairs;
-  PoseNet net = LoadNetworkOrThrow(a.model);
+  PoseNet net = LoadNetworkOrThrow(a.model, a.gate);
+  a.calibration.gate = net->config().gate;  // the fused scale is fitted on the gated fusion
   if (net->config().uncertainty == UncertaintyMode::kNone)
     throw CommandError("calibrate: this model predicts no uncertainty (uncertainty=none)");
   if (net->calibration())
@@ -137,6 +139,7 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                 "Let the geometric and network scales change the fusion weights too (default: "
                 "only the reported sigma change; reweight only on data like your own)");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
+  AddGateFlags(sub, &args->gate);
   AddPipelineFlags(sub, &args->options, &args->flags);
   sub->callback([args, exit_code] { *exit_code = Run(*args); });
 }

@@ -15,6 +15,7 @@ void AddGeometricCommand(CLI::App& app, int* exit_code);
 void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddSynthCommand(CLI::App& app, int* exit_code);
 void AddPrepareCommand(CLI::App& app, int* exit_code);
+void AddGencorrCommand(CLI::App& app, int* exit_code);
 void AddPoseCommand(CLI::App& app, int* exit_code);
 void AddAnalyzeCommand(CLI::App& app, int* exit_code);
 #ifdef UAFUSION_WITH_TORCH

@@ -39,6 +39,7 @@ struct EvalArgs {
   bool quiet = false;
   ImagePairOptions options;
   PipelineFlags flags;
+  GateFlags gate;
 };
 
 #ifdef UAFUSION_WITH_TORCH
@@ -238,7 +239,7 @@ EvalSetup Setup(EvalArgs& a) {
 #ifdef UAFUSION_WITH_TORCH
   if (std::any_of(s.methods.begin(), s.methods.end(),
                   [](const Evaluator* m) { return m->needs_network; }))
-    s.net = LoadNetworkOrThrow(a.model);
+    s.net = LoadNetworkOrThrow(a.model, a.gate);
   if (s.net && (*s.net)->calibration())
     std::cerr << "eval: the model's sigma is calibrated (uafusion calibrate on "
               << (*s.net)->calibration()->fit_pairs << " pairs of "
@@ -421,6 +422,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--report-md", args->report_md, "Write the per-subset table as Markdown");
   sub->add_option("--report-csv", args->report_csv, "Write the per-subset table as CSV");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
+  AddGateFlags(sub, &args->gate);
   AddPipelineFlags(sub, &args->options, &args->flags);
   sub->callback([args, exit_code] { *exit_code = Run(*args); });
 }

@@ -23,12 +23,27 @@ std::string DefaultModelPath() {
   return "models/uafusion_default.pt";
 }
 
+void AddGateFlags(CLI::App* sub, GateFlags* flags) {
+  sub->add_option("--gate", flags->mode,
+                  "Consistency gate of the fusion: none (the paper's plain Bayes), pair or "
+                  "parameter (reject a network that disagrees with geometry beyond their joint "
+                  "sigma); default: the model's")
+      ->check(CLI::IsMember({"none", "pair", "parameter"}));
+  sub->add_option("--gate-probability", flags->probability,
+                  "Chi-square probability of the gate's threshold (default: the model's)")
+      ->check(CLI::Range(0.5, 0.999999999));
+}
+
 #ifdef UAFUSION_WITH_TORCH
 
-PoseNet LoadNetworkOrThrow(const std::string& path) {
+PoseNet LoadNetworkOrThrow(const std::string& path, const GateFlags& flags) {
   std::string err;
   auto net = LoadModel(path.empty() ? DefaultModelPath() : path, &err);
   if (!net) throw CommandError(err);
+  FusionGateOptions gate = (*net)->config().gate;
+  if (!flags.mode.empty()) gate.mode = *EnumFromString(kFusionGateNames, flags.mode);
+  if (flags.probability > 0.0) gate.probability = flags.probability;
+  (*net)->set_gate(gate);
   return *net;
 }
 

@@ -2,6 +2,7 @@
 // model is, and loading it with a one-line error. Its estimate's JSON is io/result_json.h's.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <string>
 
 #ifdef UAFUSION_WITH_TORCH
@@ -11,12 +12,20 @@
 
 namespace uafusion::cli {
 
+// --gate and --gate-probability: override the model's consistency gate (fusion/fusion_gate.h).
+struct GateFlags {
+  std::string mode;          // none, pair or parameter; empty: the model's
+  double probability = 0.0;  // in (0, 1); 0: the model's
+};
+void AddGateFlags(CLI::App* sub, GateFlags* flags);
+
 // $UAFUSION_MODEL, else models/uafusion_default.pt beside or above the executable's folder.
 std::string DefaultModelPath();
 
 #ifdef UAFUSION_WITH_TORCH
 // Throws CommandError with the loader's message. An empty path means DefaultModelPath().
-PoseNet LoadNetworkOrThrow(const std::string& path);
+// The gate flags, when given, replace the model's gate.
+PoseNet LoadNetworkOrThrow(const std::string& path, const GateFlags& gate = {});
 #endif
 
 }  // namespace uafusion::cli

@@ -24,6 +24,7 @@ struct PoseArgs {
   bool json = false, geometric_only = false;
   ImagePairOptions options;
   PipelineFlags flags;
+  GateFlags gate;
 };
 
 // Both prepared images side by side with the final inlier matches (the paper's Fig. 7).
@@ -81,7 +82,7 @@ std::string ChooseNetwork(const PoseArgs& a, std::optional<PoseNet>* net) {
   const std::string path = a.model.empty() ? DefaultModelPath() : a.model;
   if (a.model.empty() && !std::filesystem::exists(path))
     return "no model at " + path + " (give --model): geometric pose only";
-  *net = LoadNetworkOrThrow(path);
+  *net = LoadNetworkOrThrow(path, a.gate);
   return "";
 }
 
@@ -111,6 +112,11 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
   const GeometricPoseResult& g = r.geometric;
   if (!g.ok())
     std::cout << "note: geometry failed (" << g.message << "); the network's pose is used\n";
+  if (e.network_rejected())
+    std::cout << fmt::format(
+        "note: the network disagrees with geometry beyond their joint sigma (chi2 {:.1f} > "
+        "{:.1f}, gate {}): geometry's pose and sigma are kept where it was rejected\n",
+        e.gate == "pair" ? e.gate_chi2.sum() : e.gate_chi2.maxCoeff(), e.gate_threshold, e.gate);
   const RelativePose f = PoseFromTheta(e.theta_f);
   std::cout << "fused cam1_from_cam0 (x1 = R x0 + t, t unit):\n";
   for (int i = 0; i < 3; ++i)
@@ -172,6 +178,7 @@ void AddPoseCommand(CLI::App& app, int* exit_code) {
   AddImagePairArgs(sub, &args->input);
   sub->add_option("--model", args->model, "Model file (default: " + DefaultModelPath() + ")");
   sub->add_flag("--geometric-only", args->geometric_only, "Skip the network");
+  AddGateFlags(sub, &args->gate);
   sub->add_option("--draw", args->draw, "Write the pair with its inlier matches (PNG)");
   sub->add_flag("--json", args->json, "Print JSON");
   AddPipelineFlags(sub, &args->options, &args->flags);

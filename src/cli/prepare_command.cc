@@ -5,11 +5,10 @@
 
 #include <filesystem>
 #include <iostream>
-#include <mutex>
 
+#include "cache_build_flags.h"
 #include "commands.h"
 #include "pipeline_flags.h"
-#include "progress_bar.h"
 #include "resource_usage.h"
 #include "uafusion/data/prepare_cache.h"
 #include "uafusion/io/dataset_readers.h"
@@ -27,17 +26,6 @@ struct PrepareArgs {
   PipelineFlags flags;
 };
 
-void ParseShard(const std::string& s, PrepareOptions* o) {
-  if (s.empty()) return;
-  int k = -1, n = -1;
-  char slash = 0, extra = 0;
-  if (std::sscanf(s.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || n < 1 ||
-      k < 0 || k >= n)
-    throw CommandError("--shard must be K/N with 0 <= K < N, e.g. 0/4 (got '" + s + "')");
-  o->shard = k;
-  o->num_shards = n;
-}
-
 int Merge(const PrepareArgs& a) {
   if (a.inputs.empty()) throw CommandError("--merge needs the shard caches to merge");
   if (std::filesystem::exists(a.out))
@@ -53,7 +41,7 @@ int Run(PrepareArgs& a) {
   if (a.merge) return Merge(a);
   if (!a.inputs.empty()) throw CommandError("positional caches are for --merge only");
   ResolvePipelineFlags(a.flags, &a.options.pipeline);
-  ParseShard(a.shard, &a.options);
+  ParseShardFlag(a.shard, &a.options);
   if (a.pairs.empty() == a.dataset.empty())
     throw CommandError("give exactly one of --pairs and --dataset");
   try {
@@ -71,15 +59,8 @@ int Run(PrepareArgs& a) {
       throw CommandError(fmt::format("{}:{}: prepare needs K0, K1 and T_0to1 on every line",
                                      a.options.source, p.line));
   if (a.max_pairs > 0 && static_cast<int>(pairs->size()) > a.max_pairs) pairs->resize(a.max_pairs);
-  ProgressBar bar(0, "prepare", !a.quiet);
-  std::mutex mu;
-  const auto report = PrepareCache(
-      *pairs, a.out, a.options,
-      [&](int done, int total, const std::string& status) {
-        std::lock_guard<std::mutex> lock(mu);
-        bar.Set(done, total, status);
-      },
-      &err);
+  CacheProgressBar bar("prepare", !a.quiet);
+  const auto report = PrepareCache(*pairs, a.out, a.options, bar.Callback(), &err);
   bar.Finish();
   if (!report) throw CommandError(err);
   std::cout << fmt::format(
@@ -108,13 +89,7 @@ void AddPrepareCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--dataset", args->dataset, "A dataset spec, as for eval --dataset");
   sub->add_option("--out", args->out, "The cache (.h5); OUT.parts/ holds finished pairs")
       ->required();
-  sub->add_option("--width", args->options.width, "Network image width")->capture_default_str();
-  sub->add_option("--height", args->options.height, "Network image height")->capture_default_str();
-  sub->add_option("--threads", args->options.num_threads, "Pairs solved in parallel")
-      ->capture_default_str();
-  sub->add_option("--shard", args->shard, "K/N: only the pairs with index % N == K");
-  sub->add_option("--deflate", args->options.deflate, "HDF5 deflate level, 0 to 9")
-      ->capture_default_str();
+  AddCacheBuildFlags(sub, &args->options, &args->shard);
   sub->add_option("--max-pairs", args->max_pairs, "Use at most this many pairs (0: all)");
   sub->add_flag("--merge", args->merge, "Merge the positional caches into --out");
   sub->add_option("inputs", args->inputs, "Caches to merge (with --merge)");

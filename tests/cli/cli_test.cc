@@ -322,6 +322,21 @@ TEST(Cli, PrepareSurvivesAKillAndShardsMerge) {
                      "give the same --width/--height");
 }
 
+TEST(Cli, GencorrWritesAResumableCacheOfGeneratedSamples) {
+  const fs::path cache = Tmp("gencorr") / "c.h5";
+  const std::string base = "gencorr --out '" + cache.string() + "' --count 5 --seed 2 --quiet";
+  const std::string args = base + " --width 32 --height 24";
+  const CliRun r = Cli(args);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("0 done before, 5 made now"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the cache holds 5 pairs"), std::string::npos) << r.out;
+  const CliRun again = Cli(args);
+  ASSERT_EQ(again.rc, 0) << again.err;
+  EXPECT_NE(again.out.find("5 done before, 0 made now"), std::string::npos) << again.out;
+  ExpectOneLineError(Cli(args + " --shard 1/1"), "--shard must be K/N");
+  ExpectOneLineError(Cli(base + " --width 64 --height 24"), "give the same --width/--height");
+}
+
 TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   const fs::path d = Rendered();
   const std::string img0 = "'" + (d / "images/pair00000_0.png").string() + "'";
@@ -436,6 +451,28 @@ TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
   const double trans_deg = std::acos(std::clamp(std::abs(dot), 0.0, 1.0)) * 180 / M_PI;
   EXPECT_LT(rot_deg, 1.0);
   EXPECT_LT(trans_deg, 5.0);
+  // The consistency gate is reported; the shipped model's is the per-pair chi-square(5) at 0.99.
+  EXPECT_EQ(j["gate"]["mode"], "pair");
+  EXPECT_NEAR(j["gate"]["threshold"].get<double>(), 15.0863, 1e-3);
+  ASSERT_EQ(j["gate"]["rejected"].size(), 5u);
+  ASSERT_EQ(j["gate"]["chi2"].size(), 5u);
+  const std::string pair = "'" + (d / "images/pair00000_0.png").string() + "' '" +
+                           (d / "images/pair00000_1.png").string() + "' " + kK + " --model '" +
+                           UAFUSION_SHIPPED_MODEL + "' --json";
+  const CliRun plain = Cli("pose " + pair + " --gate none");
+  ASSERT_EQ(plain.rc, 0) << plain.err;
+  const nlohmann::json p = nlohmann::json::parse(plain.out);
+  EXPECT_EQ(p["gate"]["mode"], "none");
+  for (const auto& r : p["gate"]["rejected"]) EXPECT_FALSE(r.get<bool>());
+  // Where the gate rejected nothing, the gated pose is the plain one.
+  bool any_rejected = false;
+  for (const auto& r : j["gate"]["rejected"]) any_rejected |= r.get<bool>();
+  if (!any_rejected) {
+    EXPECT_EQ(p["theta_f"], j["theta_f"]);
+  }
+  const CliRun bad = Cli("pose " + pair + " --gate sometimes");
+  EXPECT_NE(bad.rc, 0);
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
   // The text form: the three solutions side by side, the fused inverse variances and covariance.
   const CliRun text = Cli("pose '" + (d / "images/pair00000_0.png").string() + "' '" +
                           (d / "images/pair00000_1.png").string() + "' " + kK + " --model '" +

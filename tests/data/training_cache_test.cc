@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "render_util.h"
+#include "test_util.h"
 #include "uafusion/data/prepare_cache.h"
 #include "uafusion/io/hdf5_file.h"
 
@@ -15,13 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("uafusion_cache_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path Dir(const std::string& name) { return testing::FreshTestDir("cache_test", name); }
 
 CachedPair MakePair(int64_t index, int n_matches) {
   CachedPair p;

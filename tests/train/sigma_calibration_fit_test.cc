@@ -74,21 +74,29 @@ TEST(SigmaCalibrationFit, FusionOfCalibratedBranchesFollowsBayes) {
   SigmaCalibration c;
   c.reweight = true;
   c.geometric_scale = PoseVector::Constant(3.0);  // lambda_g -> 100 / 9
-  const CalibratedFusion f = FuseCalibrated(s, c);
+  const CalibratedFusion f = FuseCalibrated(s, c, FusionGateOptions{});
   EXPECT_NEAR(f.weight_g[0], (100.0 / 9) / (100.0 / 9 + 100.0), 1e-9);
   EXPECT_NEAR(f.theta_f[0], f.weight_g[0] * 1.0 + (1 - f.weight_g[0]) * 1.2, 1e-9);
   EXPECT_NEAR(f.lambda_f[0], 100.0 / 9 + 100.0, 1e-6);
   s.geometry_ok = false;  // failed geometry: the network passes through
-  const CalibratedFusion d = FuseCalibrated(s, c);
+  const CalibratedFusion d = FuseCalibrated(s, c, FusionGateOptions{});
   EXPECT_NEAR(d.theta_f[0], 1.2, 1e-9);
   EXPECT_LT(d.weight_g[0], 1e-30);
   // Without reweighting the scales leave the weights alone and only the fused scale applies.
   s.geometry_ok = true;
   c.reweight = false;
   c.fused_scale = PoseVector::Constant(2.0);
-  const CalibratedFusion n = FuseCalibrated(s, c);
+  const CalibratedFusion n = FuseCalibrated(s, c, FusionGateOptions{});
   EXPECT_NEAR(n.weight_g[0], 0.5, 1e-12);
   EXPECT_NEAR(n.lambda_f[0], 200.0 / 4, 1e-9);
+  // The model's gate applies: a network 0.9 rad off in yaw (chi2 40 > 15.1) is rejected.
+  s.theta_d[2] = 1.0;
+  const CalibratedFusion gated = FuseCalibrated(s, c, FusionGateOptions{});
+  EXPECT_TRUE(gated.gate_rejected[2]);
+  EXPECT_EQ(gated.theta_f[2], s.theta_g[2]);
+  FusionGateOptions none;
+  none.mode = FusionGate::kNone;
+  EXPECT_FALSE(FuseCalibrated(s, c, none).gate_rejected[2]);
 }
 
 TEST(SigmaCalibrationFit, TooFewPairsIsAnErrorNotAFit) {

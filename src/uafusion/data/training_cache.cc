@@ -103,6 +103,30 @@ ReportRow MakeReportRow(const GeometricPoseResult& solved) {
   return row;
 }
 
+void SetCachedSolution(const GeometricPoseResult& g, const Correspondences& matches,
+                       const Camera& camera0, const Camera& camera1, CachedPair* p) {
+  SetNetworkGeometry(g, matches, camera0, camera1, p);
+  p->camera0 = camera0;
+  p->camera1 = camera1;
+  p->covariance_g = g.ok() ? g.uncertainty.covariance : PoseMatrix::Zero();
+  p->px.clear();
+  p->score.clear();
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const Eigen::Vector2d a = matches.x0[i], b = matches.x1[i];
+    p->px.emplace_back(a.x(), a.y(), b.x(), b.y());
+    p->score.push_back(i < matches.score.size() ? static_cast<float>(matches.score[i]) : 1.0f);
+  }
+  p->report = MakeReportRow(g);
+}
+
+void SetCachedGroundTruth(const RelativePose& unit, const Eigen::Vector3d& t_metric,
+                          CachedPair* p) {
+  p->theta_gt = ThetaFromPose(unit);
+  p->cam1_from_cam0 = Eigen::Matrix4d::Identity();
+  p->cam1_from_cam0.topLeftCorner<3, 3>() = unit.R;
+  p->cam1_from_cam0.topRightCorner<3, 1>() = t_metric;
+}
+
 namespace {
 
 constexpr const char* kFormat = "uafusion-training-cache";

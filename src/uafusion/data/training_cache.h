@@ -85,6 +85,17 @@ struct CachedPair : NetworkInput {
   ReportRow report{};               // MakeReportRow of the solver's result
 };
 
+// The solver's part of a row, the same whatever the pairs come from (images, or generated
+// correspondences): SetNetworkGeometry, camera0/camera1, covariance_g (0 where geometry failed),
+// px, score (1 where the matches carry none) and report. matches are in pixels of the images
+// whose intrinsics are camera0/camera1, as EstimateGeometricPose saw them.
+void SetCachedSolution(const GeometricPoseResult& solved, const Correspondences& matches,
+                       const Camera& camera0, const Camera& camera1, CachedPair* pair);
+
+// The ground truth of a row: theta_gt = ThetaFromPose(unit), T_0to1 = [unit.R | t_metric].
+void SetCachedGroundTruth(const RelativePose& unit, const Eigen::Vector3d& t_metric,
+                          CachedPair* pair);
+
 class TrainingCacheWriter {
  public:
   // nullopt with *error when the file cannot be created. deflate: 0 (none) to 9.

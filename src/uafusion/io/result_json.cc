@@ -140,6 +140,12 @@ nlohmann::json NetworkRecordToJson(const ImagePairResult& solved, const NetworkE
   j["R"] = Rows(fused.R);
   j["t"] = Translation(fused);
   j["covariance_f"] = FusedCovariance(e.lambda_f);
+  // The consistency gate: where the network was rejected, theta_f and lambda_f are geometry's.
+  j["gate"] = {{"mode", e.gate},
+               {"threshold", e.gate_threshold},
+               {"nis", JsonNumber(e.gate_chi2.sum())},
+               {"chi2", PoseVectorToJson(e.gate_chi2)},
+               {"rejected", e.gate_rejected}};
   // lambda_g, lambda_d and lambda_f above are the calibrated ones when a calibration is in use.
   j["sigma_calibration"] = e.calibrated ? nlohmann::json{{"source", e.calibration_source},
                                                          {"fit_pairs", e.calibration_pairs}}

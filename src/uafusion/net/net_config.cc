@@ -36,6 +36,7 @@ void NetConfig::Check() const {
        "the network needs an image or a point "
        "branch");
   for (double s : image_std) need(s > 0, "image_std > 0");
+  need(gate.probability > 0.0 && gate.probability < 1.0, "gate_probability in (0, 1)");
 }
 
 nlohmann::json ToJson(const NetConfig& c) {
@@ -55,7 +56,9 @@ nlohmann::json ToJson(const NetConfig& c) {
           {"translation", ToString(c.translation)},
           {"median_log_lambda", c.median_log_lambda},
           {"image_mean", c.image_mean},
-          {"image_std", c.image_std}};
+          {"image_std", c.image_std},
+          {"gate", ToString(c.gate.mode)},
+          {"gate_probability", c.gate.probability}};
 }
 
 NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
@@ -97,6 +100,10 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
         c.image_mean = value.get<std::array<double, 3>>();
       else if (key == "image_std")
         c.image_std = value.get<std::array<double, 3>>();
+      else if (key == "gate")
+        c.gate.mode = EnumFrom(key, value.get<std::string>(), kFusionGateNames);
+      else if (key == "gate_probability")
+        c.gate.probability = value.get<double>();
       else
         throw std::invalid_argument("unknown network config field '" + key + "'");
     } catch (const nlohmann::json::exception& e) {

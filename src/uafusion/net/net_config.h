@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "uafusion/fusion/fusion_gate_options.h"
 #include "uafusion/util/enum_strings.h"
 
 namespace uafusion {
@@ -67,6 +68,7 @@ struct NetConfig {
   std::array<double, 5> median_log_lambda{};  // kMedian: log of the training set's median lambda_g
   std::array<double, 3> image_mean{0.45, 0.45, 0.45};  // RGB in [0, 1], subtracted
   std::array<double, 3> image_std{0.25, 0.25, 0.25};   // and divided by
+  FusionGateOptions gate;  // inference: reject a network inconsistent with geometry (fusion_gate.h)
 
   int point_channels() const { return inlier_input ? 5 : 4; }
   void Check() const;  // throws std::invalid_argument

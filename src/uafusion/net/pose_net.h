@@ -35,6 +35,11 @@ class PoseNetImpl : public torch::nn::Module {
   // The sigma scales `uafusion calibrate` fitted for this model, if any (saved in the model file).
   const std::optional<SigmaCalibration>& calibration() const { return calibration_; }
   void set_calibration(std::optional<SigmaCalibration> c) { calibration_ = std::move(c); }
+  // The inference-time consistency gate (eval --gate, pose --gate override the model's).
+  void set_gate(const FusionGateOptions& gate) {
+    gate.Check();
+    config_.gate = gate;
+  }
 
  private:
   NetConfig config_;

@@ -2,6 +2,7 @@
 // struct in the core layers so that io/result_json.h can write it without LibTorch.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "uafusion/geometry/pose_parameterization.h"
@@ -16,7 +17,16 @@ struct NetworkEstimate {
   bool calibrated = false;  // the model's sigma calibration scaled lambda_g, lambda_d, lambda_f
   std::string calibration_source;  // when calibrated: the pairs `uafusion calibrate` fitted on
   int calibration_pairs = 0;       // ... and how many
-  double ms = 0.0;                 // network and fusion time
+  std::string gate = "none";        // the fusion's consistency gate (fusion/fusion_gate.h)
+  double gate_threshold = 0.0;      // the chi-square quantile it compared with
+  PoseVector gate_chi2 = PoseVector::Zero();  // innovation chi2 of theta_d against theta_g
+  std::array<bool, kNumPoseParams> gate_rejected{};  // the gate rejected the network there
+  bool network_rejected() const {  // for at least one parameter
+    for (bool r : gate_rejected)
+      if (r) return true;
+    return false;
+  }
+  double ms = 0.0;  // network and fusion time
 };
 
 }  // namespace uafusion

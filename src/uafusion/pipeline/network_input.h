@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "uafusion/features/correspondences.h"
 #include "uafusion/geometry/camera.h"
 #include "uafusion/geometry/pose_parameterization.h"
 #include "uafusion/pipeline/geometric_pose.h"
@@ -33,8 +34,26 @@ struct NetworkInput {
 // turns), whose intrinsics are camera0/camera1. The network images get the same turns but are
 // resized to network_size from the images as read, not from the solver's max_side copies.
 // Where geometry failed, theta_g and lambda_g stay 0: the network takes over there.
+// It is SetNetworkImages, then SetNetworkGeometry(solved.geometric, solved.matches,
+// solved.camera0, solved.camera1).
 NetworkInput MakeNetworkInput(const ImagePairResult& solved, const cv::Mat& image0,
                               const cv::Mat& image1, const Camera& camera0, const Camera& camera1,
                               int rot0, int rot1, const cv::Size& network_size);
+
+// The intrinsics of an image_size image's camera once the image is resized to network_size
+// (each axis scaled on its own, pixel centres kept).
+Camera NetworkCamera(const Camera& camera, const cv::Size& image_size,
+                     const cv::Size& network_size);
+
+// The network's images of *in and their intrinsics alone, as MakeNetworkInput makes them.
+void SetNetworkImages(const cv::Mat& image0, const cv::Mat& image1, const Camera& camera0,
+                      const Camera& camera1, int rot0, int rot1, const cv::Size& network_size,
+                      NetworkInput* in);
+
+// The solver's part of *in alone (status, theta_g, lambda_g, normalized, inlier), replaced: for
+// inputs that have no images to solve from (generated correspondences). matches are in
+// pixels of the images whose intrinsics are camera0/camera1, as EstimateGeometricPose saw them.
+void SetNetworkGeometry(const GeometricPoseResult& solved, const Correspondences& matches,
+                        const Camera& camera0, const Camera& camera1, NetworkInput* in);
 
 }  // namespace uafusion

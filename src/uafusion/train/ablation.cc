@@ -29,6 +29,11 @@ std::vector<AblationVariant> Table3Variants() {
       {"w/o ResNet", "no_resnet", [](NetConfig& c) { c.use_resnet = false; }},
       {"w/o GNN", "no_gnn", [](NetConfig& c) { c.point_encoder = PointEncoder::kNone; }},
       {"PointNet", "pointnet", [](NetConfig& c) { c.point_encoder = PointEncoder::kPointNet; }},
+      // Beyond the paper: the consistency gate (fusion/fusion_gate.h), ours is "pair".
+      {"Plain Bayes fusion (no gate)", "no_gate",
+       [](NetConfig& c) { c.gate.mode = FusionGate::kNone; }, true},
+      {"Per-parameter gate", "parameter_gate",
+       [](NetConfig& c) { c.gate.mode = FusionGate::kParameter; }, true},
   };
 }
 
@@ -77,6 +82,31 @@ AblationResult Summarize(const AblationVariant& v, const CacheEvaluation& ev) {
   return r;
 }
 
+// The variant's trained model: trained (or resumed) in OUT/<key>, or, for an inference-only
+// variant, ours' model (trained first when it is not there) with the variant's config.
+std::optional<PoseNet> VariantModel(const TrainOptions& base, const AblationVariant& v,
+                                    const TrainProgress& progress, std::string* error) {
+  TrainOptions o = base;
+  o.out_dir = (fs::path(base.out_dir) / (v.inference_only ? "ours" : v.key)).string();
+  if (!v.inference_only) v.edit(o.net);
+  o.resume = fs::exists(fs::path(o.out_dir) / "checkpoint.pt");
+  const fs::path model = fs::path(o.out_dir) / "model.pt";
+  std::string path = model.string();
+  if (!v.inference_only || !fs::exists(model)) {
+    const auto trained = Train(o, progress, error);
+    if (!trained) return std::nullopt;
+    path = trained->model_path;
+  }
+  auto net = LoadModel(path, error);
+  if (!net) return std::nullopt;
+  if (v.inference_only) {
+    NetConfig c = (*net)->config();
+    v.edit(c);
+    (*net)->set_gate(c.gate);  // the only inference-time part of the config
+  }
+  return net;
+}
+
 }  // namespace
 
 std::optional<std::vector<AblationResult>> RunAblation(
@@ -104,21 +134,16 @@ std::optional<std::vector<AblationResult>> RunAblation(
         // A damaged result: train and evaluate again.
       }
     }
-    TrainOptions o = base;
-    o.out_dir = dir.string();
-    v.edit(o.net);
-    o.resume = fs::exists(dir / "checkpoint.pt");
-    const auto trained = Train(
-        o,
+    auto net = VariantModel(
+        base, v,
         [&](int epoch, int batch, int batches, double loss) {
           if (progress)
             progress(static_cast<int>(k), static_cast<int>(variants.size()), epoch, batch, batches,
                      loss);
         },
         error);
-    if (!trained) return std::nullopt;
-    auto net = LoadModel(trained->model_path, error);
     if (!net) return std::nullopt;
+    fs::create_directories(dir);
     const auto ev = EvaluateOnCache(*net, test_cache, base.batch_size, error);
     if (!ev) return std::nullopt;
     const AblationResult r = Summarize(v, *ev);

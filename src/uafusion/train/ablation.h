@@ -16,6 +16,9 @@ struct AblationVariant {
   std::string name;                      // e.g. "w/o Attention"
   std::string key;                       // folder name, e.g. "no_attention"
   std::function<void(NetConfig&)> edit;  // from the base config
+  // Set for a variant that changes only inference (the fusion's gate): it evaluates the model
+  // of "ours" with edit applied to its config, instead of training an identical model again.
+  bool inference_only = false;
 };
 std::vector<AblationVariant> Table3Variants();
 

@@ -15,24 +15,28 @@ PoseVector Row(const torch::Tensor& t) {
 }
 // The fusion of the calibrated branches (the same function `uafusion calibrate` fitted the fused
 // scale through), for a calibration that reweights.
-void Refuse(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
+void Refuse(const SigmaCalibration& c, const FusionGateOptions& gate, const NetworkInput& input,
+            NetworkEstimate* e) {
   CalibrationSample s;
   s.geometry_ok = input.geometry_ok();
   s.theta_g = input.theta_g;
   s.lambda_g = input.lambda_g;
   s.theta_d = e->theta_d;
   s.lambda_d = e->lambda_d;
-  const CalibratedFusion f = FuseCalibrated(s, c);
+  const CalibratedFusion f = FuseCalibrated(s, c, gate);
   e->theta_f = f.theta_f;
   e->lambda_f = f.lambda_f;
   e->weight_g = f.weight_g;
+  e->gate_chi2 = f.gate_chi2;
+  e->gate_rejected = f.gate_rejected;
 }
 
 // Scales the reported inverse variances. Without c.reweight the pose and the weights stay exactly
 // as the network and the fusion gave them.
-void ApplyCalibration(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
+void ApplyCalibration(const SigmaCalibration& c, const FusionGateOptions& gate,
+                      const NetworkInput& input, NetworkEstimate* e) {
   if (c.reweight)
-    Refuse(c, input, e);
+    Refuse(c, gate, input, e);
   else
     e->lambda_f = ScaleInverseVariances(e->lambda_f, c.fused_scale);
   e->lambda_g = ScaleInverseVariances(input.lambda_g, c.geometric_scale);
@@ -57,8 +61,15 @@ NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input) {
   e.lambda_f = Row(torch::exp(s.fused.log_lambda[0]));
   e.weight_g = Row(s.fused.weight_g[0]);
   e.lambda_g = input.lambda_g;
-  if (net->calibration() && net->config().uncertainty != UncertaintyMode::kNone)
-    ApplyCalibration(*net->calibration(), input, &e);
+  const NetConfig& c = net->config();
+  if (c.uncertainty != UncertaintyMode::kNone) {
+    e.gate = ToString(c.gate.mode);
+    e.gate_threshold = c.gate.mode == FusionGate::kNone ? 0.0 : c.gate.Threshold();
+    e.gate_chi2 = Row(s.gate_chi2[0]);
+    for (int p = 0; p < kNumPoseParams; ++p) e.gate_rejected[p] = s.gate_rejected[0][p].item<bool>();
+  }
+  if (net->calibration() && c.uncertainty != UncertaintyMode::kNone)
+    ApplyCalibration(*net->calibration(), c.gate, input, &e);
   e.ms = timer.ElapsedMs();
   return e;
 }

@@ -15,6 +15,18 @@ torch::Tensor StepLoss(UncertaintyMode mode, const PoseStep& s, const torch::Ten
   return PoseLoss(s.theta_output, theta_gt, w);
 }
 
+// The fusion of the network with geometry: the plain one while training, gated at inference.
+void Fuse(PoseNet& net, const PoseBatch& b, const torch::Tensor& theta_d,
+          const torch::Tensor& log_lambda_d, PoseStep* s) {
+  FusionGateOptions gate = net->config().gate;
+  if (net->is_training()) gate.mode = FusionGate::kNone;
+  GatedFusion g = FuseWithGate(b.theta_g, b.log_lambda_g, theta_d, log_lambda_d, gate);
+  s->fused = g.fused;
+  s->gate_chi2 = g.chi2;
+  s->gate_rejected = g.rejected;
+  s->theta_output = s->fused.theta;
+}
+
 }  // namespace
 
 PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_attention) {
@@ -29,14 +41,11 @@ PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_atten
   switch (c.uncertainty) {
     case UncertaintyMode::kFused:
     case UncertaintyMode::kMedian:
-      s.fused = FusePose(b.theta_g, b.log_lambda_g, s.net.theta, s.net.log_lambda);
-      s.theta_output = s.fused.theta;
+      Fuse(net, b, s.net.theta, s.net.log_lambda, &s);
       break;
     case UncertaintyMode::kAleatoric:
       // Trained on the network alone; fused with geometry only at inference.
-      s.fused =
-          FusePose(b.theta_g, b.log_lambda_g, s.net.theta.detach(), s.net.log_lambda.detach());
-      s.theta_output = s.fused.theta;
+      Fuse(net, b, s.net.theta.detach(), s.net.log_lambda.detach(), &s);
       break;
     case UncertaintyMode::kNone:
       s.fused = FusedPose{s.net.theta, s.net.log_lambda, torch::zeros_like(s.net.theta)};

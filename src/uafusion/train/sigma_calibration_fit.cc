@@ -6,7 +6,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "uafusion/fusion/bayes_fusion.h"
+#include "uafusion/fusion/fusion_gate.h"
 #include "uafusion/util/statistics.h"
 
 namespace uafusion {
@@ -33,24 +33,27 @@ const std::vector<std::string> kBranches = {"geometric", "dnn", "fused"};
 
 }  // namespace
 
-CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c) {
+CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c,
+                                const FusionGateOptions& gate) {
   const PoseVector ones = PoseVector::Ones();
   const PoseVector& scale_g = c.reweight ? c.geometric_scale : ones;
   const PoseVector& scale_d = c.reweight ? c.network_scale : ones;
   const PoseVector lambda_g =
       s.geometry_ok ? ScaleInverseVariances(s.lambda_g, scale_g) : PoseVector::Zero();
   const PoseVector lambda_d = ScaleInverseVariances(s.lambda_d, scale_d);
-  const FusedPose f = FusePose(Row(s.theta_g), LogInverseVariance(Row(lambda_g)), Row(s.theta_d),
-                               LogInverseVariance(Row(lambda_d)));
+  const GatedFusion g = FuseWithGate(Row(s.theta_g), LogInverseVariance(Row(lambda_g)),
+                                     Row(s.theta_d), LogInverseVariance(Row(lambda_d)), gate);
   CalibratedFusion out;
-  out.theta_f = FromRow(f.theta);
-  out.lambda_f = ScaleInverseVariances(FromRow(torch::exp(f.log_lambda)), c.fused_scale);
-  out.weight_g = FromRow(f.weight_g);
+  out.theta_f = FromRow(g.fused.theta);
+  out.lambda_f = ScaleInverseVariances(FromRow(torch::exp(g.fused.log_lambda)), c.fused_scale);
+  out.weight_g = FromRow(g.fused.weight_g);
+  out.gate_chi2 = FromRow(g.chi2);
+  for (int p = 0; p < kNumPoseParams; ++p) out.gate_rejected[p] = g.rejected[0][p].item<bool>();
   return out;
 }
 
 ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
-                         const SigmaCalibration& c) {
+                         const SigmaCalibration& c, const FusionGateOptions& gate) {
   ParameterZScores z;
   for (const CalibrationSample& s : samples) {
     PoseVector theta, lambda;
@@ -62,7 +65,7 @@ ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const st
       theta = s.theta_d;
       lambda = ScaleInverseVariances(s.lambda_d, c.network_scale);
     } else if (branch == "fused") {
-      const CalibratedFusion f = FuseCalibrated(s, c);
+      const CalibratedFusion f = FuseCalibrated(s, c, gate);
       theta = f.theta_f;
       lambda = f.lambda_f;
     } else {
@@ -90,8 +93,10 @@ void Split(const std::vector<CalibrationSample>& all, const CalibrationOptions& 
 
 // The scale of one branch per parameter; false with *error when a parameter has too few samples.
 bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& branch,
-               const SigmaCalibration& c, int min_samples, PoseVector* scale, std::string* error) {
-  const ParameterZScores all = ZScores(fit, branch, c);
+               const SigmaCalibration& c, const CalibrationOptions& o, PoseVector* scale,
+               std::string* error) {
+  const int min_samples = o.min_fit_samples;
+  const ParameterZScores all = ZScores(fit, branch, c, o.gate);
   for (int p = 0; p < kNumPoseParams; ++p) {
     const std::vector<double>& z = all[p];
     if (static_cast<int>(z.size()) < min_samples) {
@@ -106,10 +111,11 @@ bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& bra
 }
 
 // Coverage on the held-out split under c, per branch and parameter.
-nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c) {
+nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c,
+                        const FusionGateOptions& gate) {
   nlohmann::json out;
   for (const std::string& branch : kBranches) {
-    const ParameterZScores all = ZScores(held_out, branch, c);
+    const ParameterZScores all = ZScores(held_out, branch, c, gate);
     for (int p = 0; p < kNumPoseParams; ++p) {
       const std::vector<double>& z = all[p];
       std::vector<double> z2;
@@ -135,17 +141,17 @@ std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<Calibratio
   c.reweight = options.reweight;
   c.source = source;
   c.fit_pairs = static_cast<int>(fit.size());
-  const int need = options.min_fit_samples;
-  if (!FitBranch(fit, "geometric", c, need, &c.geometric_scale, error) ||
-      !FitBranch(fit, "dnn", c, need, &c.network_scale, error) ||
-      !FitBranch(fit, "fused", c, need, &c.fused_scale, error))
+  if (!FitBranch(fit, "geometric", c, options, &c.geometric_scale, error) ||
+      !FitBranch(fit, "dnn", c, options, &c.network_scale, error) ||
+      !FitBranch(fit, "fused", c, options, &c.fused_scale, error))
     return std::nullopt;
   SigmaCalibration identity;
   identity.reweight = c.reweight;
-  const nlohmann::json before = Coverage(held_out, identity);
+  const nlohmann::json before = Coverage(held_out, identity, options.gate);
   c.report = {{"held_out_pairs", held_out.size()},
               {"before", before},
-              {"after", Coverage(held_out, c)},
+              {"after", Coverage(held_out, c, options.gate)},
+              {"gate", ToString(options.gate.mode)},
               {"fit_share", options.fit_share},
               {"seed", options.seed}};
   c.Check();

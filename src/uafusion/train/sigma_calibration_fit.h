@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "uafusion/eval/sigma_calibration.h"
+#include "uafusion/fusion/fusion_gate_options.h"
 #include "uafusion/geometry/pose_parameterization.h"
 
 namespace uafusion {
@@ -31,24 +32,29 @@ struct CalibrationOptions {
   uint64_t seed = 0;        // which pairs are held out (a seeded shuffle)
   int min_fit_samples = 8;  // per branch and parameter in the fitting split; fewer is an error
   bool reweight = false;    // let the branch scales change the fusion weights (SigmaCalibration)
+  FusionGateOptions gate;   // the model's consistency gate: the fused scale is fitted on the
+                            // fusion as the model reports it
 
   void Check() const;
 };
 
 // The fusion under a calibration: with c.reweight, lambda_g and lambda_d scaled, then fused per
-// parameter by FusePose (circular for the angles); without, fused as they are. Then lambda_f
-// scaled by the fused scale.
+// parameter by FuseWithGate (circular for the angles, under the model's gate); without, fused as
+// they are. Then lambda_f scaled by the fused scale.
 struct CalibratedFusion {
   PoseVector theta_f, lambda_f, weight_g;
+  PoseVector gate_chi2;  // the innovation statistic per parameter (fusion/fusion_gate.h)
+  std::array<bool, kNumPoseParams> gate_rejected{};  // the gate rejected the network there
 };
-CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c);
+CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c,
+                                const FusionGateOptions& gate);
 
 // z-scores of one branch ("geometric", "dnn" or "fused") under the calibration c (identity
 // scales: the raw sigma), one list per parameter; each sample's estimate is formed once.
 // Geometry counts only where it gave a pose, and a parameter only where its lambda is positive.
 using ParameterZScores = std::array<std::vector<double>, kNumPoseParams>;
 ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
-                         const SigmaCalibration& c);
+                         const SigmaCalibration& c, const FusionGateOptions& gate);
 
 // nullopt with *error when the fitting split has too few samples. The result's report holds, per
 // branch and parameter, the share within 1 and 2 sigma and the median z^2 on the held-out split,
