@@ -18,6 +18,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # libssl-dev: SHA-256 of model files
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
@@ -40,7 +41,7 @@ include(cmake/UafusionLayers.cmake)
 # cmake/UafusionLayers.cmake: an upward #include does not compile):
 #   util -> geometry -> features -> estimators, refine, uncertainty -> pipeline
 #        -> eval -> io -> data
-uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen)
+uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen PRIVATE_LIBS OpenSSL::Crypto)
 uafusion_add_layer(geometry DEPS util)
 uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS} PRIVATE_LIBS PkgConfig::LIBZIP)
 uafusion_add_layer(estimators DEPS features)
@@ -83,7 +84,8 @@ if(UAFUSION_WITH_TORCH)
   target_compile_definitions(uafusion_train PRIVATE USE_C10D_GLOO)
   uafusion_add_group(torch fusion net train)
   target_compile_definitions(uafusion_torch INTERFACE UAFUSION_WITH_TORCH=1)
-  target_sources(uafusion PRIVATE src/cli/train_command.cc src/cli/calibrate_command.cc)
+  target_sources(uafusion PRIVATE src/cli/train_command.cc src/cli/calibrate_command.cc
+                                  src/cli/model_command.cc)
   target_link_libraries(uafusion PRIVATE uafusion::torch)
 endif()
 

@@ -7,6 +7,7 @@ set(UAFUSION_TESTS
   util/atomic_file_test
   util/parse_number_test
   util/hash_test
+  util/sha256_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test

@@ -279,8 +279,8 @@ MethodOutcome Score(const PairRecord& p, const std::string& method, const ImageP
 }
 
 // Every method of the run on one pair, in --method order. An unreadable image fails them all.
-std::vector<MethodOutcome> EvaluatePair(EvalSetup& s, const PairRecord& p,
-                                        const ImagePairOptions& options) {
+std::vector<MethodOutcome> SolveAndScorePair(EvalSetup& s, const PairRecord& p,
+                                             const ImagePairOptions& options) {
   const RelativePose gt = GroundTruthPose(p);
   std::string err;
   auto img0 = ReadPairImage(p, 0, &err);
@@ -301,6 +301,23 @@ std::vector<MethodOutcome> EvaluatePair(EvalSetup& s, const PairRecord& p,
   const PairContext c{gt, r, network ? &*network : nullptr};
   for (const Evaluator* m : s.methods) out.push_back(Score(p, m->name, &r, m->evaluate(c), gt));
   return out;
+}
+
+// SolveAndScorePair, where anything that goes wrong on this pair (a file name the filesystem
+// refuses, a solver exception) fails this pair's methods and not the run.
+std::vector<MethodOutcome> EvaluatePair(EvalSetup& s, const PairRecord& p,
+                                        const ImagePairOptions& options) {
+  try {
+    return SolveAndScorePair(s, p, options);
+  } catch (const std::exception& e) {
+    std::vector<MethodOutcome> out;
+    for (const Evaluator* m : s.methods)
+      out.push_back(Score(p, m->name, nullptr,
+                          {PairErrorRecordToJson(std::string("pair failed: ") + e.what()),
+                           std::nullopt, 0},
+                          GroundTruthPose(p)));
+    return out;
+  }
 }
 
 // Per method name: every pair's errors and the failures; per pair and method, its subsets.

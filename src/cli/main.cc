@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   uafusion::cli::AddTrainCommand(app, &exit_code);
   uafusion::cli::AddAblateCommand(app, &exit_code);
   uafusion::cli::AddCalibrateCommand(app, &exit_code);
+  uafusion::cli::AddModelCommand(app, &exit_code);
 #endif
   try {
     app.parse(argc, argv);

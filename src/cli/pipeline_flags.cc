@@ -12,7 +12,8 @@ Camera ParseCameraFlag(const std::string& text, const std::string& flag) {
   const auto c = Camera::Parse(text);
   if (!c) throw CommandError(flag + " must be fx,fy,cx,cy (got '" + text + "')");
   if (!c->IsValid())
-    throw CommandError(flag + " needs positive, finite focal lengths (got '" + text + "')");
+    throw CommandError(flag + " needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8 (got '" +
+                       text + "')");
   return *c;
 }
 

@@ -159,6 +159,9 @@ int Run(PoseArgs& a) {
   }
 #ifdef UAFUSION_WITH_TORCH
   const NetworkEstimate e = EstimateNetwork(*net, in, r);
+  // Never a NaN pose with exit 0 (the network alone, on garbage input, can give one).
+  if (!e.theta_f.allFinite() || !e.lambda_f.allFinite())
+    throw CommandError("no pose: the fused pose is not finite (degenerate input)");
   if (a.json) {
     const RecordLabel label{a.input.image0, a.input.image1, "fused", ""};
     std::cout << LabeledRecordToJson(label, NetworkRecordToJson(r, e)).dump(2) << "\n";

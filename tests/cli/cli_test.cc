@@ -172,7 +172,19 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   std::ofstream(junk) << "not an image";
   ExpectOneLineError(Cli("geometric '" + junk.string() + "' " + img1 + " " + kK),
                      "cannot decode image");
-  ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 0,277,159.5,119.5"), "positive");
+  ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 0,277,159.5,119.5"),
+                     "focal lengths in");
+  // Finite but absurd intrinsics or coordinates: an error, never a NaN pose with exit 0.
+  ExpectOneLineError(Cli("pose " + img0 + " " + img1 + " --K0 1e-300,1e-300,0,0"),
+                     "focal lengths in");
+  const fs::path huge = Tmp("bad") / "huge.txt";
+  {
+    std::ofstream h(huge);
+    for (int i = 0; i < 40; ++i) h << 1e300 * (i + 1) << " 2 3 " << i << "\n";
+  }
+  ExpectOneLineError(
+      Cli("pose " + img0 + " " + img1 + " " + kK + " --matches '" + huge.string() + "'"),
+      "finite pixels");
   ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 277,277,159.5"), "fx,fy,cx,cy");
   const fs::path few = Tmp("bad") / "few.txt";
   std::ofstream(few) << "1 2 3 4\n5 6 7 8\n9 10 11 12\n";
@@ -213,7 +225,10 @@ TEST(Cli, EvalRecordsAFailedPairAndContinues) {
   }
   ASSERT_FALSE(good.empty());
   const fs::path pairs = d / "with_missing.txt";
-  std::ofstream(pairs) << "missing.png" << good.substr(good.find(' ')) << "\n" << good << "\n";
+  // ... and a last line whose name the filesystem refuses (too long), which must not stop the run.
+  std::ofstream(pairs) << "missing.png" << good.substr(good.find(' ')) << "\n"
+                       << good << "\n"
+                       << std::string(100000, 'x') << good.substr(good.find(' ')) << "\n";
   const fs::path out = Tmp("fail") / "r.jsonl", sum = Tmp("fail") / "s.json";
   const CliRun r = Cli("eval --pairs '" + pairs.string() + "' --out '" + out.string() +
                        "' --summary '" + sum.string() + "'");
@@ -222,13 +237,18 @@ TEST(Cli, EvalRecordsAFailedPairAndContinues) {
   std::string first, second;
   std::getline(in, first);
   std::getline(in, second);
+  std::string third;
+  std::getline(in, third);
   const auto a = nlohmann::json::parse(first), b = nlohmann::json::parse(second);
   EXPECT_EQ(a["status"], "image_error");
   EXPECT_EQ(a["err_R"].get<double>(), 180.0);
   EXPECT_EQ(b["status"], "success");
+  const auto c = nlohmann::json::parse(third);
+  EXPECT_NE(c["status"], "success");
+  EXPECT_EQ(c["err_R"].get<double>(), 180.0);
   const auto s = nlohmann::json::parse(Slurp(sum));
-  EXPECT_EQ(s["pairs"], 2);
-  EXPECT_EQ(s["failures"], 1);
+  EXPECT_EQ(s["pairs"], 3);
+  EXPECT_EQ(s["failures"], 2);
 }
 
 TEST(Cli, EvalOnEverySharedDataSet) {
@@ -426,6 +446,26 @@ std::pair<std::array<double, 9>, std::array<double, 3>> RenderedGroundTruth(int 
 }
 
 }  // namespace
+
+// The shipped model carries a checksum that matches; a copy written by `model --write` does too,
+// and a damaged one is a one-line error.
+TEST(Cli, ModelShowsItsChecksumAndRefusesADamagedFile) {
+  const CliRun r = Cli(std::string("model '") + UAFUSION_SHIPPED_MODEL + "'");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.out.find("(matches the contents)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("config: {"), std::string::npos) << r.out;
+  const fs::path copy = Tmp("model") / "copy.pt";
+  const CliRun w = Cli(std::string("model '") + UAFUSION_SHIPPED_MODEL + "' --write '" +
+                       copy.string() + "'");
+  ASSERT_EQ(w.rc, 0) << w.err;
+  const CliRun ok = Cli("model '" + copy.string() + "'");
+  EXPECT_EQ(ok.rc, 0) << ok.err;
+  EXPECT_NE(ok.out.find("(matches the contents)"), std::string::npos) << ok.out;
+  // A damaged file (the byte-level case is ModelIo.OneFlippedParameterByteIsRefused).
+  const fs::path junk = Tmp("model") / "junk.pt";
+  std::ofstream(junk) << "junk";
+  ExpectOneLineError(Cli("model '" + junk.string() + "'"), "not a LibTorch archive");
+}
 
 TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
   const fs::path d = Rendered();

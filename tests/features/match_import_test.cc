@@ -102,6 +102,28 @@ TEST(MatchImport, NpzErrorsAreNamed) {
   EXPECT_NE(err.find("truncated"), std::string::npos) << err;
 }
 
+// Headers that claim more elements than size_t holds, or than the data has: one-line errors, not a
+// crash, an out-of-bounds read or an exception from the parser.
+TEST(MatchImport, HugeShapesAreErrors) {
+  const float k0[] = {10, 20, 30, 40};
+  const int64_t m[] = {0, 1};
+  const std::string path = (Dir() / "huge.npz").string();
+  for (const char* shape : {"(9223372036854775808, 2)", "(9223372036854775809, 2)",
+                            "(4611686018427387904, 2)", "(99999999999999999999999, 2)",
+                            "(3037000500, 3037000500, 2)"}) {
+    WriteNpz(path,
+             {{"keypoints0", Npy("<f4", "(2, 2)", k0, sizeof k0)},
+              {"keypoints1", Npy("<f4", shape, k0, sizeof k0)},
+              {"matches", Npy("<i8", "(2,)", m, sizeof m)}},
+             false);
+    std::string err;
+    EXPECT_FALSE(ImportMatches(path, &err).has_value()) << shape;
+    EXPECT_TRUE(err.find("too large") != std::string::npos ||
+                err.find("truncated") != std::string::npos)
+        << shape << ": " << err;
+  }
+}
+
 TEST(MatchImport, TextFile) {
   const auto path = Dir() / "m.txt";
   std::ofstream(path) << "# x0 y0 x1 y1 score\n1 2 3 4\n5 6 7 8 0.5  # trailing comment\n\n";
@@ -114,6 +136,10 @@ TEST(MatchImport, TextFile) {
   std::ofstream(path) << "1 2 3 4\n1 2 3\n";
   EXPECT_FALSE(ImportMatches(path.string(), &err).has_value());
   EXPECT_NE(err.find("m.txt:2:"), std::string::npos) << err;
+  // Finite but far beyond any image: an error, not a NaN pose later.
+  std::ofstream(path) << "1 2 3 4\n1e300 2 3 4\n";
+  EXPECT_FALSE(ImportMatches(path.string(), &err).has_value());
+  EXPECT_NE(err.find("m.txt:2: coordinates must be finite pixels"), std::string::npos) << err;
   std::ofstream(path) << "1 2 3 x\n";
   EXPECT_FALSE(ImportMatches(path.string(), &err).has_value());
   EXPECT_NE(err.find("m.txt:1:"), std::string::npos) << err;

@@ -20,6 +20,11 @@ TEST(Camera, ParseAndValidate) {
   EXPECT_FALSE(zero->IsValid());
   EXPECT_THROW(zero->Check(), std::invalid_argument);
   EXPECT_THROW((Camera{500, -1, 0, 0}.Check()), std::invalid_argument);
+  // Finite but absurd: K^-1 would overflow or the principal point is nowhere near an image.
+  EXPECT_FALSE((Camera{1e-300, 1e-300, 0, 0}.IsValid()));
+  EXPECT_FALSE((Camera{1e12, 1e12, 0, 0}.IsValid()));
+  EXPECT_FALSE((Camera{500, 500, 1e300, 0}.IsValid()));
+  EXPECT_FALSE((Camera{500, 500, 0, std::nan("")}.IsValid()));
 }
 
 TEST(Camera, NormalizeProjectRoundTripAndK) {

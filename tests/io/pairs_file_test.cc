@@ -40,6 +40,15 @@ TEST(PairsFile, ReadsFullAndShortLines) {
   EXPECT_FALSE((*pairs)[1].has_intrinsics);
 }
 
+TEST(PairsFile, ByteOrderMarkIsNotPartOfTheFirstName) {
+  std::string err;
+  const auto path = Write("bom.txt", std::string("\xEF\xBB\xBF") + "a.png b.png\n");
+  const auto pairs = ReadPairsFile(path, &err);
+  ASSERT_TRUE(pairs.has_value()) << err;
+  ASSERT_EQ(pairs->size(), 1u);
+  EXPECT_EQ((*pairs)[0].image0, (std::filesystem::path(path).parent_path() / "a.png").string());
+}
+
 TEST(PairsFile, MalformedLinesNameTheLine) {
   std::string err;
   EXPECT_FALSE(ReadPairsFile(Write("short.txt", "# x\na.png b.png 0\n"), &err).has_value());
@@ -61,6 +70,16 @@ TEST(PairsFile, MalformedLinesNameTheLine) {
                              &err)
                    .has_value());
   EXPECT_NE(err.find("not a rotation"), std::string::npos) << err;
+  // rot far beyond an int: an error, not an out-of-range cast (undefined behaviour).
+  EXPECT_FALSE(ReadPairsFile(Write("bigrot.txt", "a b 1e12 0\n"), &err).has_value());
+  EXPECT_NE(err.find("rot0/rot1"), std::string::npos) << err;
+  // A translation whose norm overflows: an error, not a NaN error later.
+  EXPECT_FALSE(ReadPairsFile(Write("bigt.txt",
+                                   "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1 "
+                                   "1 0 0 1e308 0 1 0 1e308 0 0 1 0 0 0 0 1\n"),
+                             &err)
+                   .has_value());
+  EXPECT_NE(err.find("translation is out of range"), std::string::npos) << err;
   EXPECT_FALSE(ReadPairsFile("/nonexistent/pairs.txt", &err).has_value());
   EXPECT_NE(err.find("cannot open"), std::string::npos);
 }

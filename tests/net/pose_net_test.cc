@@ -4,10 +4,12 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "torch_util.h"
 #include "uafusion/geometry/pose_parameterization.h"
 #include "uafusion/net/model_io.h"
+#include "uafusion/train/cache_batch.h"
 
 namespace uafusion {
 namespace {
@@ -57,6 +59,33 @@ TEST(PoseNet, NoCorrespondencesIsFinite) {
   EXPECT_TRUE(torch::isfinite(o.log_lambda).all().item<bool>());
 }
 
+// geometry_input: the uncertainty branch reads the solver's statistics, the pose branch does not;
+// without the ResNet the batch carries no images.
+TEST(PoseNet, GeometryInputReachesOnlyTheUncertaintyBranch) {
+  NetConfig c = testing::TinyNet();
+  c.use_resnet = false;
+  c.geometry_input = true;
+  torch::manual_seed(3);
+  PoseNet net(c);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  const std::vector<CachedPair> pairs = {testing::SyntheticCachedPair(1),
+                                         testing::SyntheticCachedPair(3)};  // 3: geometry failed
+  PoseBatch b = MakePoseBatch(pairs, c, nullptr);
+  EXPECT_FALSE(b.input.images.defined());
+  ASSERT_EQ(b.input.geometry.sizes(), (std::vector<int64_t>{2, kGeometryFeatures}));
+  EXPECT_NEAR(b.input.geometry[0][0].item<float>(), std::log(400.0) / 10, 1e-5);  // log lambda_g
+  EXPECT_EQ(b.input.geometry[0][5].item<float>(), 1.0f);                          // success
+  EXPECT_EQ(b.input.geometry[1][0].item<float>(), 0.0f);  // failed: no lambda_g
+  EXPECT_EQ(b.input.geometry[1][5].item<float>(), 0.0f);
+  const PoseNetOutput a = net->forward(b.input);
+  b.input.geometry[0][0] = 2.0f;  // a different lambda_g
+  const PoseNetOutput o = net->forward(b.input);
+  EXPECT_TRUE(torch::equal(a.theta, o.theta));
+  EXPECT_FALSE(torch::equal(a.log_lambda[0], o.log_lambda[0]));
+  EXPECT_TRUE(torch::equal(a.log_lambda[1], o.log_lambda[1]));
+}
+
 TEST(PoseNet, TranslationAnglesFollowTheConventions) {
   torch::manual_seed(6);
   const torch::Tensor t = torch::nn::functional::normalize(
@@ -69,6 +98,36 @@ TEST(PoseNet, TranslationAnglesFollowTheConventions) {
     EXPECT_NEAR(std::remainder(ab[i][1].item<double>() - ref.beta, 2 * M_PI), 0.0, 1e-6);
   }
   EXPECT_TRUE(torch::allclose(UnitTFromAlphaBeta(ab), t, 1e-6, 1e-6));
+}
+
+// One byte flipped inside a parameter's stored bytes: the checksum refuses the file (LibTorch's
+// own zip reader does not check its CRCs, and such a file used to load with other numbers).
+TEST(ModelIo, OneFlippedParameterByteIsRefused) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("uafusion_flip_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  torch::manual_seed(9);
+  PoseNet net(testing::TinyNet());
+  std::string err;
+  ASSERT_TRUE(SaveModel(net, (dir / "m.pt").string(), &err)) << err;
+  std::string bytes;
+  {
+    std::ifstream in(dir / "m.pt", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // The largest parameter's first 64 bytes, as LibTorch stores them (raw, uncompressed).
+  torch::Tensor largest;
+  for (const auto& p : net->named_parameters())
+    if (!largest.defined() || p.value().numel() > largest.numel()) largest = p.value();
+  const torch::Tensor c = largest.detach().contiguous();
+  const std::string pattern(static_cast<const char*>(c.data_ptr()), 64);
+  const size_t at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 33] ^= 0x10;  // one bit of one float
+  std::ofstream(dir / "flipped.pt", std::ios::binary) << bytes;
+  EXPECT_FALSE(LoadModel((dir / "flipped.pt").string(), &err));
+  EXPECT_NE(err.find("checksum mismatch"), std::string::npos) << err;
+  EXPECT_TRUE(LoadModel((dir / "m.pt").string(), &err)) << err;  // the intact file loads
 }
 
 TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {

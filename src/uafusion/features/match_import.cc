@@ -8,6 +8,12 @@
 
 namespace uafusion {
 
+namespace {
+// Pixel coordinates beyond this are no image's; K^-1 x of larger ones loses every digit.
+constexpr double kMaxPixel = 1e7;
+bool IsPixel(double v) { return std::abs(v) <= kMaxPixel; }  // false on NaN too
+}  // namespace
+
 std::optional<Correspondences> ReadMatchesText(const std::string& path, std::string* error) {
   std::ifstream in(path);
   if (!in) {
@@ -36,9 +42,11 @@ std::optional<Correspondences> ReadMatchesText(const std::string& path, std::str
                  std::to_string(v.size()) + " numbers";
       return std::nullopt;
     }
-    for (double e : v)
-      if (!std::isfinite(e)) {
-        if (error) *error = path + ":" + std::to_string(line_no) + ": non-finite value";
+    for (size_t k = 0; k < v.size(); ++k)
+      if (!std::isfinite(v[k]) || (k < 4 && !IsPixel(v[k]))) {
+        if (error)
+          *error = path + ":" + std::to_string(line_no) +
+                   ": coordinates must be finite pixels within +-1e7 (and the score finite)";
         return std::nullopt;
       }
     c.Add({v[0], v[1]}, {v[2], v[3]}, v.size() == 5 ? v[4] : 1.0);
@@ -61,8 +69,10 @@ std::optional<Correspondences> ReadMatchesNpz(const std::string& path, std::stri
       arrays->count("match_confidence") ? &arrays->at("match_confidence") : nullptr;
   const size_t n0 = k0.shape.empty() ? 0 : k0.shape[0];
   const size_t n1 = k1.shape.empty() ? 0 : k1.shape[0];
+  // Counts from the data read, which ParseNpy checked against the shapes.
   if (k0.shape.size() != 2 || k0.shape[1] != 2 || k1.shape.size() != 2 || k1.shape[1] != 2 ||
-      m.NumElements() != n0 || (conf && conf->NumElements() != n0)) {
+      k0.data.size() != 2 * n0 || k1.data.size() != 2 * n1 || m.data.size() != n0 ||
+      (conf && conf->data.size() != n0)) {
     if (error) *error = path + ": array shapes do not match SuperGlue's layout";
     return std::nullopt;
   }
@@ -75,6 +85,11 @@ std::optional<Correspondences> ReadMatchesNpz(const std::string& path, std::stri
       return std::nullopt;
     }
     const size_t jj = static_cast<size_t>(j);
+    for (double v : {k0.data[2 * i], k0.data[2 * i + 1], k1.data[2 * jj], k1.data[2 * jj + 1]})
+      if (!IsPixel(v)) {
+        if (error) *error = path + ": keypoint coordinates must be finite pixels within +-1e7";
+        return std::nullopt;
+      }
     c.Add({k0.data[2 * i], k0.data[2 * i + 1]}, {k1.data[2 * jj], k1.data[2 * jj + 1]},
           conf ? conf->data[i] : 1.0);
   }

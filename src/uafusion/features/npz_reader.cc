@@ -2,7 +2,9 @@
 
 #include <zip.h>
 
+#include <cctype>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <regex>
 
@@ -15,6 +17,29 @@ size_t NpyArray::NumElements() const {
 }
 
 namespace {
+
+// The element count of a shape, or nullopt when a dimension is not a number below 2^63 or the
+// product overflows: a header may claim any shape, and the data it has must be checked against it.
+std::optional<size_t> CheckedElements(const std::string& shape, std::vector<size_t>* dims) {
+  const std::regex digits("\\d+");
+  size_t n = 1;
+  for (std::sregex_iterator it(shape.begin(), shape.end(), digits), end; it != end; ++it) {
+    const std::string s = it->str();
+    if (s.size() > 18) return std::nullopt;  // >= 10^18: no array on this machine
+    const size_t d = std::stoull(s);
+    if (d != 0 && n > std::numeric_limits<size_t>::max() / d) return std::nullopt;
+    n *= d;
+    dims->push_back(d);
+  }
+  return n;
+}
+
+// Bytes per element of a little-endian numeric dtype ('<f4' -> 4), 0 when not one.
+size_t ItemSize(const std::string& kind) {
+  if (kind.size() < 2 || kind.size() > 3 || !std::isdigit(static_cast<unsigned char>(kind[1])))
+    return 0;
+  return std::stoul(kind.substr(1));
+}
 
 template <typename T>
 void Convert(const char* src, size_t n, std::vector<double>* out) {
@@ -58,19 +83,18 @@ std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
     return fail("Fortran-order arrays are not supported");
   if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(([^)]*)\\)")))
     return fail("no shape in .npy header");
-  const std::string shape = m[1];
-  const std::regex digits("\\d+");
-  for (std::sregex_iterator it(shape.begin(), shape.end(), digits), end; it != end; ++it)
-    arr.shape.push_back(std::stoull(it->str()));
-  const size_t n = arr.NumElements();
+  const std::optional<size_t> elements = CheckedElements(m[1], &arr.shape);
+  if (!elements) return fail("the .npy shape (" + std::string(m[1]) + ") is too large");
+  const size_t n = *elements;
   const char* data = bytes.data() + offset + header_len;
   const size_t avail = bytes.size() - offset - header_len;
   const std::string& d = arr.dtype;
-  const bool little = d[0] == '<' || d[0] == '|' || d[0] == '=';
+  const bool little = !d.empty() && (d[0] == '<' || d[0] == '|' || d[0] == '=');
   if (!little) return fail("big-endian dtype " + d + " is not supported");
   const std::string kind = d.substr(1);
-  const size_t item = kind.size() >= 2 ? std::stoul(kind.substr(1)) : 0;
-  if (avail < n * item) return fail("truncated .npy data");
+  const size_t item = ItemSize(kind);
+  if (item == 0) return fail("unsupported dtype " + d);
+  if (n > avail / item) return fail("truncated .npy data");
   if (kind == "f4")
     Convert<float>(data, n, &arr.data);
   else if (kind == "f8")

@@ -8,8 +8,9 @@
 namespace uafusion {
 
 bool Camera::IsValid() const {
-  return std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) && std::isfinite(cy) &&
-         fx > 0.0 && fy > 0.0;
+  auto focal_ok = [](double f) { return f >= kMinFocalPx && f <= kMaxFocalPx; };
+  auto centre_ok = [](double c) { return std::abs(c) <= kMaxPrincipalPx; };
+  return focal_ok(fx) && focal_ok(fy) && centre_ok(cx) && centre_ok(cy);  // false on NaN too
 }
 
 void Camera::Check() const {

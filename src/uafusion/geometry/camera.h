@@ -14,8 +14,12 @@ struct Camera {
   double cx = 0.0;  // principal point x, pixels
   double cy = 0.0;  // principal point y, pixels
 
-  // True when both focal lengths are positive and every value is finite.
+  // True when both focal lengths lie in [kMinFocalPx, kMaxFocalPx] and the principal point within
+  // +-kMaxPrincipalPx: wider than any real camera, narrow enough that K^-1 stays finite.
   bool IsValid() const;
+  static constexpr double kMinFocalPx = 1e-3;
+  static constexpr double kMaxFocalPx = 1e8;
+  static constexpr double kMaxPrincipalPx = 1e8;
   // Throws std::invalid_argument naming the bad field.
   void Check() const;
 

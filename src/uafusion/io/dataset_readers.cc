@@ -180,7 +180,7 @@ std::optional<std::vector<PairRecord>> ReadKitti(const std::string& seq_dir, con
     if (!Numbers(l, 1, 12, &p)) return fail(Where(calib_path, l) + "P0 needs 12 numbers");
     if (p[1] != 0.0 || p[4] != 0.0) return fail(Where(calib_path, l) + "P0 has skew");
     cam = Camera{p[0], p[5], p[2], p[6]};
-    if (!cam->IsValid()) return fail(Where(calib_path, l) + "P0 has a non-positive focal length");
+    if (!cam->IsValid()) return fail(Where(calib_path, l) + "P0 has a focal length outside [0.001, 1e8] px");
   }
   if (!cam) return fail(calib_path.string() + ": no P0 line");
   fs::path poses_path = o.poses_file;
@@ -258,7 +258,7 @@ bool ReadColmapCameras(const fs::path& path, std::map<std::string, Camera>* came
                       " with distortion is not supported; undistort first (colmap "
                       "image_undistorter)",
                   error);
-    if (!c.IsValid()) return Fail(Where(path, l) + "non-positive focal length", error);
+    if (!c.IsValid()) return Fail(Where(path, l) + "focal length outside [0.001, 1e8] px", error);
     // COLMAP puts the centre of the top-left pixel at (0.5, 0.5); OpenCV at (0, 0).
     c.cx -= 0.5;
     c.cy -= 0.5;

@@ -1,6 +1,7 @@
 #include "uafusion/io/pairs_file.h"
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -8,6 +9,14 @@
 #include "uafusion/util/parse_number.h"
 
 namespace uafusion {
+
+namespace {
+// Rotations are quarter turns; beyond this they are not a number anyone means, and casting a
+// larger double to int is undefined.
+constexpr double kMaxQuarterTurns = 1e6;
+// Metric translations beyond this overflow the norm the errors are computed from.
+constexpr double kMaxTranslation = 1e100;
+}  // namespace
 
 std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, std::string* error) {
   std::ifstream in(path);
@@ -21,6 +30,8 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
   int line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
+    // A UTF-8 byte-order mark (editors on Windows write one) is not part of the first name.
+    if (line_no == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);
     const std::string where = path + ":" + std::to_string(line_no) + ": ";
     auto fail = [&](const std::string& why) {
       if (error) *error = where + why;
@@ -44,8 +55,9 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
       if (!ParseDouble(tok[i], &v[i]))
         return fail("field " + std::to_string(i + 1) + " '" + tok[i] + "' is not a number");
     if (tok.size() >= 4) {
-      if (v[2] != std::round(v[2]) || v[3] != std::round(v[3]))
-        return fail("rot0/rot1 must be integers");
+      for (int k : {2, 3})
+        if (v[k] != std::round(v[k]) || std::abs(v[k]) > kMaxQuarterTurns)
+          return fail("rot0/rot1 must be integers (quarter turns), |rot| <= 1e6");
       r.rot0 = static_cast<int>(v[2]);
       r.rot1 = static_cast<int>(v[3]);
     }
@@ -57,7 +69,8 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
       }
       const auto c0 = Camera::FromK(K0), c1 = Camera::FromK(K1);
       if (!c0 || !c1) return fail("K0/K1 is not a calibration matrix [fx 0 cx; 0 fy cy; 0 0 1]");
-      if (!c0->IsValid() || !c1->IsValid()) return fail("K0/K1 has a non-positive focal length");
+      if (!c0->IsValid() || !c1->IsValid())
+        return fail("K0/K1 needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8");
       r.has_intrinsics = true;
       r.camera0 = *c0;
       r.camera1 = *c1;
@@ -69,6 +82,8 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
         return fail("T_0to1 rotation is not a rotation matrix");
       if ((r.cam1_from_cam0.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
         return fail("T_0to1 last row must be 0 0 0 1");
+      if (!(r.cam1_from_cam0.topRightCorner<3, 1>().cwiseAbs().maxCoeff() <= kMaxTranslation))
+        return fail("T_0to1 translation is out of range (|t_i| <= 1e100)");
       r.has_ground_truth = true;
     }
     out.push_back(r);

@@ -186,6 +186,10 @@ nlohmann::json ImageErrorRecordToJson(const std::string& message) {
   return {{"status", "image_error"}, {"message", message}};
 }
 
+nlohmann::json PairErrorRecordToJson(const std::string& message) {
+  return {{"status", "pair_error"}, {"message", message}};
+}
+
 nlohmann::json LabeledRecordToJson(const RecordLabel& label, nlohmann::json record) {
   record["img0"] = label.image0;
   record["img1"] = label.image1;

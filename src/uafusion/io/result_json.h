@@ -54,6 +54,9 @@ nlohmann::json NetworkEvalRecordToJson(const ImagePairResult& solved,
 
 // A pair whose images could not be read: status image_error and the message.
 nlohmann::json ImageErrorRecordToJson(const std::string& message);
+// A pair that failed for any other reason (an exception while evaluating it): recorded, and the
+// run goes on.
+nlohmann::json PairErrorRecordToJson(const std::string& message);
 
 // Which pair and method a record is about.
 struct RecordLabel {

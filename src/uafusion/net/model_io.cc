@@ -4,20 +4,80 @@
 #include <map>
 
 #include "uafusion/util/atomic_file.h"
+#include "uafusion/util/sha256.h"
 
 namespace uafusion {
+
+namespace {
+
+// SHA-256 over what defines the model: its config and calibration JSON, and every parameter and
+// buffer (name, shape, float32 bytes) in name order. Stored in the archive as uafusion_sha256, so
+// a damaged file is refused instead of giving other numbers.
+std::string ModelDigest(PoseNet& net, const std::string& config, const std::string& calibration) {
+  Sha256 h;
+  h.Update(config);
+  h.Update(calibration);
+  std::map<std::string, torch::Tensor> tensors;
+  for (const auto& p : net->named_parameters()) tensors[p.key()] = p.value();
+  for (const auto& b : net->named_buffers()) tensors[b.key()] = b.value();
+  for (const auto& [name, t] : tensors) {
+    h.Update(name);
+    const torch::Tensor c = t.detach().to(torch::kCPU, torch::kFloat32).contiguous();
+    for (int64_t s : c.sizes()) h.Update(&s, sizeof s);
+    h.Update(c.data_ptr<float>(), c.numel() * sizeof(float));
+  }
+  return h.HexDigest();
+}
+
+std::string CalibrationJson(PoseNet& net) {
+  return net->calibration() ? ToJson(*net->calibration()).dump() : std::string();
+}
+
+}  // namespace
 
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {
   auto write = [&](const std::string& tmp, std::string*) {
     torch::serialize::OutputArchive archive;
     net->save(archive);
-    archive.write("uafusion_config", c10::IValue(ToJson(net->config()).dump()));
+    const std::string config = ToJson(net->config()).dump();
+    archive.write("uafusion_config", c10::IValue(config));
     if (net->calibration())  // absent otherwise, so an uncalibrated model's bytes do not change
-      archive.write("uafusion_calibration", c10::IValue(ToJson(*net->calibration()).dump()));
+      archive.write("uafusion_calibration", c10::IValue(CalibrationJson(net)));
+    archive.write("uafusion_sha256", c10::IValue(ModelDigest(net, config, CalibrationJson(net))));
     archive.save_to(tmp);
     return true;
   };
   return WriteFileAtomically(path, "the model", write, error);
+}
+
+namespace {
+// A file written before checksums has none and loads as it is; one with a checksum must match.
+bool VerifyDigest(torch::serialize::InputArchive& archive, PoseNet& net, const std::string& config,
+                  const std::string& path, std::string* error) {
+  c10::IValue stored, calibration;
+  if (!archive.try_read("uafusion_sha256", stored)) return true;
+  const std::string calibration_json =
+      archive.try_read("uafusion_calibration", calibration) && calibration.isString()
+          ? calibration.toStringRef()
+          : std::string();
+  if (!stored.isString() || stored.toStringRef() != ModelDigest(net, config, calibration_json)) {
+    *error = path + ": checksum mismatch (uafusion_sha256): the model file is damaged";
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
+std::string StoredModelDigest(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path);
+  } catch (const std::exception&) {
+    return "";
+  }
+  c10::IValue stored;
+  return archive.try_read("uafusion_sha256", stored) && stored.isString() ? stored.toStringRef()
+                                                                           : std::string();
 }
 
 std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
@@ -71,6 +131,7 @@ std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
       return std::nullopt;
     }
   }
+  if (!VerifyDigest(archive, net, config_value.toStringRef(), path, error)) return std::nullopt;
   net->eval();
   return net;
 }

@@ -1,6 +1,7 @@
 // Model files: the network's parameters and buffers with its NetConfig as JSON (and, once
 // `uafusion calibrate` has run, its sigma calibration as JSON), in one LibTorch archive, so that a
-// model loads with no other file. Writes go to a temporary name, then rename.
+// model loads with no other file, and a SHA-256 of the config, the calibration and every tensor
+// (uafusion_sha256), so that a damaged file is refused. Writes go to a temporary name, then rename.
 #pragma once
 
 #include <optional>
@@ -14,7 +15,11 @@ namespace uafusion {
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error);
 
 // nullopt with *error on a missing file, a file that is not a uafusion model, a model of another
-// config version, or parameters that do not fit the config.
+// config version, parameters that do not fit the config, or a checksum that does not match (a file
+// written before checksums, without one, loads as it is).
 std::optional<PoseNet> LoadModel(const std::string& path, std::string* error);
+
+// The checksum stored in a model file, if it has one (empty when not, or not a model archive).
+std::string StoredModelDigest(const std::string& path);
 
 }  // namespace uafusion

@@ -52,6 +52,7 @@ nlohmann::json ToJson(const NetConfig& c) {
           {"inlier_input", c.inlier_input},
           {"max_points", c.max_points},
           {"head_hidden", c.head_hidden},
+          {"geometry_input", c.geometry_input},
           {"uncertainty", ToString(c.uncertainty)},
           {"translation", ToString(c.translation)},
           {"median_log_lambda", c.median_log_lambda},
@@ -90,6 +91,8 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
         c.max_points = value.get<int>();
       else if (key == "head_hidden")
         c.head_hidden = value.get<int>();
+      else if (key == "geometry_input")
+        c.geometry_input = value.get<bool>();
       else if (key == "uncertainty")
         c.uncertainty = EnumFrom(key, value.get<std::string>(), kUncertaintyModeNames);
       else if (key == "translation")

@@ -63,6 +63,8 @@ struct NetConfig {
   bool inlier_input = true;  // add the geometric inlier flag to each correspondence (n x 5)
   int max_points = 256;      // correspondences per pair fed to the GNN (a subset when more)
   int head_hidden = 256;     // hidden width of the pose and uncertainty MLPs
+  bool geometry_input = false;  // beyond the paper: the uncertainty branch also reads the solver's
+                                // log lambda_g, success and inlier statistics (PoseNetInput)
   UncertaintyMode uncertainty = UncertaintyMode::kFused;
   TranslationOutput translation = TranslationOutput::kVector;
   std::array<double, 5> median_log_lambda{};  // kMedian: log of the training set's median lambda_g

@@ -42,8 +42,9 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
       register_module("pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
                                                   nn::Linear(c.head_hidden, c.head_hidden),
                                                   nn::ReLU(), nn::Linear(c.head_hidden, out)));
+  const int uncertainty_features = features + (c.geometry_input ? kGeometryFeatures : 0);
   uncertainty_head_ = register_module(
-      "uncertainty_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
+      "uncertainty_head", nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden), nn::ReLU(),
                                          nn::Linear(c.head_hidden, c.head_hidden), nn::ReLU(),
                                          nn::Linear(c.head_hidden, 5)));
   if (c.translation == TranslationOutput::kVector) {
@@ -77,7 +78,8 @@ PoseNetOutput PoseNetImpl::forward(const PoseNetInput& in, bool want_attention) 
   }
   out.theta = torch::cat({alpha_beta, euler}, 1);
   // Log inverse variances around a prior of 1/(0.1 rad)^2, so training starts at a sane scale.
-  out.log_lambda = uncertainty_head_->forward(f) + std::log(100.0);
+  const torch::Tensor fu = config_.geometry_input ? torch::cat({f, in.geometry}, 1) : f;
+  out.log_lambda = uncertainty_head_->forward(fu) + std::log(100.0);
   return out;
 }
 

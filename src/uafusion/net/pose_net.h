@@ -14,8 +14,13 @@
 
 namespace uafusion {
 
+// The solver's features the uncertainty branch reads with NetConfig::geometry_input: the five
+// log lambda_g / 10 (0 where geometry failed), success, log(1 + inliers) / 5, the inlier share.
+inline constexpr int kGeometryFeatures = 8;
+
 struct PoseNetInput {
-  torch::Tensor images;  // [B, 6, H, W] float, normalized by the config's mean and std
+  torch::Tensor images;  // [B, 6, H, W] float, normalized; undefined without use_resnet
+  torch::Tensor geometry;  // [B, kGeometryFeatures] float, with geometry_input; else undefined
   torch::Tensor points;  // [B, N, C] float: K-normalized x0 y0 x1 y1 (and the inlier flag)
   torch::Tensor mask;    // [B, N] bool, true for a real correspondence
 };

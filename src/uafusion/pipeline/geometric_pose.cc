@@ -279,6 +279,10 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   res.uncertainty = ComputePoseUncertainty(matches.Select(res.inlier_mask), camera0, camera1,
                                            res.theta, res.points, options.uncertainty);
   res.timings.uncertainty_ms = timer.ElapsedMs();
+  // Never a silent NaN: a pose that is not finite is a failure, whatever made it.
+  if (!res.theta.allFinite() || !res.pose.t.allFinite())
+    return Failure(res, GeometricStatus::kBaNotConverged,
+                   "the refined pose is not finite (degenerate input: check K and the matches)");
   res.status = GeometricStatus::kSuccess;
   return res;
 }

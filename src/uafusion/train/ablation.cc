@@ -29,6 +29,9 @@ std::vector<AblationVariant> Table3Variants() {
       {"w/o ResNet", "no_resnet", [](NetConfig& c) { c.use_resnet = false; }},
       {"w/o GNN", "no_gnn", [](NetConfig& c) { c.point_encoder = PointEncoder::kNone; }},
       {"PointNet", "pointnet", [](NetConfig& c) { c.point_encoder = PointEncoder::kPointNet; }},
+      // Beyond the paper: the solver's statistics as inputs of the uncertainty branch.
+      {"Geometry-aware uncertainty", "geometry_input",
+       [](NetConfig& c) { c.geometry_input = true; }},
       // Beyond the paper: the consistency gate (fusion/fusion_gate.h), ours is "pair".
       {"Plain Bayes fusion (no gate)", "no_gate",
        [](NetConfig& c) { c.gate.mode = FusionGate::kNone; }, true},

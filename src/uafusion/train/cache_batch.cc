@@ -47,6 +47,19 @@ torch::Tensor PoseTensor(const PoseVector& v) {
   return torch::tensor({v[0], v[1], v[2], v[3], v[4]}, torch::kFloat64).to(torch::kFloat32);
 }
 
+// NetConfig::geometry_input's features of one pair (net/pose_net.h, kGeometryFeatures).
+torch::Tensor GeometryFeatures(const NetworkInput& p) {
+  std::array<float, kGeometryFeatures> g{};
+  const bool ok = p.geometry_ok();
+  for (int j = 0; j < 5; ++j)
+    g[j] = ok && p.lambda_g[j] > 0 ? static_cast<float>(std::log(p.lambda_g[j]) / 10.0) : 0.0f;
+  const auto inliers = std::count(p.inlier.begin(), p.inlier.end(), uint8_t{1});
+  g[5] = ok ? 1.0f : 0.0f;
+  g[6] = static_cast<float>(std::log1p(static_cast<double>(inliers)) / 5.0);
+  g[7] = p.inlier.empty() ? 0.0f : static_cast<float>(inliers) / p.inlier.size();
+  return torch::tensor(std::vector<float>(g.begin(), g.end()), torch::kFloat32);
+}
+
 }  // namespace
 
 PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const NetConfig& c,
@@ -62,7 +75,7 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
     N = std::max<int64_t>(N, chosen.back().size());
   }
   PoseBatch b;
-  std::vector<torch::Tensor> images, theta_g, log_lambda_g;
+  std::vector<torch::Tensor> images, theta_g, log_lambda_g, geometry;
   b.input.points = torch::zeros({B, N, C});
   b.input.mask = torch::zeros({B, N}, torch::kBool);
   b.geometry_ok = torch::zeros({B}, torch::kBool);
@@ -70,7 +83,11 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
   auto mask = b.input.mask.accessor<bool, 2>();
   for (int64_t i = 0; i < B; ++i) {
     const NetworkInput& p = *inputs[i];
-    images.push_back(torch::cat({ImageTensor(p.net_image0, c), ImageTensor(p.net_image1, c)}, 0));
+    // Without the ResNet the images are not read (correspondence-level samples have none).
+    if (c.use_resnet)
+      images.push_back(
+          torch::cat({ImageTensor(p.net_image0, c), ImageTensor(p.net_image1, c)}, 0));
+    if (c.geometry_input) geometry.push_back(GeometryFeatures(p));
     for (size_t k = 0; k < chosen[i].size(); ++k) {
       const int m = chosen[i][k];
       for (int j = 0; j < 4; ++j) points[i][k][j] = p.normalized[m][j];
@@ -85,7 +102,8 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
     log_lambda_g.push_back(PoseTensor(ll));
     b.geometry_ok[i] = p.geometry_ok();
   }
-  b.input.images = torch::stack(images);
+  if (c.use_resnet) b.input.images = torch::stack(images);
+  if (c.geometry_input) b.input.geometry = torch::stack(geometry);
   b.theta_g = torch::stack(theta_g);
   b.log_lambda_g = torch::stack(log_lambda_g);
   return b;
