@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "torch_util.h"
 #include "uafusion/net/model_io.h"
@@ -45,6 +47,7 @@ TEST(Trainer, EveryAblationTrainsOneStep) {
       {"no_resnet", [](NetConfig& c) { c.use_resnet = false; }},
       {"no_gnn", [](NetConfig& c) { c.point_encoder = PointEncoder::kNone; }},
       {"pointnet", [](NetConfig& c) { c.point_encoder = PointEncoder::kPointNet; }},
+      {"geometry_input", [](NetConfig& c) { c.geometry_input = true; }},
   };
   for (auto& [name, edit] : variants) {
     TrainOptions o = Tiny(d / name, cache);
@@ -175,6 +178,39 @@ void RenameBestLossKey(const std::string& path, const TrainOptions& o) {
   out.write("optimizer", optim_out);
   out.write("state", c10::IValue(state.dump()));
   out.save_to(path);
+}
+
+// One bit flipped in a stored parameter of the checkpoint: resuming refuses it (its checksum)
+// instead of continuing from other weights.
+TEST(Trainer, DamagedCheckpointIsRefusedOnResume) {
+  const fs::path d = Dir("damaged");
+  const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 8);
+  TrainOptions o = Tiny(d / "run", cache);
+  o.epochs = 2;
+  o.stop_after_epochs = 1;
+  std::string err;
+  ASSERT_TRUE(Train(o, nullptr, &err)) << err;
+  // After one epoch the best model is the checkpoint's network.
+  const auto model = LoadModel((d / "run/model.pt").string(), &err);
+  ASSERT_TRUE(model) << err;
+  torch::Tensor largest;
+  for (const auto& p : (*model)->named_parameters())
+    if (!largest.defined() || p.value().numel() > largest.numel()) largest = p.value();
+  const torch::Tensor c = largest.detach().contiguous();
+  const fs::path ckpt = d / "run/checkpoint.pt";
+  std::string bytes;
+  {
+    std::ifstream in(ckpt, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const size_t at = bytes.find(std::string(static_cast<const char*>(c.data_ptr()), 64));
+  ASSERT_NE(at, std::string::npos);
+  bytes[at + 17] ^= 0x04;
+  std::ofstream(ckpt, std::ios::binary) << bytes;
+  o.stop_after_epochs = 0;
+  o.resume = true;
+  EXPECT_FALSE(Train(o, nullptr, &err));
+  EXPECT_NE(err.find("checksum mismatch"), std::string::npos) << err;
 }
 
 TEST(Trainer, ResumeRestoresTheWholeEpochRecordAlsoFromAnOldCheckpoint) {

@@ -10,13 +10,23 @@ namespace uafusion {
 
 namespace {
 
-// SHA-256 over what defines the model: its config and calibration JSON, and every parameter and
-// buffer (name, shape, float32 bytes) in name order. Stored in the archive as uafusion_sha256, so
-// a damaged file is refused instead of giving other numbers.
 std::string ModelDigest(PoseNet& net, const std::string& config, const std::string& calibration) {
+  return NetworkDigest(net, {config, calibration});
+}
+
+std::string CalibrationJson(PoseNet& net) {
+  return net->calibration() ? ToJson(*net->calibration()).dump() : std::string();
+}
+
+}  // namespace
+
+std::string NetworkDigest(PoseNet& net, const std::vector<std::string>& texts) {
   Sha256 h;
-  h.Update(config);
-  h.Update(calibration);
+  for (const std::string& t : texts) {
+    const uint64_t n = t.size();  // the length first, so that the split of the texts counts
+    h.Update(&n, sizeof n);
+    h.Update(t);
+  }
   std::map<std::string, torch::Tensor> tensors;
   for (const auto& p : net->named_parameters()) tensors[p.key()] = p.value();
   for (const auto& b : net->named_buffers()) tensors[b.key()] = b.value();
@@ -28,12 +38,6 @@ std::string ModelDigest(PoseNet& net, const std::string& config, const std::stri
   }
   return h.HexDigest();
 }
-
-std::string CalibrationJson(PoseNet& net) {
-  return net->calibration() ? ToJson(*net->calibration()).dump() : std::string();
-}
-
-}  // namespace
 
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {
   auto write = [&](const std::string& tmp, std::string*) {

@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "uafusion/net/pose_net.h"
 
@@ -18,6 +19,11 @@ bool SaveModel(PoseNet& net, const std::string& path, std::string* error);
 // config version, parameters that do not fit the config, or a checksum that does not match (a file
 // written before checksums, without one, loads as it is).
 std::optional<PoseNet> LoadModel(const std::string& path, std::string* error);
+
+// SHA-256 over the texts (each with its length) and every parameter and buffer of net (name,
+// shape, float32 bytes, in name order): what a model file (with its config and calibration JSON)
+// and a training checkpoint (with its state JSON) store to prove their integrity.
+std::string NetworkDigest(PoseNet& net, const std::vector<std::string>& texts);
 
 // The checksum stored in a model file, if it has one (empty when not, or not a model archive).
 std::string StoredModelDigest(const std::string& path);

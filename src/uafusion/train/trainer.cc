@@ -222,7 +222,10 @@ bool SaveCheckpoint(PoseNet& net, torch::optim::Adam& adam, const nlohmann::json
     adam.save(optim);
     archive.write("model", model);
     archive.write("optimizer", optim);
-    archive.write("state", c10::IValue(state.dump()));
+    const std::string text = state.dump();
+    archive.write("state", c10::IValue(text));
+    // The network and the record, checked on resume (Adam's moments are not covered).
+    archive.write("uafusion_sha256", c10::IValue(NetworkDigest(net, {text})));
     archive.save_to(tmp);
     return true;
   };
@@ -247,6 +250,12 @@ bool LoadCheckpoint(const std::string& path, const NetConfig& config, PoseNet& n
   archive.read("optimizer", optim);
   net->load(model);
   adam.load(optim);
+  c10::IValue digest;
+  if (archive.try_read("uafusion_sha256", digest) &&
+      (!digest.isString() || digest.toStringRef() != NetworkDigest(net, {state_value.toStringRef()}))) {
+    *error = path + ": checksum mismatch (uafusion_sha256): the checkpoint is damaged";
+    return false;
+  }
   *start_epoch = state.at("next_epoch").get<int>();
   result->best_epoch = state.at("best_epoch").get<int>();
   const nlohmann::json& best =
