@@ -63,6 +63,8 @@ add_executable(uafusion
   src/cli/synth_command.cc
   src/cli/prepare_command.cc
   src/cli/gencorr_command.cc
+  src/cli/fit_sigma_command.cc
+  src/cli/shipped_files.cc
   src/cli/cache_build_flags.cc
   src/cli/progress_bar.cc
   src/cli/pipeline_flags.cc

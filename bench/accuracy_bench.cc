@@ -16,6 +16,7 @@
 #include "uafusion/data/synthetic_two_view.h"
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/geometry/triangulation.h"
+#include "uafusion/io/sigma_correction_file.h"
 #include "uafusion/pipeline/geometric_pose.h"
 #include "uafusion/util/statistics.h"
 #include "uafusion/util/timer.h"
@@ -81,6 +82,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threshold", threshold, "RANSAC threshold px (default: the product's)");
   app.add_option("--reselect", reselect, "Re-selection rounds (default: the product's)");
+  std::string correction;
+  app.add_option("--sigma-correction", correction,
+                 "A fit-sigma file applied to ours (default: none, the first-order sigma)");
   CLI11_PARSE(app, argc, argv);
 
   const std::map<std::string, SyntheticMotion> motions = {
@@ -97,12 +101,21 @@ int main(int argc, char** argv) {
   ours.ransac.method = *RansacMethodFromString(ransac);
   if (threshold > 0) ours.ransac.threshold_px = threshold;
   if (reselect >= 0) ours.reselect_iterations = reselect;
+  if (!correction.empty()) {
+    std::string err;
+    const auto c = LoadSigmaCorrection(correction, &err);
+    if (!c) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 2;
+    }
+    ours.sigma_correction = *c;
+  }
   const EssentialRansacOptions cvopt = OpenCvDefaultRansacOptions();
   PoseUncertaintyOptions unscaled;
   unscaled.scale_by_residual_variance = false;
 
   std::map<std::string, Stats> st;
-  Stats unscaled_ours;
+  Stats unscaled_ours, first_order_ours;
   for (int k = 0; k < problems; ++k) {
     so.seed = seed + k;
     const SyntheticTwoView p = MakeSyntheticTwoView(so);
@@ -153,6 +166,9 @@ int main(int argc, char** argv) {
         const auto u = ComputePoseUncertainty(p.matches.Select(r.inlier_mask), p.camera0, p.camera1,
                                               r.theta, r.points, unscaled);
         Add(&unscaled_ours, r.pose, gt, &u.information, r.num_inliers, ms);
+        const PoseMatrix first =
+            r.sigma_scale.asDiagonal() * r.uncertainty.information * r.sigma_scale.asDiagonal();
+        Add(&first_order_ours, r.pose, gt, &first, r.num_inliers, ms);
       }
     }
   }
@@ -174,9 +190,12 @@ int main(int argc, char** argv) {
   std::printf("ours / floor (median): rotation %.2fx, translation %.2fx (target <= 1.5x)\n",
               Median(st["ours"].rot) / floor_r, Median(st["ours"].trans) / floor_t);
   std::printf(
-      "ours NEES with the residual-variance scaling: mean %.2f, median %.2f (target mean in [2.5, "
-      "10], expected 5)\n",
+      "ours NEES%s: mean %.2f, median %.2f (target mean in [2.5, 10], expected 5)\n",
+      correction.empty() ? " with the residual-variance scaling" : " with the sigma correction",
       Mean(st["ours"].nees), Median(st["ours"].nees));
+  if (!correction.empty())
+    std::printf("ours NEES first order (scaled, no correction): mean %.2f, median %.2f\n",
+                Mean(first_order_ours.nees), Median(first_order_ours.nees));
   std::printf("ours NEES unscaled (the paper's J^T J):       mean %.2f, median %.2f\n",
               Mean(unscaled_ours.nees), Median(unscaled_ours.nees));
   return 0;

@@ -20,17 +20,20 @@ set(UAFUSION_TESTS
   uncertainty/reprojection_jacobian_test
   uncertainty/pose_uncertainty_test
   pipeline/geometric_pose_test
+  pipeline/sigma_correction_test
   eval/pose_metrics_test
   eval/attention_distance_test
   eval/grouped_summary_test
   eval/sigma_calibration_test
   io/pairs_file_test
+  io/sigma_correction_file_test
   io/dataset_readers_test
   io/demon_h5_test
   io/scannet_banet_test
   data/scene_renderer_test
   data/training_cache_test
   data/correspondence_generator_test
+  data/sigma_fit_problems_test
   cli/cli_test
 )
 foreach(t ${UAFUSION_TESTS})
@@ -53,7 +56,8 @@ target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion
 
 # The network, fusion and training tests, when LibTorch is there.
 if(UAFUSION_WITH_TORCH)
-  foreach(t net/pose_net_test fusion/bayes_fusion_test fusion/fusion_gate_test train/trainer_test train/distributed_test
+  foreach(t net/pose_net_test fusion/bayes_fusion_test fusion/fusion_gate_test
+            fusion/corrected_fusion_test train/trainer_test train/distributed_test
             train/attention_study_test train/sigma_calibration_fit_test)
     get_filename_component(name ${t} NAME)
     add_executable(${name} ${t}.cc)

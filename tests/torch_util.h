@@ -2,14 +2,37 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/core.hpp>
 #include <random>
 #include <string>
+#include <torch/torch.h>
 
 #include "uafusion/data/training_cache.h"
 #include "uafusion/net/net_config.h"
 
 namespace uafusion::testing {
+
+// Flips one bit inside the stored bytes of net's largest parameter in the LibTorch archive at
+// path (stored raw, uncompressed); false when those bytes are not found in the file.
+inline bool FlipBitOfStoredParameter(const std::filesystem::path& path,
+                                     torch::nn::Module& net, size_t byte) {
+  torch::Tensor largest;
+  for (const auto& p : net.named_parameters())
+    if (!largest.defined() || p.value().numel() > largest.numel()) largest = p.value();
+  const torch::Tensor c = largest.detach().contiguous();
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const size_t at = bytes.find(std::string(static_cast<const char*>(c.data_ptr()), 64));
+  if (at == std::string::npos) return false;
+  bytes[at + byte % 64] ^= 0x04;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return true;
+}
 
 // A network small enough to train in a test.
 inline NetConfig TinyNet() {

@@ -55,6 +55,7 @@ std::optional<CalibrationSample> Sample(PoseNet& net, const PairRecord& p,
   s.geometry_ok = input.geometry_ok();
   s.theta_g = input.theta_g;
   s.lambda_g = input.lambda_g;
+  s.sigma_scale = input.sigma_scale;
   s.theta_d = e.theta_d;
   s.lambda_d = e.lambda_d;
   return s;

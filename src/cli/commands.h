@@ -16,6 +16,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddSynthCommand(CLI::App& app, int* exit_code);
 void AddPrepareCommand(CLI::App& app, int* exit_code);
 void AddGencorrCommand(CLI::App& app, int* exit_code);
+void AddFitSigmaCommand(CLI::App& app, int* exit_code);
 void AddPoseCommand(CLI::App& app, int* exit_code);
 void AddAnalyzeCommand(CLI::App& app, int* exit_code);
 #ifdef UAFUSION_WITH_TORCH

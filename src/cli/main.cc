@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   uafusion::cli::AddSynthCommand(app, &exit_code);
   uafusion::cli::AddPrepareCommand(app, &exit_code);
   uafusion::cli::AddGencorrCommand(app, &exit_code);
+  uafusion::cli::AddFitSigmaCommand(app, &exit_code);
   uafusion::cli::AddAnalyzeCommand(app, &exit_code);
 #ifdef UAFUSION_WITH_TORCH
   uafusion::cli::AddTrainCommand(app, &exit_code);

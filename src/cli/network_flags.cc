@@ -6,22 +6,13 @@
 #include <filesystem>
 
 #include "commands.h"
+#include "shipped_files.h"
 
 namespace uafusion::cli {
 
 namespace fs = std::filesystem;
 
-std::string DefaultModelPath() {
-  if (const char* env = std::getenv("UAFUSION_MODEL"); env && *env) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec)
-    for (const fs::path& dir : {exe.parent_path(), exe.parent_path().parent_path()}) {
-      const fs::path p = dir / "models" / "uafusion_default.pt";
-      if (fs::exists(p)) return p.string();
-    }
-  return "models/uafusion_default.pt";
-}
+std::string DefaultModelPath() { return FindShippedFile("uafusion_default.pt", "UAFUSION_MODEL"); }
 
 void AddGateFlags(CLI::App* sub, GateFlags* flags) {
   sub->add_option("--gate", flags->mode,

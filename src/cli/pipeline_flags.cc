@@ -2,9 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
+
 #include "commands.h"
+#include "shipped_files.h"
 #include "uafusion/features/image_loading.h"
 #include "uafusion/features/match_import.h"
+#include "uafusion/io/sigma_correction_file.h"
 
 namespace uafusion::cli {
 
@@ -12,7 +16,8 @@ Camera ParseCameraFlag(const std::string& text, const std::string& flag) {
   const auto c = Camera::Parse(text);
   if (!c) throw CommandError(flag + " must be fx,fy,cx,cy (got '" + text + "')");
   if (!c->IsValid())
-    throw CommandError(flag + " needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8 (got '" +
+    throw CommandError(flag +
+                       " needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8 (got '" +
                        text + "')");
   return *c;
 }
@@ -67,7 +72,35 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_flag(
       "--unscaled", f->unscaled,
       "Paper's Lambda = J^T J with unit pixel noise (default: scaled by the residual variance)");
+  app->add_option("--sigma-correction", f->sigma_correction,
+                  "Geometric sigma correction (uafusion fit-sigma): a file, none (the first-order "
+                  "sigma), or auto (" +
+                      DefaultSigmaCorrectionPath() + " when it exists)")
+      ->capture_default_str();
 }
+
+std::string DefaultSigmaCorrectionPath() {
+  return FindShippedFile("geometric_sigma.json", "UAFUSION_SIGMA_CORRECTION");
+}
+
+namespace {
+
+SigmaCorrection ResolveSigmaCorrection(const PipelineFlags& f) {
+  if (f.sigma_correction == "none") return {};
+  const bool automatic = f.sigma_correction == "auto";
+  const std::string path = automatic ? DefaultSigmaCorrectionPath() : f.sigma_correction;
+  if (automatic && (f.unscaled || !std::filesystem::exists(path))) return {};
+  std::string err;
+  const auto c = LoadSigmaCorrection(path, &err);
+  if (!c) throw CommandError("--sigma-correction: " + err);
+  if (c->scale_by_residual_variance == f.unscaled)
+    throw CommandError("--sigma-correction: " + path + " was fitted " +
+                       (f.unscaled ? "on the scaled sigma; drop --unscaled"
+                                   : "on the unscaled sigma; add --unscaled"));
+  return *c;
+}
+
+}  // namespace
 
 void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   const auto method = RansacMethodFromString(f.ransac);
@@ -78,6 +111,7 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   o->geometric.ba.loss = *loss;
   if (f.no_reselect) o->geometric.reselect_iterations = 0;
   o->geometric.uncertainty.scale_by_residual_variance = !f.unscaled;
+  o->geometric.sigma_correction = ResolveSigmaCorrection(f);
 }
 
 }  // namespace uafusion::cli

@@ -15,7 +15,12 @@ struct PipelineFlags {
   std::string loss = "none";
   bool no_reselect = false;
   bool unscaled = false;
+  std::string sigma_correction = "auto";  // a file, none, or auto (the shipped one if found)
 };
+
+// The shipped sigma correction: $UAFUSION_SIGMA_CORRECTION, else models/geometric_sigma.json
+// beside or above the executable's folder.
+std::string DefaultSigmaCorrectionPath();
 
 // fx,fy,cx,cy; throws CommandError naming the flag.
 Camera ParseCameraFlag(const std::string& text, const std::string& flag);
@@ -36,7 +41,9 @@ struct LoadedImagePair {
 LoadedImagePair LoadImagePair(const ImagePairInput& input);
 
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* options, PipelineFlags* flags);
-// Turns the string flags into enums; throws CLI::ValidationError on an unknown name.
+// Turns the string flags into enums and loads the sigma correction; throws CLI::ValidationError on
+// an unknown name and CommandError on a bad correction file. --unscaled turns the automatic
+// correction off (it was fitted on the scaled sigma); an explicit one with it is an error.
 void ResolvePipelineFlags(const PipelineFlags& flags, ImagePairOptions* options);
 
 }  // namespace uafusion::cli

@@ -357,6 +357,45 @@ TEST(Cli, GencorrWritesAResumableCacheOfGeneratedSamples) {
   ExpectOneLineError(Cli(base + " --width 64 --height 24"), "give the same --width/--height");
 }
 
+// fit-sigma writes a correction that geometric applies to sigma only; none, a damaged file and a
+// mismatched --unscaled behave as documented.
+TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
+  const fs::path dir = Tmp("fit_sigma");
+  const std::string file = (dir / "c.json").string();
+  const CliRun fit = Cli("fit-sigma --out '" + file + "' --count 40 --seed 3 --quiet");
+  ASSERT_EQ(fit.rc, 0) << fit.err;
+  EXPECT_NE(fit.out.find("NEES mean"), std::string::npos) << fit.out;
+  const fs::path d = Rendered();
+  const std::string pair = "geometric '" + (d / "images/pair00000_0.png").string() + "' '" +
+                           (d / "images/pair00000_1.png").string() + "' " + kK + " --json";
+  const CliRun plain = Cli(pair + " --sigma-correction none");
+  const CliRun corrected = Cli(pair + " --sigma-correction '" + file + "'");
+  ASSERT_EQ(plain.rc, 0) << plain.err;
+  ASSERT_EQ(corrected.rc, 0) << corrected.err;
+  const auto a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(corrected.out);
+  EXPECT_EQ(a["theta_g"], b["theta_g"]);  // the pose is the same
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_EQ(a["sigma_scale"][k].get<double>(), 1.0);
+    const double s = b["sigma_scale"][k].get<double>();
+    EXPECT_NE(s, 1.0);
+    EXPECT_NEAR(b["lambda_g"][k].get<double>(), a["lambda_g"][k].get<double>() / (s * s),
+                1e-9 * a["lambda_g"][k].get<double>());
+  }
+  std::string text;
+  {
+    std::ifstream in(file);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const size_t at = text.find("\"bias\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::string damaged = (dir / "damaged.json").string();
+  std::ofstream(damaged) << text.substr(0, at) + "\"bias2\"" + text.substr(at + 6);
+  ExpectOneLineError(Cli(pair + " --sigma-correction '" + damaged + "'"), "checksum mismatch");
+  ExpectOneLineError(Cli(pair + " --unscaled --sigma-correction '" + file + "'"),
+                     "drop --unscaled");
+  ExpectOneLineError(Cli(pair + " --sigma-correction /nonexistent.json"), "cannot open");
+}
+
 TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   const fs::path d = Rendered();
   const std::string img0 = "'" + (d / "images/pair00000_0.png").string() + "'";

@@ -110,21 +110,9 @@ TEST(ModelIo, OneFlippedParameterByteIsRefused) {
   PoseNet net(testing::TinyNet());
   std::string err;
   ASSERT_TRUE(SaveModel(net, (dir / "m.pt").string(), &err)) << err;
-  std::string bytes;
-  {
-    std::ifstream in(dir / "m.pt", std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  // The largest parameter's first 64 bytes, as LibTorch stores them (raw, uncompressed).
-  torch::Tensor largest;
-  for (const auto& p : net->named_parameters())
-    if (!largest.defined() || p.value().numel() > largest.numel()) largest = p.value();
-  const torch::Tensor c = largest.detach().contiguous();
-  const std::string pattern(static_cast<const char*>(c.data_ptr()), 64);
-  const size_t at = bytes.find(pattern);
-  ASSERT_NE(at, std::string::npos);
-  bytes[at + 33] ^= 0x10;  // one bit of one float
-  std::ofstream(dir / "flipped.pt", std::ios::binary) << bytes;
+  std::filesystem::copy_file(dir / "m.pt", dir / "flipped.pt",
+                             std::filesystem::copy_options::overwrite_existing);
+  ASSERT_TRUE(testing::FlipBitOfStoredParameter(dir / "flipped.pt", *net, 33));
   EXPECT_FALSE(LoadModel((dir / "flipped.pt").string(), &err));
   EXPECT_NE(err.find("checksum mismatch"), std::string::npos) << err;
   EXPECT_TRUE(LoadModel((dir / "m.pt").string(), &err)) << err;  // the intact file loads

@@ -191,22 +191,9 @@ TEST(Trainer, DamagedCheckpointIsRefusedOnResume) {
   std::string err;
   ASSERT_TRUE(Train(o, nullptr, &err)) << err;
   // After one epoch the best model is the checkpoint's network.
-  const auto model = LoadModel((d / "run/model.pt").string(), &err);
+  auto model = LoadModel((d / "run/model.pt").string(), &err);
   ASSERT_TRUE(model) << err;
-  torch::Tensor largest;
-  for (const auto& p : (*model)->named_parameters())
-    if (!largest.defined() || p.value().numel() > largest.numel()) largest = p.value();
-  const torch::Tensor c = largest.detach().contiguous();
-  const fs::path ckpt = d / "run/checkpoint.pt";
-  std::string bytes;
-  {
-    std::ifstream in(ckpt, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
-  const size_t at = bytes.find(std::string(static_cast<const char*>(c.data_ptr()), 64));
-  ASSERT_NE(at, std::string::npos);
-  bytes[at + 17] ^= 0x04;
-  std::ofstream(ckpt, std::ios::binary) << bytes;
+  ASSERT_TRUE(testing::FlipBitOfStoredParameter(d / "run/checkpoint.pt", **model, 17));
   o.stop_after_epochs = 0;
   o.resume = true;
   EXPECT_FALSE(Train(o, nullptr, &err));

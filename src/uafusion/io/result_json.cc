@@ -79,6 +79,9 @@ void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   j["euler_deg"] = EulerDegrees(r.theta);
   const PoseUncertainty& u = r.uncertainty;
   j["lambda_g"] = PoseVectorToJson(u.inverse_variances);
+  // The sigma correction's factor on each first-order sigma (ones without one): lambda_g and the
+  // covariance above include it.
+  j["sigma_scale"] = PoseVectorToJson(r.sigma_scale);
   // The covariance of an unobservable direction is infinite: left out rather than made up.
   j["covariance_g"] = u.rank_deficient ? nlohmann::json() : Rows(u.covariance);
   j["uncertainty"] = UncertaintyToJson(u);

@@ -28,6 +28,7 @@ void GeometricPoseOptions::Check() const {
   if (!(min_reselect_threshold_px > 0.0 && max_reselect_threshold_px >= min_reselect_threshold_px))
     throw std::invalid_argument("GeometricPoseOptions: bad re-selection threshold bounds");
   if (min_inliers < 6) throw std::invalid_argument("GeometricPoseOptions: min_inliers < 6");
+  sigma_correction.Check();
 }
 
 namespace {
@@ -279,6 +280,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   res.uncertainty = ComputePoseUncertainty(matches.Select(res.inlier_mask), camera0, camera1,
                                            res.theta, res.points, options.uncertainty);
   res.timings.uncertainty_ms = timer.ElapsedMs();
+  ApplySigmaCorrection(options.sigma_correction, &res);
   // Never a silent NaN: a pose that is not finite is a failure, whatever made it.
   if (!res.theta.allFinite() || !res.pose.t.allFinite())
     return Failure(res, GeometricStatus::kBaNotConverged,

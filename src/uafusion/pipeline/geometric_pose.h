@@ -10,6 +10,7 @@
 #include "uafusion/features/correspondences.h"
 #include "uafusion/geometry/camera.h"
 #include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/pipeline/sigma_correction.h"
 #include "uafusion/refine/two_view_ba.h"
 #include "uafusion/uncertainty/pose_uncertainty.h"
 #include "uafusion/util/enum_strings.h"
@@ -67,6 +68,9 @@ struct GeometricPoseOptions {
                                            // near-rotation fits with lower cost than the truth
   bool resolve_planar_ambiguity = true;    // planar: also refine the homography's other
                                            // decompositions and keep the best fit
+  SigmaCorrection sigma_correction;  // scales the first-order sigma by what the solver's
+                                     // statistics predict (empty: the first-order sigma, the
+                                     // paper's; `uafusion fit-sigma` makes one)
 
   void Check() const;
 };
@@ -83,7 +87,8 @@ struct GeometricPoseResult {
   std::string message;                    // for a failure: why, in one line
   RelativePose pose;                      // cam1_from_cam0, unit t
   PoseVector theta = PoseVector::Zero();  // (alpha, beta, yaw, pitch, roll)
-  PoseUncertainty uncertainty;            // at the final BA optimum
+  PoseUncertainty uncertainty;            // at the final BA optimum, with sigma_scale applied
+  PoseVector sigma_scale = PoseVector::Ones();  // the SigmaCorrection's factor on each sigma
   std::vector<bool> inlier_mask;          // over the input correspondences
   std::vector<Eigen::Vector3d> points;    // triangulated and refined inliers, camera 0 frame
   int num_matches = 0;                    // correspondences in

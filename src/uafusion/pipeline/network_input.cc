@@ -48,7 +48,11 @@ void SetNetworkGeometry(const GeometricPoseResult& g, const Correspondences& mat
                         const Camera& camera0, const Camera& camera1, NetworkInput* in) {
   in->status = g.status;
   in->theta_g = g.ok() ? g.theta : PoseVector::Zero();
-  in->lambda_g = g.ok() ? g.uncertainty.inverse_variances : PoseVector::Zero();
+  // First order: the sigma correction changes the reported sigma, not the fusion's input.
+  in->sigma_scale = g.ok() ? g.sigma_scale : PoseVector::Ones();
+  in->lambda_g =
+      g.ok() ? PoseVector(g.uncertainty.inverse_variances.cwiseProduct(in->sigma_scale.cwiseAbs2()))
+             : PoseVector::Zero();
   in->normalized.clear();
   in->inlier.clear();
   for (size_t i = 0; i < matches.size(); ++i) {

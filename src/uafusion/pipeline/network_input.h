@@ -25,7 +25,11 @@ struct NetworkInput {
   std::vector<uint8_t> inlier;              // the solver's final inlier flag, one a match
   GeometricStatus status = GeometricStatus::kSuccess;
   PoseVector theta_g = PoseVector::Zero();   // geometric (alpha, beta, yaw, pitch, roll), radians
-  PoseVector lambda_g = PoseVector::Zero();  // its inverse variances, 1/rad^2; 0 where it failed
+  PoseVector lambda_g = PoseVector::Zero();  // its first-order inverse variances, 1/rad^2, what
+                                             // the network is trained and fuses with; 0 where it
+                                             // failed
+  PoseVector sigma_scale = PoseVector::Ones();  // the sigma correction's factor on sigma_g: the
+                                                // reported lambda_g is lambda_g / sigma_scale^2
 
   bool geometry_ok() const { return status == GeometricStatus::kSuccess; }
 };

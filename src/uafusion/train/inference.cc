@@ -1,5 +1,6 @@
 #include "uafusion/train/inference.h"
 
+#include "uafusion/fusion/corrected_fusion.h"
 #include "uafusion/train/pose_step.h"
 #include "uafusion/train/sigma_calibration_fit.h"
 #include "uafusion/util/timer.h"
@@ -21,6 +22,7 @@ void Refuse(const SigmaCalibration& c, const FusionGateOptions& gate, const Netw
   s.geometry_ok = input.geometry_ok();
   s.theta_g = input.theta_g;
   s.lambda_g = input.lambda_g;
+  s.sigma_scale = input.sigma_scale;
   s.theta_d = e->theta_d;
   s.lambda_d = e->lambda_d;
   const CalibratedFusion f = FuseCalibrated(s, c, gate);
@@ -39,7 +41,7 @@ void ApplyCalibration(const SigmaCalibration& c, const FusionGateOptions& gate,
     Refuse(c, gate, input, e);
   else
     e->lambda_f = ScaleInverseVariances(e->lambda_f, c.fused_scale);
-  e->lambda_g = ScaleInverseVariances(input.lambda_g, c.geometric_scale);
+  e->lambda_g = ScaleInverseVariances(e->lambda_g, c.geometric_scale);
   e->lambda_d = ScaleInverseVariances(e->lambda_d, c.network_scale);
   e->calibrated = true;
   e->calibration_source = c.source;
@@ -66,8 +68,14 @@ NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input) {
     e.gate = ToString(c.gate.mode);
     e.gate_threshold = c.gate.mode == FusionGate::kNone ? 0.0 : c.gate.Threshold();
     e.gate_chi2 = Row(s.gate_chi2[0]);
-    for (int p = 0; p < kNumPoseParams; ++p) e.gate_rejected[p] = s.gate_rejected[0][p].item<bool>();
+    for (int p = 0; p < kNumPoseParams; ++p)
+      e.gate_rejected[p] = s.gate_rejected[0][p].item<bool>();
   }
+  // The geometric sigma correction: reported sigma only (fusion/corrected_fusion.h).
+  e.lambda_g = input.lambda_g.cwiseQuotient(input.sigma_scale.cwiseAbs2());
+  if (c.uncertainty != UncertaintyMode::kNone)
+    e.lambda_f = CorrectedFusedInverseVariance(input.lambda_g, input.sigma_scale, e.lambda_d,
+                                               e.weight_g, e.lambda_f);
   if (net->calibration() && c.uncertainty != UncertaintyMode::kNone)
     ApplyCalibration(*net->calibration(), c.gate, input, &e);
   e.ms = timer.ElapsedMs();

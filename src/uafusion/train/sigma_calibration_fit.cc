@@ -6,6 +6,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "uafusion/fusion/corrected_fusion.h"
 #include "uafusion/fusion/fusion_gate.h"
 #include "uafusion/util/statistics.h"
 
@@ -45,8 +46,11 @@ CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibrati
                                      Row(s.theta_d), LogInverseVariance(Row(lambda_d)), gate);
   CalibratedFusion out;
   out.theta_f = FromRow(g.fused.theta);
-  out.lambda_f = ScaleInverseVariances(FromRow(torch::exp(g.fused.log_lambda)), c.fused_scale);
   out.weight_g = FromRow(g.fused.weight_g);
+  // As inference reports it: the weights of the first-order fusion, geometry's corrected sigma.
+  const PoseVector corrected = CorrectedFusedInverseVariance(
+      lambda_g, s.sigma_scale, lambda_d, out.weight_g, FromRow(torch::exp(g.fused.log_lambda)));
+  out.lambda_f = ScaleInverseVariances(corrected, c.fused_scale);
   out.gate_chi2 = FromRow(g.chi2);
   for (int p = 0; p < kNumPoseParams; ++p) out.gate_rejected[p] = g.rejected[0][p].item<bool>();
   return out;
@@ -60,7 +64,8 @@ ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const st
     if (branch == "geometric") {
       if (!s.geometry_ok) continue;
       theta = s.theta_g;
-      lambda = ScaleInverseVariances(s.lambda_g, c.geometric_scale);
+      lambda = ScaleInverseVariances(s.lambda_g.cwiseQuotient(s.sigma_scale.cwiseAbs2()),
+                                     c.geometric_scale);
     } else if (branch == "dnn") {
       theta = s.theta_d;
       lambda = ScaleInverseVariances(s.lambda_d, c.network_scale);

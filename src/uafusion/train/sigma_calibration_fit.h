@@ -23,7 +23,8 @@ namespace uafusion {
 struct CalibrationSample {
   PoseVector theta_gt = PoseVector::Zero();
   bool geometry_ok = false;  // geometry gave a pose (else theta_g, lambda_g are unused)
-  PoseVector theta_g = PoseVector::Zero(), lambda_g = PoseVector::Zero();
+  PoseVector theta_g = PoseVector::Zero(), lambda_g = PoseVector::Zero();  // lambda_g: first order
+  PoseVector sigma_scale = PoseVector::Ones();  // geometry's sigma correction (NetworkInput's)
   PoseVector theta_d = PoseVector::Zero(), lambda_d = PoseVector::Zero();
 };
 

@@ -1,0 +1,124 @@
+#include "uafusion/data/sigma_fit_problems.h"
+
+#include <atomic>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "uafusion/eval/sigma_calibration.h"
+#include "uafusion/util/statistics.h"
+
+namespace uafusion {
+
+void SigmaFitProblemOptions::Check() const {
+  if (count < 0) throw std::invalid_argument("SigmaFitProblemOptions: count < 0");
+  if (num_threads < 1) throw std::invalid_argument("SigmaFitProblemOptions: num_threads < 1");
+  scene.Check();
+  geometric.Check();
+}
+
+namespace {
+
+SigmaFitProblem SolveOne(const SigmaFitProblemOptions& o, const GeometricPoseOptions& first_order,
+                         int64_t index) {
+  SigmaFitProblem p;
+  p.seed = CorrespondenceSampleSeed(o.seed, index);
+  const CorrespondenceSample s = DrawCorrespondenceSample(o.scene, p.seed);
+  p.motion = s.motion;
+  const GeometricPoseResult r = EstimateGeometricPose(s.matches, s.camera0, s.camera1, first_order);
+  p.ok = r.ok() && r.uncertainty.valid;
+  if (!p.ok) return p;
+  p.configuration = r.configuration;
+  p.error = ThetaDifference(ThetaFromPose(s.cam1_from_cam0), r.theta);
+  p.information = r.uncertainty.information;
+  for (int k = 0; k < kNumPoseParams; ++k) p.features[k] = GeometricSigmaFeatures(r, k);
+  return p;
+}
+
+}  // namespace
+
+std::vector<SigmaFitProblem> SolveSigmaFitProblems(
+    const SigmaFitProblemOptions& o, const std::function<void(int64_t, int64_t)>& progress) {
+  o.Check();
+  GeometricPoseOptions first_order = o.geometric;
+  first_order.sigma_correction = SigmaCorrection();
+  std::vector<SigmaFitProblem> out(static_cast<size_t>(o.count));
+  std::atomic<int64_t> next{0};
+  std::mutex mu;
+  int64_t done = 0;
+  const auto work = [&] {
+    for (int64_t i; (i = next.fetch_add(1)) < o.count;) {
+      out[static_cast<size_t>(i)] = SolveOne(o, first_order, i);
+      std::lock_guard<std::mutex> lock(mu);
+      ++done;
+      if (progress) progress(done, o.count);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < o.num_threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  return out;
+}
+
+std::vector<SigmaSample> SigmaSamplesOf(const std::vector<SigmaFitProblem>& problems, int k) {
+  std::vector<SigmaSample> samples;
+  for (const SigmaFitProblem& p : problems) {
+    if (!p.ok) continue;
+    const double e = p.error[k];
+    // z^2 with the first-order sigma: sigma_k^2 = 1 / lambda_k (the feature's own log sigma).
+    const double log_sigma = p.features[k][kSigmaFeatures - 1];
+    samples.push_back({p.features[k], e * e * std::exp(-2.0 * log_sigma)});
+  }
+  return samples;
+}
+
+PoseVector SigmaScaleOf(const SigmaCorrection& c, const SigmaFitProblem& p) {
+  return c.SigmaScale(p.features);
+}
+
+namespace {
+
+nlohmann::json GroupReport(const std::vector<const SigmaFitProblem*>& group,
+                           const SigmaCorrection& c) {
+  std::vector<double> nees;
+  std::array<std::vector<double>, kNumPoseParams> z;
+  for (const SigmaFitProblem* p : group) {
+    const PoseVector inv_s = SigmaScaleOf(c, *p).cwiseInverse();
+    const PoseMatrix info = inv_s.asDiagonal() * p->information * inv_s.asDiagonal();
+    nees.push_back(p->error.dot(info * p->error));
+    for (int k = 0; k < kNumPoseParams; ++k) {
+      const double lambda = 1.0 / std::exp(2.0 * p->features[k][kSigmaFeatures - 1]);
+      z[k].push_back(p->error[k] * std::sqrt(lambda) * inv_s[k]);
+    }
+  }
+  nlohmann::json params = nlohmann::json::array();
+  for (int k = 0; k < kNumPoseParams; ++k) {
+    std::vector<double> z2;
+    for (double v : z[k]) z2.push_back(v * v);
+    params.push_back({{"within_1", ShareWithin(z[k], 1.0)},
+                      {"within_2", ShareWithin(z[k], 2.0)},
+                      {"median_z2", z2.empty() ? 0.0 : Median(z2)}});
+  }
+  return {{"problems", group.size()},
+          {"nees_mean", nees.empty() ? 0.0 : Mean(nees)},
+          {"nees_median", nees.empty() ? 0.0 : Median(nees)},
+          {"parameters", params}};
+}
+
+}  // namespace
+
+nlohmann::json SigmaCoverageReport(const std::vector<SigmaFitProblem>& problems,
+                                   const SigmaCorrection& c) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const char* name : {"all", "general", "planar", "low_parallax"}) {
+    std::vector<const SigmaFitProblem*> group;
+    for (const SigmaFitProblem& p : problems)
+      if (p.ok && (std::string(name) == "all" || ToString(p.configuration) == name))
+        group.push_back(&p);
+    out[name] = GroupReport(group, c);
+  }
+  return out;
+}
+
+}  // namespace uafusion

@@ -1,0 +1,101 @@
+#include "uafusion/io/sigma_correction_file.h"
+
+#include <fstream>
+#include <stdexcept>
+
+#include "uafusion/util/atomic_file.h"
+#include "uafusion/util/sha256.h"
+
+namespace uafusion {
+
+namespace {
+
+constexpr const char* kFormat = "uafusion_sigma_correction";
+
+// The checksum covers everything but itself, in nlohmann's sorted-key dump.
+std::string ContentDigest(nlohmann::json j) {
+  j.erase("sha256");
+  Sha256 sha;
+  sha.Update(j.dump());
+  return sha.HexDigest();
+}
+
+}  // namespace
+
+nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::json& report) {
+  nlohmann::json weights = nlohmann::json::object();
+  for (int k = 0; k < kNumPoseParams; ++k) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int f = 0; f < kSigmaFeatures; ++f) row.push_back(c.weights(k, f));
+    weights[kPoseParamNames[k]] = row;
+  }
+  nlohmann::json j = {{"format", kFormat},
+                      {"version", 1},
+                      {"features", SigmaFeatureNames()},
+                      {"weights", weights},
+                      {"max_log_scale", c.max_log_scale},
+                      {"scale_by_residual_variance", c.scale_by_residual_variance},
+                      {"source", c.source},
+                      {"fit_samples", c.fit_samples},
+                      {"report", report}};
+  j["sha256"] = ContentDigest(j);
+  return j;
+}
+
+SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
+  if (!j.is_object() || j.value("format", "") != kFormat)
+    throw std::invalid_argument("not a uafusion sigma correction (format field)");
+  if (!j.contains("sha256") || j["sha256"] != ContentDigest(j))
+    throw std::invalid_argument("checksum mismatch: the file is damaged or was edited");
+  if (j.at("features").get<std::vector<std::string>>() != SigmaFeatureNames())
+    throw std::invalid_argument("its features are not this version's (refit it: fit-sigma)");
+  SigmaCorrection c;
+  try {
+    for (int k = 0; k < kNumPoseParams; ++k) {
+      const auto row = j.at("weights").at(kPoseParamNames[k]).get<std::vector<double>>();
+      if (row.size() != kSigmaFeatures)
+        throw std::invalid_argument(std::string("weights.") + kPoseParamNames[k] +
+                                    ": wrong length");
+      for (int f = 0; f < kSigmaFeatures; ++f) c.weights(k, f) = row[f];
+    }
+    c.max_log_scale = j.at("max_log_scale").get<double>();
+    c.scale_by_residual_variance = j.at("scale_by_residual_variance").get<bool>();
+    c.source = j.value("source", "");
+    c.fit_samples = j.value("fit_samples", 0);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("sigma correction: ") + e.what());
+  }
+  c.Check();
+  return c;
+}
+
+std::optional<SigmaCorrection> LoadSigmaCorrection(const std::string& path, std::string* error) {
+  std::ifstream in(path);
+  if (!in) {
+    *error = path + ": cannot open the sigma correction";
+    return std::nullopt;
+  }
+  try {
+    return SigmaCorrectionFromJson(nlohmann::json::parse(in));
+  } catch (const std::exception& e) {
+    *error = path + ": " + e.what();
+    return std::nullopt;
+  }
+}
+
+bool SaveSigmaCorrection(const SigmaCorrection& c, const nlohmann::json& report,
+                         const std::string& path, std::string* error) {
+  const std::string text = SigmaCorrectionToJson(c, report).dump(1) + "\n";
+  return WriteFileAtomically(
+      path, "the sigma correction",
+      [&text](const std::string& tmp, std::string* err) {
+        std::ofstream out(tmp, std::ios::binary);
+        out << text;
+        out.close();
+        if (!out) *err = "write failed";
+        return static_cast<bool>(out);
+      },
+      error);
+}
+
+}  // namespace uafusion

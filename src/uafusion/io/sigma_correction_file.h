@@ -1,0 +1,30 @@
+// The file a SigmaCorrection (pipeline/sigma_correction.h) lives in: JSON with the weights by
+// feature name, what they were fitted on, the fit's report, and a SHA-256 of the content that the
+// loader verifies (a damaged file is refused, not used with other numbers).
+//
+//   {"format": "uafusion_sigma_correction", "version": 1,
+//    "features": ["bias", ...], "weights": {"alpha": [...14], ..., "roll": [...]},
+//    "max_log_scale": 9.2, "scale_by_residual_variance": true,
+//    "source": "...", "fit_samples": N, "report": {...}, "sha256": "..."}
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "uafusion/pipeline/sigma_correction.h"
+
+namespace uafusion {
+
+// `report` is stored as given (the fitting command's coverage tables).
+nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::json& report);
+// Throws std::invalid_argument naming what is wrong (field, feature list, checksum).
+SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j);
+
+// nullopt with *error "PATH: reason" on a missing, unreadable or malformed file.
+std::optional<SigmaCorrection> LoadSigmaCorrection(const std::string& path, std::string* error);
+// Written atomically; false with *error on failure.
+bool SaveSigmaCorrection(const SigmaCorrection& c, const nlohmann::json& report,
+                         const std::string& path, std::string* error);
+
+}  // namespace uafusion

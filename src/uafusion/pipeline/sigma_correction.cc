@@ -1,0 +1,208 @@
+#include "uafusion/pipeline/sigma_correction.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "uafusion/pipeline/geometric_pose.h"
+
+namespace uafusion {
+
+const std::vector<std::string>& SigmaFeatureNames() {
+  static const std::vector<std::string> names = {
+      "bias",          "planar",        "low_parallax",       "h_ratio",      "log_parallax",
+      "log_inliers",   "inlier_share",  "log_residual_sigma", "log10_cond_4", "planar_alternate",
+      "log_ransac_dR", "log_ransac_dt", "ransac_share",       "log_sigma"};
+  return names;
+}
+
+namespace {
+
+double SafeLog(double x, double floor) { return std::log(std::max(x, floor)); }
+
+// Where RANSAC's pose and the final one disagree, the cost has more than one valley.
+double TranslationChangeDeg(const GeometricPoseResult& r) {
+  const double d = TranslationAngleErrorDeg(r.pose.t, r.ransac_pose.t);
+  return std::isfinite(d) ? d : 0.0;
+}
+
+}  // namespace
+
+SigmaFeatures GeometricSigmaFeatures(const GeometricPoseResult& r, int k) {
+  const double inv_var = r.uncertainty.inverse_variances[k];
+  const double sigma = inv_var > 0.0 ? 1.0 / std::sqrt(inv_var) : M_PI;
+  SigmaFeatures f;
+  f << 1.0, r.configuration == TwoViewConfiguration::kPlanar ? 1.0 : 0.0,
+      r.configuration == TwoViewConfiguration::kLowParallax ? 1.0 : 0.0, r.h_ratio,
+      SafeLog(r.median_parallax_deg, 1e-3), SafeLog(r.num_inliers, 1.0),
+      r.num_matches > 0 ? double(r.num_inliers) / r.num_matches : 0.0,
+      SafeLog(r.inlier_sigma_px, 1e-3),
+      std::log10(std::max(r.uncertainty.condition_number, 1.0)) / 4.0,
+      r.planar_alternative_taken ? 1.0 : 0.0,
+      std::log1p(RotationErrorDeg(r.pose.R, r.ransac_pose.R)), std::log1p(TranslationChangeDeg(r)),
+      r.num_inliers > 0 ? double(r.num_ransac_inliers) / r.num_inliers : 0.0, SafeLog(sigma, 1e-12);
+  return f;
+}
+
+void SigmaCorrection::Check() const {
+  if (!weights.allFinite()) throw std::invalid_argument("SigmaCorrection: non-finite weight");
+  if (!(max_log_scale > 0.0 && std::isfinite(max_log_scale)))
+    throw std::invalid_argument("SigmaCorrection: max_log_scale must be finite and > 0");
+}
+
+PoseVector SigmaCorrection::SigmaScale(
+    const std::array<SigmaFeatures, kNumPoseParams>& features) const {
+  PoseVector s = PoseVector::Ones();
+  if (empty()) return s;
+  for (int k = 0; k < kNumPoseParams; ++k) {
+    const double log_s2 = weights.row(k).dot(features[k]);
+    s[k] = std::exp(0.5 * std::clamp(log_s2, -max_log_scale, max_log_scale));
+  }
+  return s;
+}
+
+PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
+  std::array<SigmaFeatures, kNumPoseParams> features;
+  for (int k = 0; k < kNumPoseParams; ++k) features[k] = GeometricSigmaFeatures(r, k);
+  return SigmaScale(features);
+}
+
+void ApplySigmaCorrection(const SigmaCorrection& c, GeometricPoseResult* r) {
+  r->sigma_scale = PoseVector::Ones();
+  if (c.empty() || !r->uncertainty.valid) return;
+  const PoseVector s = c.SigmaScale(*r);
+  if (!s.allFinite()) return;  // a non-finite feature: the result fails on its own later
+  PoseUncertainty& u = r->uncertainty;
+  const PoseVector inv_s = s.cwiseInverse();
+  u.information = inv_s.asDiagonal() * u.information * inv_s.asDiagonal();
+  u.covariance = s.asDiagonal() * u.covariance * s.asDiagonal();
+  u.inverse_variances = u.inverse_variances.cwiseProduct(inv_s.cwiseAbs2());
+  r->sigma_scale = s;
+}
+
+void SigmaFitOptions::Check() const {
+  if (!(student_nu >= 0.0 && std::isfinite(student_nu)))
+    throw std::invalid_argument("SigmaFitOptions: student_nu must be >= 0 (0: Gaussian)");
+  if (max_em_iterations < 1) throw std::invalid_argument("SigmaFitOptions: max_em_iterations < 1");
+  if (!(ridge >= 0.0)) throw std::invalid_argument("SigmaFitOptions: ridge < 0");
+  if (max_iterations < 1) throw std::invalid_argument("SigmaFitOptions: max_iterations < 1");
+  if (!(tolerance > 0.0)) throw std::invalid_argument("SigmaFitOptions: tolerance <= 0");
+  if (!(min_z2 > 0.0)) throw std::invalid_argument("SigmaFitOptions: min_z2 <= 0");
+}
+
+namespace {
+
+using Weights = Eigen::Matrix<double, kSigmaFeatures, 1>;
+using Hessian = Eigen::Matrix<double, kSigmaFeatures, kSigmaFeatures>;
+
+// Mean 0.5 (w.f + z^2 exp(-w.f)) + ridge / 2 |w_1..|^2, and its gradient and Hessian.
+double Objective(const std::vector<SigmaSample>& samples, const Weights& w,
+                 const SigmaFitOptions& o, Weights* grad, Hessian* hess) {
+  double sum = 0.0;
+  if (grad) grad->setZero();
+  if (hess) hess->setZero();
+  for (const SigmaSample& s : samples) {
+    const double a = w.dot(s.features);
+    const double r = std::max(s.z2, o.min_z2) * std::exp(-a);
+    sum += 0.5 * (a + r);
+    if (grad) *grad += 0.5 * (1.0 - r) * s.features;
+    if (hess) *hess += 0.5 * r * s.features * s.features.transpose();
+  }
+  const double n = static_cast<double>(samples.size());
+  Weights penalized = w;
+  penalized[0] = 0.0;  // the bias is free
+  if (grad) *grad = *grad / n + o.ridge * penalized;
+  if (hess) {
+    *hess /= n;
+    hess->diagonal().tail(kSigmaFeatures - 1).array() += o.ridge;
+  }
+  return sum / n + 0.5 * o.ridge * penalized.squaredNorm();
+}
+
+// Mean Student-t negative log-likelihood, up to a constant: 0.5 a + (nu + 1) / 2 log(1 + z^2 e^-a
+// / nu).
+double StudentNll(const std::vector<SigmaSample>& samples, const Weights& w,
+                  const SigmaFitOptions& o) {
+  double sum = 0.0;
+  for (const SigmaSample& s : samples) {
+    const double a = w.dot(s.features);
+    sum += 0.5 * a + 0.5 * (o.student_nu + 1.0) *
+                         std::log1p(std::max(s.z2, o.min_z2) * std::exp(-a) / o.student_nu);
+  }
+  return sum / static_cast<double>(samples.size());
+}
+
+Weights FitGaussian(const std::vector<SigmaSample>& samples, const SigmaFitOptions& o,
+                    SigmaFitReport* report) {
+  Weights w = Weights::Zero();
+  SigmaFitReport rep;
+  rep.samples = static_cast<int>(samples.size());
+  if (samples.empty()) {
+    if (report) *report = rep;
+    return w;
+  }
+  Weights grad;
+  Hessian hess;
+  double f = Objective(samples, w, o, &grad, &hess);
+  rep.nll_before = f;
+  for (rep.iterations = 0; rep.iterations < o.max_iterations; ++rep.iterations) {
+    // Levenberg-damped Newton: the Hessian is positive semi-definite (convex objective), the
+    // damping handles a feature that never varies in the data.
+    const Weights step = (hess + 1e-9 * Hessian::Identity()).ldlt().solve(-grad);
+    double t = 1.0, f_new = f;
+    Weights w_new = w;
+    for (int halving = 0; halving < 30; ++halving, t *= 0.5) {
+      w_new = w + t * step;
+      f_new = Objective(samples, w_new, o, nullptr, nullptr);
+      if (f_new <= f) break;
+    }
+    if (!(f_new <= f)) {  // no descent: at the optimum to machine precision
+      rep.converged = grad.norm() < 1e-6;
+      break;
+    }
+    const double gain = f - f_new;
+    w = w_new;
+    f = Objective(samples, w, o, &grad, &hess);
+    if (gain < o.tolerance) {
+      rep.converged = true;
+      ++rep.iterations;
+      break;
+    }
+  }
+  rep.nll_after = f;
+  if (report) *report = rep;
+  return w;
+}
+
+}  // namespace
+
+Weights FitSigmaWeights(const std::vector<SigmaSample>& samples, const SigmaFitOptions& o,
+                        SigmaFitReport* report) {
+  o.Check();
+  if (o.student_nu == 0.0 || samples.empty()) return FitGaussian(samples, o, report);
+  SigmaFitReport rep;
+  rep.samples = static_cast<int>(samples.size());
+  Weights w = Weights::Zero();
+  rep.nll_before = StudentNll(samples, w, o);
+  std::vector<SigmaSample> weighted = samples;
+  for (rep.iterations = 1; rep.iterations <= o.max_em_iterations; ++rep.iterations) {
+    for (size_t i = 0; i < samples.size(); ++i) {
+      const double r = std::max(samples[i].z2, o.min_z2) * std::exp(-w.dot(samples[i].features));
+      weighted[i].z2 = (o.student_nu + 1.0) / (o.student_nu + r) * samples[i].z2;
+    }
+    const Weights next = FitGaussian(weighted, o, nullptr);
+    const double change = (next - w).cwiseAbs().maxCoeff();
+    w = next;
+    if (change < 1e-7) {
+      rep.converged = true;
+      break;
+    }
+  }
+  rep.iterations = std::min(rep.iterations, o.max_em_iterations);
+  rep.nll_after = StudentNll(samples, w, o);
+  if (report) *report = rep;
+  return w;
+}
+
+}  // namespace uafusion
