@@ -8,6 +8,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -26,6 +28,7 @@
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
 #include "uafusion/pipeline/network_input.h"
+#include "uafusion/util/atomic_file.h"
 #include "uafusion/util/timer.h"
 
 namespace uafusion::cli {
@@ -312,10 +315,10 @@ std::vector<MethodOutcome> EvaluatePair(EvalSetup& s, const PairRecord& p,
   } catch (const std::exception& e) {
     std::vector<MethodOutcome> out;
     for (const Evaluator* m : s.methods)
-      out.push_back(Score(p, m->name, nullptr,
-                          {PairErrorRecordToJson(std::string("pair failed: ") + e.what()),
-                           std::nullopt, 0},
-                          GroundTruthPose(p)));
+      out.push_back(
+          Score(p, m->name, nullptr,
+                {PairErrorRecordToJson(std::string("pair failed: ") + e.what()), std::nullopt, 0},
+                GroundTruthPose(p)));
     return out;
   }
 }
@@ -337,9 +340,14 @@ std::string Record(const EvalSetup& s, const PairRecord& p,
     t.errors[o.method].push_back(o.errors);
     if (o.failed) ++t.failures[o.method];
     if (grouped) t.grouped.push_back({groups, o.method, o.errors, o.failed, o.inliers});
-    if (out) out << o.line.dump() << "\n";
+    if (out.is_open()) out << o.line.dump() << "\n";
   }
-  out.flush();
+  if (out.is_open()) {
+    out.flush();  // a line a pair, so that a killed run keeps what it did
+    if (!out)
+      throw CommandError("cannot write the --out JSONL (" + std::string(std::strerror(errno)) +
+                         ")");
+  }
   const PoseErrors& first = outcomes.front().errors;
   return fmt::format("err_R {:.2f} err_t {:.2f}", first.rot_deg, first.trans_deg);
 }
@@ -348,7 +356,7 @@ std::ofstream OpenOutput(const std::string& path) {
   std::ofstream out;
   if (path.empty()) return out;
   out.open(path);
-  if (!out) throw CommandError("cannot write " + path);
+  if (!out) throw CommandError(path + ": cannot write (" + std::string(std::strerror(errno)) + ")");
   return out;
 }
 
@@ -381,12 +389,22 @@ void PrintSummaries(const EvalSetup& s, const MethodSummaries& summaries) {
       << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
 }
 
-// Writes `text` to `path`, unless the path is empty (the option was not given).
+// Writes `text` to `path` whole or not at all (util/atomic_file.h), unless the path is empty (the
+// option was not given).
 void WriteText(const std::string& path, const std::string& text) {
   if (path.empty()) return;
-  std::ofstream f(path);
-  if (!f) throw CommandError("cannot write " + path);
-  f << text;
+  std::string error;
+  const bool ok = WriteFileAtomically(
+      path, "the report",
+      [&text](const std::string& tmp, std::string* err) {
+        std::ofstream f(tmp);
+        f << text;
+        f.close();
+        if (!f) *err = std::strerror(errno);
+        return static_cast<bool>(f);
+      },
+      &error);
+  if (!ok) throw CommandError(error);
 }
 
 // --group-by: the per-subset table, printed and written as --report-md and --report-csv.

@@ -140,6 +140,36 @@ void ExpectOneLineError(const CliRun& r, const std::string& what) {
   EXPECT_TRUE(r.out.empty()) << r.out;
 }
 
+// A full disk is one line and a non-zero exit, and /dev/full stays a device (a file renamed over
+// it would have replaced it, as root).
+TEST(Cli, WritesToAFullDiskFailWithOneLine) {
+  if (!fs::is_character_file("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const fs::path d = Rendered();
+  const std::string eval = "eval --quiet --dataset 'pairs:" + (d / "pairs_with_gt.txt").string() +
+                           "' --method geometric ";
+  ExpectOneLineError(Cli(eval + "--out /dev/full"), "cannot write the --out JSONL");
+  // These print their tables first, then fail on the file.
+  for (const auto& [args, what] :
+       {std::pair<std::string, std::string>{eval + "--summary /dev/full",
+                                            "/dev/full: cannot write the report"},
+        {"fit-sigma --quiet --count 6 --out /dev/full",
+         "/dev/full: cannot write the sigma correction"}}) {
+    const CliRun r = Cli(args);
+    EXPECT_NE(r.rc, 0) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+  }
+#ifdef UAFUSION_SHIPPED_MODEL
+  // LibTorch's own file writer aborted the process here; the model is written from memory now.
+  const CliRun m = Cli("model '" UAFUSION_SHIPPED_MODEL "' --write /dev/full");
+  EXPECT_NE(m.rc, 0);
+  EXPECT_NE(m.err.find("/dev/full: cannot write the model"), std::string::npos) << m.err;
+  EXPECT_EQ(std::count(m.err.begin(), m.err.end(), '\n'), 1) << m.err;
+#endif
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  EXPECT_FALSE(fs::exists("/dev/full.tmp"));
+}
+
 TEST(Cli, EvalReportsSeparateAndCrossedGroupings) {
   const fs::path d = Rendered(), md = Tmp("eval_groups") / "g.md";
   std::ifstream meta(d / "metadata.jsonl");

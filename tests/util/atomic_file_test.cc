@@ -81,6 +81,27 @@ TEST_F(AtomicFile, AFailedWriteKeepsTheOldFileAndRemovesTheTemporary) {
   EXPECT_FALSE(fs::exists(TemporaryPathFor(path)));
 }
 
+// A full disk: the error is reported and the device stays a device (a rename over it as root
+// would have replaced /dev/full with a file).
+TEST_F(AtomicFile, ADeviceIsWrittenInPlaceAndItsErrorsReported) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  std::string error;
+  const bool ok = WriteFileAtomically(
+      "/dev/full", "the test",
+      [](const std::string& tmp, std::string* err) {
+        std::ofstream f(tmp);
+        f << std::string(1 << 16, 'x');
+        f.close();
+        if (!f) *err = "write failed";
+        return bool(f);
+      },
+      &error);
+  EXPECT_FALSE(ok);
+  EXPECT_NE(error.find("/dev/full: cannot write the test"), std::string::npos) << error;
+  EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  EXPECT_FALSE(fs::exists("/dev/full.tmp"));
+}
+
 TEST_F(AtomicFile, AMissingFolderIsAnErrorNotACrash) {
   const std::string path = (dir_ / "no" / "such" / "c.txt").string();
   std::string error;

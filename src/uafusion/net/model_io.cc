@@ -1,7 +1,11 @@
 #include "uafusion/net/model_io.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
 
 #include "uafusion/util/atomic_file.h"
 #include "uafusion/util/sha256.h"
@@ -39,8 +43,21 @@ std::string NetworkDigest(PoseNet& net, const std::vector<std::string>& texts) {
   return h.HexDigest();
 }
 
+bool WriteArchiveBytes(torch::serialize::OutputArchive& archive, const std::string& path,
+                       std::string* error) {
+  // Serialized in memory first: LibTorch's file writer aborts the process (a throw from a
+  // destructor) when the disk is full, and says nothing useful when it cannot open the file.
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes.str();
+  out.close();
+  if (!out) *error = std::strerror(errno);
+  return static_cast<bool>(out);
+}
+
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {
-  auto write = [&](const std::string& tmp, std::string*) {
+  auto write = [&](const std::string& tmp, std::string* err) {
     torch::serialize::OutputArchive archive;
     net->save(archive);
     const std::string config = ToJson(net->config()).dump();
@@ -48,8 +65,7 @@ bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {
     if (net->calibration())  // absent otherwise, so an uncalibrated model's bytes do not change
       archive.write("uafusion_calibration", c10::IValue(CalibrationJson(net)));
     archive.write("uafusion_sha256", c10::IValue(ModelDigest(net, config, CalibrationJson(net))));
-    archive.save_to(tmp);
-    return true;
+    return WriteArchiveBytes(archive, tmp, err);
   };
   return WriteFileAtomically(path, "the model", write, error);
 }

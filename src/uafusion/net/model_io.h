@@ -12,6 +12,11 @@
 
 namespace uafusion {
 
+// The archive's bytes into path (serialized in memory, then written and checked); false with
+// *error (the system's reason) on a write failure. Model files and checkpoints go through it.
+bool WriteArchiveBytes(torch::serialize::OutputArchive& archive, const std::string& path,
+                       std::string* error);
+
 // false with *error on a write failure.
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error);
 

@@ -216,7 +216,7 @@ nlohmann::json CheckpointState(const NetConfig& config, int next_epoch, const Tr
 
 bool SaveCheckpoint(PoseNet& net, torch::optim::Adam& adam, const nlohmann::json& state,
                     const std::string& path, std::string* error) {
-  auto write = [&](const std::string& tmp, std::string*) {
+  auto write = [&](const std::string& tmp, std::string* err) {
     torch::serialize::OutputArchive archive, model, optim;
     net->save(model);
     adam.save(optim);
@@ -226,8 +226,7 @@ bool SaveCheckpoint(PoseNet& net, torch::optim::Adam& adam, const nlohmann::json
     archive.write("state", c10::IValue(text));
     // The network and the record, checked on resume (Adam's moments are not covered).
     archive.write("uafusion_sha256", c10::IValue(NetworkDigest(net, {text})));
-    archive.save_to(tmp);
-    return true;
+    return WriteArchiveBytes(archive, tmp, err);
   };
   return WriteFileAtomically(path, "the checkpoint", write, error);
 }

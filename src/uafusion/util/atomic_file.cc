@@ -12,10 +12,17 @@ bool WriteFileAtomically(
     const std::function<bool(const std::string& tmp, std::string* error)>& write,
     std::string* error) {
   namespace fs = std::filesystem;
-  const std::string tmp = TemporaryPathFor(path);
+  // A device or a pipe (/dev/stdout, /dev/full, a FIFO) is written as it is: renaming a
+  // temporary over it would replace the device node with a file, and its write errors would go
+  // unseen.
+  std::error_code status_ec;
+  const fs::file_status st = fs::status(path, status_ec);
+  const bool special =
+      !status_ec && fs::exists(st) && !fs::is_regular_file(st) && !fs::is_directory(st);
+  const std::string tmp = special ? path : TemporaryPathFor(path);
   auto fail = [&](const std::string& reason) {
     std::error_code ignored;
-    fs::remove(tmp, ignored);
+    if (!special) fs::remove(tmp, ignored);
     *error = path + ": cannot write " + what + " (" + reason.substr(0, 200) + ")";
     return false;
   };
@@ -25,6 +32,7 @@ bool WriteFileAtomically(
   } catch (const std::exception& e) {
     return fail(e.what());
   }
+  if (special) return true;
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) return fail(ec.message());

@@ -13,7 +13,10 @@ std::string TemporaryPathFor(const std::string& path);
 
 // write(tmp, error) writes the whole content to tmp; it returns false with *error or throws a
 // std::exception. Then tmp is renamed to path. On any failure the temporary is removed and
-// *error reads "PATH: cannot write WHAT (reason)". Returns success.
+// *error reads "PATH: cannot write WHAT (reason)". Returns success. A path that exists and is
+// neither a regular file nor a folder (a device such as /dev/stdout or /dev/full, a FIFO) is
+// written directly, with no temporary and no rename; write() must then report its own errors
+// (close the stream before checking it).
 bool WriteFileAtomically(
     const std::string& path, const std::string& what,
     const std::function<bool(const std::string& tmp, std::string* error)>& write,
