@@ -11,6 +11,16 @@ endif()
 option(UAFUSION_WITH_TORCH "Build the network, fusion and training (LibTorch)" ON)
 option(UAFUSION_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAFUSION_BUILD_BENCH "Build the benchmarks" ON)
+set(UAFUSION_SANITIZE "" CACHE STRING
+    "Sanitizers for every target, e.g. address,undefined,float-cast-overflow (scripts/sanitize.sh)")
+
+if(UAFUSION_SANITIZE)
+  # float-cast-overflow is not in GCC's "undefined" group: name it. A finding stops the test.
+  # GCC 12 reports false maybe-uninitialized warnings inside libstdc++'s <regex> once sanitized.
+  add_compile_options(-fsanitize=${UAFUSION_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all -Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=${UAFUSION_SANITIZE})
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)

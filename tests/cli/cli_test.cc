@@ -437,6 +437,7 @@ TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   EXPECT_NE(j["note"].get<std::string>().find("geometric pose only"), std::string::npos);
   EXPECT_EQ(j["theta_g"].size(), 5u);
   ExpectOneLineError(Cli("pose " + img0 + " " + img1), "--K0 is required");
+#ifdef UAFUSION_SHIPPED_MODEL  // built with LibTorch: without it, pose reads no model
   ExpectOneLineError(Cli("pose " + img0 + " " + img1 + " " + kK + " --model /nonexistent/m.pt"),
                      "model file not found");
   const fs::path junk = Tmp("pose") / "junk.pt";
@@ -444,6 +445,7 @@ TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   ExpectOneLineError(
       Cli("pose " + img0 + " " + img1 + " " + kK + " --model '" + junk.string() + "'"),
       "not a LibTorch archive");
+#endif
   ASSERT_EQ(Cli("synth --out '" + Tmp("pose_small").string() +
                 "' --pairs 1 --width 160 --height 120 --seed 16 --quiet")
                 .rc,
