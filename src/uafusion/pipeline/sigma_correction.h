@@ -10,9 +10,9 @@
 // maximum likelihood on seeded generated problems with ground truth (`uafusion fit-sigma`). The
 // errors are not Gaussian: most are near the first-order prediction and a few are gross (a wrong
 // inlier set, the planar twin), so a Gaussian fit inflates every sigma to cover those few (on
-// generated problems: 90% within 1 sigma, median z^2 0.01-0.05). The fit is therefore of a
+// generated problems: 88-91% within 1 sigma, median z^2 0.00-0.04). The fit is therefore of a
 // Student-t with nu degrees of freedom and scale sigma_k s_k (EM: each step a weighted Gaussian
-// fit, convex in w, by Newton's method), and sigma' is that scale; with nu = 5 a t has 68%
+// fit, convex in w, by Newton's method), and sigma' is that scale; with nu = 5 a t has 64%
 // within 1.0 scale and 90% within 2. The information S becomes D^-1 S D^-1 with D = diag(s), so
 // correlations are kept.
 #pragma once
