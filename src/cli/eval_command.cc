@@ -394,17 +394,7 @@ void PrintSummaries(const EvalSetup& s, const MethodSummaries& summaries) {
 void WriteText(const std::string& path, const std::string& text) {
   if (path.empty()) return;
   std::string error;
-  const bool ok = WriteFileAtomically(
-      path, "the report",
-      [&text](const std::string& tmp, std::string* err) {
-        std::ofstream f(tmp);
-        f << text;
-        f.close();
-        if (!f) *err = std::strerror(errno);
-        return static_cast<bool>(f);
-      },
-      &error);
-  if (!ok) throw CommandError(error);
+  if (!WriteStringAtomically(path, "the report", text, &error)) throw CommandError(error);
 }
 
 // --group-by: the per-subset table, printed and written as --report-md and --report-csv.

@@ -86,16 +86,7 @@ std::optional<SigmaCorrection> LoadSigmaCorrection(const std::string& path, std:
 bool SaveSigmaCorrection(const SigmaCorrection& c, const nlohmann::json& report,
                          const std::string& path, std::string* error) {
   const std::string text = SigmaCorrectionToJson(c, report).dump(1) + "\n";
-  return WriteFileAtomically(
-      path, "the sigma correction",
-      [&text](const std::string& tmp, std::string* err) {
-        std::ofstream out(tmp, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) *err = "write failed";
-        return static_cast<bool>(out);
-      },
-      error);
+  return WriteStringAtomically(path, "the sigma correction", text, error);
 }
 
 }  // namespace uafusion

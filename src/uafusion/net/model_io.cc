@@ -1,9 +1,6 @@
 #include "uafusion/net/model_io.h"
 
-#include <cerrno>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -49,11 +46,7 @@ bool WriteArchiveBytes(torch::serialize::OutputArchive& archive, const std::stri
   // destructor) when the disk is full, and says nothing useful when it cannot open the file.
   std::ostringstream bytes;
   archive.save_to(bytes);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes.str();
-  out.close();
-  if (!out) *error = std::strerror(errno);
-  return static_cast<bool>(out);
+  return WriteStringToFile(path, bytes.str(), error);
 }
 
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error) {

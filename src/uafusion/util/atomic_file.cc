@@ -1,7 +1,10 @@
 #include "uafusion/util/atomic_file.h"
 
+#include <cerrno>
+#include <cstring>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 
 namespace uafusion {
 
@@ -37,6 +40,24 @@ bool WriteFileAtomically(
   fs::rename(tmp, path, ec);
   if (ec) return fail(ec.message());
   return true;
+}
+
+bool WriteStringToFile(const std::string& path, const std::string& content, std::string* error) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << content;
+  out.close();
+  if (!out) *error = std::strerror(errno);
+  return static_cast<bool>(out);
+}
+
+bool WriteStringAtomically(const std::string& path, const std::string& what,
+                           const std::string& content, std::string* error) {
+  return WriteFileAtomically(
+      path, what,
+      [&content](const std::string& tmp, std::string* err) {
+        return WriteStringToFile(tmp, content, err);
+      },
+      error);
 }
 
 }  // namespace uafusion

@@ -22,4 +22,11 @@ bool WriteFileAtomically(
     const std::function<bool(const std::string& tmp, std::string* error)>& write,
     std::string* error);
 
+// content into path (truncated first), closed and checked; false with *error the system's reason.
+bool WriteStringToFile(const std::string& path, const std::string& content, std::string* error);
+
+// WriteFileAtomically of a content already in memory.
+bool WriteStringAtomically(const std::string& path, const std::string& what,
+                           const std::string& content, std::string* error);
+
 }  // namespace uafusion
