@@ -11,6 +11,7 @@ endif()
 option(UAFUSION_WITH_TORCH "Build the network, fusion and training (LibTorch)" ON)
 option(UAFUSION_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAFUSION_BUILD_BENCH "Build the benchmarks" ON)
+option(UAFUSION_FUZZ "Link the fuzz targets with libFuzzer (clang; scripts/fuzz.sh)" OFF)
 set(UAFUSION_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined,float-cast-overflow (scripts/sanitize.sh)")
 
@@ -18,8 +19,14 @@ if(UAFUSION_SANITIZE)
   # float-cast-overflow is not in GCC's "undefined" group: name it. A finding stops the test.
   # GCC 12 reports false maybe-uninitialized warnings inside libstdc++'s <regex> once sanitized.
   add_compile_options(-fsanitize=${UAFUSION_SANITIZE} -fno-omit-frame-pointer
-                      -fno-sanitize-recover=all -Wno-maybe-uninitialized)
+                      -fno-sanitize-recover=all
+                      $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   add_link_options(-fsanitize=${UAFUSION_SANITIZE})
+endif()
+
+if(UAFUSION_FUZZ)
+  # Coverage instrumentation for everything the targets reach; the targets add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

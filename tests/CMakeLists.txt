@@ -89,3 +89,6 @@ set_tests_properties(Layers.UpwardIncludeDoesNotCompile PROPERTIES
 add_test(NAME Layers.OwnLayersCompile
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_own_probe)
 set_tests_properties(Layers.OwnLayersCompile PROPERTIES RESOURCE_LOCK build_tree)
+
+# Fuzz targets for the parsers of outside bytes, with a smoke run of each (fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)

@@ -26,18 +26,41 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <sstream>
 
 #include "attention_figure.h"
 #include "commands.h"
 #include "gnuplot.h"
 #include "uafusion/eval/sigma_calibration.h"
 #include "uafusion/geometry/pose_parameterization.h"
+#include "uafusion/util/atomic_file.h"
 
 namespace uafusion::cli {
 
 namespace {
 
 namespace fs = std::filesystem;
+
+// A CSV built in memory and written whole by close(), atomically and checked: a failed write (a
+// full disk, a read-only folder) is a one-line error, never a silently short figure source.
+class CsvFile {
+ public:
+  explicit CsvFile(fs::path path) : path_(std::move(path)) {}
+  template <typename T>
+  CsvFile& operator<<(const T& v) {
+    text_ << v;
+    return *this;
+  }
+  void close() {
+    std::string error;
+    if (!WriteStringAtomically(path_.string(), "a figure's CSV", text_.str(), &error))
+      throw CommandError(error);
+  }
+
+ private:
+  fs::path path_;
+  std::ostringstream text_;
+};
 
 struct Row {
   double e_t[3], e_r[3];                                                                // g, d, f
@@ -140,7 +163,7 @@ void WriteBins(const fs::path& path, const std::vector<Row>& rows, const BinnedF
   for (const Row& r : rows) sorted.push_back(&r);
   std::sort(sorted.begin(), sorted.end(),
             [&](const Row* a, const Row* b) { return f.x(*a) < f.x(*b); });
-  std::ofstream csv(path);
+  CsvFile csv(path);
   csv << "x,pairs,e_t_g,e_t_d,e_t_f,e_R_g,e_R_d,e_R_f\n";
   const size_t n = sorted.size();
   const int nb = n == 0 ? 0 : std::max(1, std::min<int>(bins, n / 5));
@@ -156,6 +179,7 @@ void WriteBins(const fs::path& path, const std::vector<Row>& rows, const BinnedF
     for (double v : s) csv << fmt::format(",{:.6g}", v / c);
     csv << "\n";
   }
+  csv.close();
 }
 
 // f as a figure of rows in bins, and of `failed` (pairs whose geometry failed) as one point per
@@ -225,7 +249,7 @@ ParamSamples SamplesOf(const std::vector<Row>& rows, int k, int p) {
 // Is each method's sigma honest? Per parameter, the share of pairs whose error is within 1 and 2
 // sigma (a Gaussian gives 68.3% and 95.4%) and the median of z^2 = error^2 * lambda (0.455).
 void WriteCalibration(const fs::path& dir, const std::vector<Row>& rows) {
-  std::ofstream csv(dir / "calibration.csv");
+  CsvFile csv(dir / "calibration.csv");
   csv << "method,param,pairs,within_1_sigma,within_2_sigma,median_z2\n";
   std::string table =
       fmt::format("calibration ({}% / {}% within 1 / 2 sigma for a Gaussian):\n", 68.3, 95.4);
@@ -246,6 +270,7 @@ void WriteCalibration(const fs::path& dir, const std::vector<Row>& rows) {
     }
     table += "\n";
   }
+  csv.close();
   std::cout << table;
 }
 
@@ -255,7 +280,7 @@ void WriteCalibration(const fs::path& dir, const std::vector<Row>& rows) {
 void WriteReliability(const fs::path& dir, const std::vector<Row>& rows) {
   const std::vector<double> levels = ReliabilityLevels();
   const std::string path = (dir / "reliability.csv").string();
-  std::ofstream csv(path);
+  CsvFile csv(path);
   csv << "method,param,level,expected,observed,samples\n";
   std::string panels;
   int line = 1;  // of the CSV, 0 being its header
@@ -329,7 +354,7 @@ void WriteZScores(const fs::path& dir, const std::vector<Row>& rows) {
     }
     panels += "\n";
   }
-  std::ofstream csv(path);
+  CsvFile csv(path);
   csv << header << "\n";
   for (int b = 0; b < kZBins + 2; ++b) {
     const double lo = -kZBins * kZBinWidth / 2 + (b - 1) * kZBinWidth;
@@ -370,13 +395,14 @@ std::vector<int> WriteFig4(const fs::path& dir, const std::vector<Row>& rows, in
       series[k].push_back(rows[i].e_t[k]), series[3 + k].push_back(rows[i].e_r[k]);
   for (auto& s : series) s = Smooth(s, w);
   {
-    std::ofstream csv(dir / "fig4.csv");
+    CsvFile csv(dir / "fig4.csv");
     csv << "rank,inv_var_t_g,e_t_g,e_t_d,e_t_f,e_R_g,e_R_d,e_R_f\n";
     for (int k = 0; k < n; ++k) {
       csv << fmt::format("{},{:.6g}", k, confidence(rows[order[k]]));
       for (const auto& s : series) csv << fmt::format(",{:.6g}", s[k]);
       csv << "\n";
     }
+    csv.close();
   }
   const std::string csv4 = (dir / "fig4.csv").string();
   for (int t = 0; t < 2; ++t)
@@ -399,7 +425,7 @@ void WriteFig5(const fs::path& dir, const std::vector<Row>& rows,
                const std::vector<int>& fig4_order) {
   const std::vector<int> order = SortedBy(fig4_order, rows, [](const Row& r) { return r.e_t[0]; });
   {
-    std::ofstream csv(dir / "fig5.csv");
+    CsvFile csv(dir / "fig5.csv");
     csv << "rank,e_t_g";
     for (const char* p : kPoseParamNames) csv << ",lambda_g_" << p << ",lambda_d_" << p;
     csv << "\n";
@@ -410,6 +436,7 @@ void WriteFig5(const fs::path& dir, const std::vector<Row>& rows,
         csv << fmt::format(",{:.6g},{:.6g}", std::max(r.lambda[0][p], 1e-3), r.lambda[1][p]);
       csv << "\n";
     }
+    csv.close();
   }
   std::string body =
       "set logscale y\nset multiplot layout 2,3 title 'Inverse variances 1/sigma^2 (1/rad^2) of "

@@ -13,6 +13,7 @@
 #include "uafusion/train/ablation.h"
 #include "uafusion/train/distributed.h"
 #include "uafusion/train/trainer.h"
+#include "uafusion/util/atomic_file.h"
 
 namespace uafusion::cli {
 
@@ -167,8 +168,11 @@ int RunAblate(AblateArgs& a) {
   bar.Finish();
   if (!rows) throw CommandError(err);
   const std::string md = AblationTableMarkdown(*rows);
-  std::ofstream(std::filesystem::path(o.out_dir) / "ablation.md") << md;
-  std::ofstream(std::filesystem::path(o.out_dir) / "ablation.csv") << AblationTableCsv(*rows);
+  const std::filesystem::path out(o.out_dir);
+  if (!WriteStringAtomically((out / "ablation.md").string(), "the ablation table", md, &err) ||
+      !WriteStringAtomically((out / "ablation.csv").string(), "the ablation table",
+                             AblationTableCsv(*rows), &err))
+    throw CommandError(err);
   std::cout << md;
   return 0;
 }

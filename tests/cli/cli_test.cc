@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -453,6 +454,25 @@ TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   ExpectOneLineError(Cli("pose " + img0 + " '" +
                          (Tmp("pose_small") / "images/pair00000_1.png").string() + "' " + kK),
                      "differ in size");
+#ifdef UAFUSION_SHIPPED_MODEL
+  // Images too small to match: geometry fails and the pose is the network's alone, which the
+  // output says (pose_source, the note) rather than presenting it as a fusion.
+  const fs::path tiny = Tmp("pose_tiny");
+  cv::imwrite((tiny / "a.png").string(), cv::Mat(1, 1, CV_8UC3, cv::Scalar(10, 20, 30)));
+  cv::imwrite((tiny / "b.png").string(), cv::Mat(1, 1, CV_8UC3, cv::Scalar(30, 20, 10)));
+  const std::string pair = "pose '" + (tiny / "a.png").string() + "' '" +
+                           (tiny / "b.png").string() + "' --K0 1,1,0.5,0.5";
+  const CliRun one = Cli(pair + " --json");
+  ASSERT_EQ(one.rc, 0) << one.err;
+  const nlohmann::json jt = nlohmann::json::parse(one.out);
+  EXPECT_EQ(jt["pose_source"], "network_only") << one.out;
+  EXPECT_NE(jt["geometric_status"], "success");
+  EXPECT_NE(Cli(pair).out.find("geometry failed"), std::string::npos);
+  // A pair where geometry succeeds is a fusion.
+  const CliRun fused = Cli("pose " + img0 + " " + img1 + " " + kK + " --json");
+  ASSERT_EQ(fused.rc, 0) << fused.err;
+  EXPECT_NE(nlohmann::json::parse(fused.out)["pose_source"], "network_only");
+#endif
 }
 
 // Every record's time_ms is the sum of the timings_ms it prints, match included.
@@ -763,6 +783,17 @@ TEST(Cli, AnalyzeWritesTheFiguresAndTheirCsv) {
   EXPECT_NE(cal.find("fused,roll,30,100.00,100.00,0.25\n"), std::string::npos) << cal;
   ExpectHonestSigmaFigures(d / "fig");
   ExpectOneLineError(Cli("analyze /nonexistent.jsonl --out '" + d.string() + "'"), "cannot read");
+}
+
+// A figure's CSV that cannot be written (fig4.csv is a folder here; a full disk reads the same) is
+// a one-line error, not a figure drawn from a short file.
+TEST(Cli, AnalyzeReportsACsvItCannotWrite) {
+  const fs::path d = Tmp("analyze_unwritable");
+  WriteFusedResults(d);
+  fs::create_directories(d / "fig" / "fig4.csv");
+  ExpectOneLineError(
+      Cli("analyze '" + (d / "r.jsonl").string() + "' --out '" + (d / "fig").string() + "'"),
+      "cannot write a figure's CSV");
 }
 
 TEST(Cli, AnalyzeDrawsThePairsWhereGeometryFailedApartInFig6a) {

@@ -103,7 +103,7 @@ TEST(TrainingCache, WriteReadRoundTripOnePairAtATime) {
   }
 }
 
-// The HDF5 class of a schema element, and its size in bytes (0: variable-length).
+// The HDF5 class of a schema element, and its size in bytes.
 std::pair<H5T_class_t, size_t> TypeOf(CacheElement e) {
   switch (e) {
     case CacheElement::kUint8:
@@ -116,8 +116,6 @@ std::pair<H5T_class_t, size_t> TypeOf(CacheElement e) {
       return {H5T_FLOAT, 4};
     case CacheElement::kFloat64:
       return {H5T_FLOAT, 8};
-    case CacheElement::kString:
-      return {H5T_STRING, 0};
   }
   return {H5T_NO_CLASS, 0};
 }
@@ -144,9 +142,7 @@ TEST(TrainingCache, EveryDatasetOfTheSchemaIsWrittenAsDeclaredAndReadBack) {
       const h5::Handle type(H5Dget_type(ds.get()), H5Tclose);
       const auto [type_class, size] = TypeOf(d.element);
       EXPECT_EQ(H5Tget_class(type.get()), type_class) << d.name;
-      if (size > 0) {
-        EXPECT_EQ(H5Tget_size(type.get()), size) << d.name;
-      }
+      EXPECT_EQ(H5Tget_size(type.get()), size) << d.name;
       const h5::Handle plist(H5Dget_create_plist(ds.get()), H5Pclose);
       std::vector<hsize_t> chunk(1 + row_shape.size());
       ASSERT_EQ(H5Pget_chunk(plist.get(), int(chunk.size()), chunk.data()), int(chunk.size()));
@@ -155,6 +151,15 @@ TEST(TrainingCache, EveryDatasetOfTheSchemaIsWrittenAsDeclaredAndReadBack) {
     }
     std::vector<hsize_t> images{2, 12, 16, 3};
     EXPECT_EQ(h5::RowShape(h5::OpenDataset(f.get(), "images").get()), images);
+    // No variable-length string anywhere (libhdf5 1.10 crashes reading a damaged one from the
+    // global heap, as the fuzz target found): the file's string attributes are fixed-length.
+    for (const char* a : {"format", "source", "metadata_sha256"}) {
+      const h5::Handle attr(H5Aopen(f.get(), a, H5P_DEFAULT), H5Aclose);
+      ASSERT_TRUE(attr.valid()) << a;
+      const h5::Handle type(H5Aget_type(attr.get()), H5Tclose);
+      EXPECT_EQ(H5Tget_class(type.get()), H5T_STRING) << a;
+      EXPECT_EQ(H5Tis_variable_str(type.get()), 0) << a;
+    }
   }
   // Each field of a row lives in one dataset: every field back means every dataset read.
   const auto r = TrainingCacheReader::Open(path, &err);
@@ -262,6 +267,24 @@ TEST(TrainingCache, DamagedOrForeignFilesGetAMessage) {
   }
   EXPECT_FALSE(TrainingCacheReader::Open(d / "v.h5", &err));
   EXPECT_NE(err.find("version 99"), std::string::npos) << err;
+  // Metadata edited or damaged behind the checksum: the source, then a claimed size.
+  {
+    auto w = TrainingCacheWriter::Create(d / "m.h5", 16, 12, "rendered", 0, &err);
+    w->Append(MakePair(0, 1));
+  }
+  ASSERT_TRUE(TrainingCacheReader::Open(d / "m.h5", &err)) << err;
+  {
+    const h5::Handle f = h5::OpenFile(d / "m.h5", true);
+    h5::WriteStringAttribute(f.get(), "source", "something else");
+  }
+  EXPECT_FALSE(TrainingCacheReader::Open(d / "m.h5", &err));
+  EXPECT_NE(err.find("checksum mismatch (metadata_sha256)"), std::string::npos) << err;
+  {
+    const h5::Handle f = h5::OpenFile(d / "m.h5", true);
+    h5::WriteIntAttribute(f.get(), "width", {int64_t(1) << 40});
+  }
+  EXPECT_FALSE(TrainingCacheReader::Open(d / "m.h5", &err));
+  EXPECT_NE(err.find("width/height outside [8, 4096]"), std::string::npos) << err;
   // A file cut short, as after a crash while copying.
   {
     auto w = TrainingCacheWriter::Create(d / "t.h5", 16, 12, "", 0, &err);

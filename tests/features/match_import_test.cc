@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "uafusion/features/npz_reader.h"
 
@@ -122,6 +123,26 @@ TEST(MatchImport, HugeShapesAreErrors) {
                 err.find("truncated") != std::string::npos)
         << shape << ": " << err;
   }
+}
+
+// An entry's uncompressed size is allocated before it is read. Found by the npz fuzz target: a
+// central directory claiming 4 GB made a 300-byte file allocate 4 GB.
+TEST(MatchImport, AnEntryClaimingMoreThanTheArchiveHoldsIsRefused) {
+  const float k0[] = {10, 20, 30, 40};
+  const std::string path = (Dir() / "claim.npz").string();
+  WriteNpz(path, {{"keypoints0", Npy("<f4", "(2, 2)", k0, sizeof k0)}}, false);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const size_t central = bytes.find("PK\x01\x02");
+  ASSERT_NE(central, std::string::npos);
+  for (int b = 0; b < 4; ++b) bytes[central + 24 + b] = '\xf0';  // uncompressed size 0xf0f0f0f0
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  std::string err;
+  EXPECT_FALSE(ReadNpz(path, &err).has_value());
+  EXPECT_NE(err.find("claims more data than the archive holds"), std::string::npos) << err;
 }
 
 TEST(MatchImport, TextFile) {

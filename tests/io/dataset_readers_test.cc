@@ -97,6 +97,12 @@ TEST(DatasetReaders, KittiCalibAndPoses) {
   std::ofstream(d / "poses.txt") << "1 0 0 0 0 1 0 0 0 0 1 0\n2 0 0 0 0 1 0 0 0 0 1 0\n";
   EXPECT_FALSE(ReadDataset("kitti:" + d.string(), &err).has_value());
   EXPECT_NE(err.find("poses.txt:2: pose rotation is not a rotation"), std::string::npos) << err;
+  // Finite world poses whose relative translation overflows (found by the fuzz target's
+  // invariant: the record's T_0to1 came out with inf). Every reader's records now pass the pairs
+  // file's own check (PairRecordProblem).
+  std::ofstream(d / "poses.txt") << "1 0 0 1e308 0 1 0 0 0 0 1 0\n1 0 0 -1e308 0 1 0 0 0 0 1 0\n";
+  EXPECT_FALSE(ReadDataset("kitti:" + d.string(), &err).has_value());
+  EXPECT_NE(err.find("record 1: T_0to1 translation is out of range"), std::string::npos) << err;
 }
 
 TEST(DatasetReaders, ColmapCovisibilityAndPixelConvention) {

@@ -130,5 +130,37 @@ TEST(DemonH5, BadFilesNameTheSample) {
   EXPECT_FALSE(ReadDemonDepth(missing, "a/frames/t0/v1", &err));
 }
 
+// A dataset's shape and an extents attribute are the file's word. Found by the fuzz target: a
+// claimed 2^40-element image threw std::length_error out of the reader, and [2^20, 2^20] depth
+// extents asked for 2 TiB.
+TEST(DemonH5, HugeClaimedSizesAreErrors) {
+  const fs::path path = TempFile("huge.h5");
+  {
+    const h5::Handle f = h5::CreateFile(path);
+    WriteView(f.get(), "a/frames/t0/v0", 0);
+    WriteView(f.get(), "a/frames/t0/v1", 1);
+    const h5::Handle view = h5::OpenGroup(f.get(), "a/frames/t0/v1");
+    ASSERT_GE(H5Ldelete(view.get(), "image", H5P_DEFAULT), 0);
+    const hsize_t dims[1] = {hsize_t(1) << 40}, chunk[1] = {1024};
+    const h5::Handle space(H5Screate_simple(1, dims, nullptr), H5Sclose);
+    const h5::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    ASSERT_GE(H5Pset_chunk(dcpl.get(), 1, chunk), 0);
+    const h5::Handle ds(H5Dcreate2(view.get(), "image", H5T_NATIVE_INT8, space.get(), H5P_DEFAULT,
+                                   dcpl.get(), H5P_DEFAULT),
+                        H5Dclose);
+    ASSERT_TRUE(ds.valid());
+    const h5::Handle depth = h5::OpenDataset(f.get(), "a/frames/t0/v0/depth");
+    ASSERT_GE(H5Adelete(depth.get(), "extents"), 0);
+    ASSERT_TRUE(
+        h5::WriteIntAttribute(depth.get(), "extents", {int64_t(1) << 20, int64_t(1) << 20}));
+  }
+  std::string err;
+  EXPECT_FALSE(ReadDemonH5(path, &err));
+  EXPECT_NE(err.find("sample 'a' view 1: no readable image dataset"), std::string::npos) << err;
+  EXPECT_FALSE(ReadDemonImage(path, "a/frames/t0/v1", &err));
+  EXPECT_FALSE(ReadDemonDepth(path, "a/frames/t0/v0", &err));
+  EXPECT_NE(err.find("extents (at most 16383)"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace uafusion

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace uafusion {
 namespace {
@@ -80,8 +81,40 @@ TEST(PairsFile, MalformedLinesNameTheLine) {
                              &err)
                    .has_value());
   EXPECT_NE(err.find("translation is out of range"), std::string::npos) << err;
+  // Finite entries whose products overflow: R R^T holds inf - inf = NaN and det(R) = +inf, which
+  // "norm > 1e-3 || det < 0" let through (found by the pairs-file fuzz target's invariant).
+  EXPECT_FALSE(ReadPairsFile(Write("nanrot.txt",
+                                   "a b 0 0 500 0 320 0 500 240 0 0 1 500 0 320 0 500 240 0 0 1 "
+                                   "1e200 1e200 0 0 1e200 -1e200 0 0 0 0 -1 0 0 0 0 1\n"),
+                             &err)
+                   .has_value());
+  EXPECT_NE(err.find("not a rotation"), std::string::npos) << err;
   EXPECT_FALSE(ReadPairsFile("/nonexistent/pairs.txt", &err).has_value());
   EXPECT_NE(err.find("cannot open"), std::string::npos);
+}
+
+// The one check every reader's record passes (PairRecordProblem): each rule on its own.
+TEST(PairsFile, RecordProblemNamesEachRule) {
+  PairRecord r;
+  EXPECT_EQ(PairRecordProblem(r), "");
+  r.has_intrinsics = true;
+  r.camera0 = r.camera1 = Camera{500, 500, 320, 240};
+  EXPECT_EQ(PairRecordProblem(r), "");
+  r.camera1.fy = 0.0;
+  EXPECT_NE(PairRecordProblem(r).find("focal"), std::string::npos);
+  r.camera1.fy = 500.0;
+  r.has_ground_truth = true;
+  EXPECT_EQ(PairRecordProblem(r), "");
+  r.cam1_from_cam0(0, 3) = std::numeric_limits<double>::infinity();
+  EXPECT_NE(PairRecordProblem(r).find("translation"), std::string::npos);
+  r.cam1_from_cam0(0, 3) = 0.0;
+  r.cam1_from_cam0(3, 0) = 1.0;
+  EXPECT_NE(PairRecordProblem(r).find("last row"), std::string::npos);
+  r.cam1_from_cam0(3, 0) = 0.0;
+  r.cam1_from_cam0(1, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(PairRecordProblem(r).find("not a rotation"), std::string::npos);
+  r.cam1_from_cam0.topLeftCorner<3, 3>() = -Eigen::Matrix3d::Identity();  // a reflection
+  EXPECT_NE(PairRecordProblem(r).find("not a rotation"), std::string::npos);
 }
 
 }  // namespace

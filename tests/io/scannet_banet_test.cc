@@ -88,6 +88,27 @@ TEST(ScannetBanet, BadInputSaysWhere) {
   std::ofstream(root / "short.txt") << "a\nb\nc\n";
   EXPECT_FALSE(ReadScannetBanet((root / "short.txt").string(), o, &err));
   EXPECT_NE(err.find("3 lines, not a multiple of 4"), std::string::npos) << err;
+  // Found by the fuzz target: a frame id beyond an int threw out of std::stoi; a line of a
+  // hundred thousand characters went into libstdc++'s recursive regex; a zero focal length and a
+  // token with a NUL inside ("0" then garbage, which strtod stopped at) were accepted.
+  const fs::path good = MakeExport(false);
+  o.root = good.string();
+  const std::string f12 = "/s/scene0664_00/rgb/frame-000012.color.jpg\n";
+  std::ofstream(good / "bigid.txt") << f12 << "/s/scene0664_00/rgb/frame-999999999999.color.jpg\n"
+                                    << "d0\nd1\n";
+  EXPECT_FALSE(ReadScannetBanet((good / "bigid.txt").string(), o, &err));
+  EXPECT_NE(err.find("bigid.txt:1: expected two"), std::string::npos) << err;
+  std::ofstream(good / "long.txt") << f12 << std::string(100000, 'x') << "\nd0\nd1\n";
+  EXPECT_FALSE(ReadScannetBanet((good / "long.txt").string(), o, &err));
+  EXPECT_NE(err.find("long.txt:1: expected two"), std::string::npos) << err;
+  const fs::path intrinsic = good / "scene0664_00" / "intrinsic" / "intrinsic_depth.txt";
+  WriteMatrix(intrinsic, Eigen::Matrix4d::Zero());
+  EXPECT_FALSE(ReadScannetBanet((good / "scannet_test.txt").string(), o, &err));
+  EXPECT_NE(err.find("intrinsic_depth.txt: needs focal lengths"), std::string::npos) << err;
+  std::ofstream(intrinsic, std::ios::binary)
+      << "577 0 318 0 0 578 242 0 0 0 1 0 0 0 0 " << std::string("1\0junk", 6) << "\n";
+  EXPECT_FALSE(ReadScannetBanet((good / "scannet_test.txt").string(), o, &err));
+  EXPECT_NE(err.find("not a 4x4 matrix"), std::string::npos) << err;
   o.root = "/nonexistent";
   EXPECT_FALSE(ReadScannetBanet((root / "scannet_test.txt").string(), o, &err));
   EXPECT_NE(err.find("give ,root=DIR"), std::string::npos) << err;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include "torch_util.h"
 #include "uafusion/geometry/pose_parameterization.h"
@@ -102,6 +103,24 @@ TEST(PoseNet, TranslationAnglesFollowTheConventions) {
 
 // One byte flipped inside a parameter's stored bytes: the checksum refuses the file (LibTorch's
 // own zip reader does not check its CRCs, and such a file used to load with other numbers).
+// A config comes from a model file: sizes beyond any real use (which would exhaust memory when
+// the network is built) and non-finite normalisation are refused by Check(), so by LoadModel.
+TEST(NetConfig, ValuesBeyondAnyRealUseAreRefused) {
+  EXPECT_NO_THROW(testing::TinyNet().Check());
+  auto refused = [](auto edit) {
+    NetConfig c = testing::TinyNet();
+    edit(c);
+    EXPECT_THROW(c.Check(), std::invalid_argument);
+  };
+  refused([](NetConfig& c) { c.head_hidden = 1 << 30; });
+  refused([](NetConfig& c) { c.max_points = 1 << 30; });
+  refused([](NetConfig& c) { c.image_width = 1 << 20; });
+  refused([](NetConfig& c) { c.image_mean[1] = std::numeric_limits<double>::quiet_NaN(); });
+  refused([](NetConfig& c) { c.image_std[0] = std::numeric_limits<double>::infinity(); });
+  refused([](NetConfig& c) { c.median_log_lambda[4] = std::numeric_limits<double>::infinity(); });
+  EXPECT_THROW(NetConfigFromJson(nlohmann::json{{"head_hidden", 1 << 30}}), std::invalid_argument);
+}
+
 TEST(ModelIo, OneFlippedParameterByteIsRefused) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("uafusion_flip_test_" + std::to_string(getpid()));

@@ -182,6 +182,18 @@ void RenameBestLossKey(const std::string& path, const TrainOptions& o) {
 
 // One bit flipped in a stored parameter of the checkpoint: resuming refuses it (its checksum)
 // instead of continuing from other weights.
+// A log line that cannot be written (here log.jsonl is a folder; a full disk reads the same) stops
+// the run with a message instead of training on without its record.
+TEST(Trainer, ALogItCannotWriteStopsTheRun) {
+  const fs::path d = Dir("unwritable_log");
+  const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 8);
+  TrainOptions o = Tiny(d / "run", cache);
+  fs::create_directories(d / "run" / "log.jsonl");
+  std::string err;
+  EXPECT_FALSE(Train(o, nullptr, &err));
+  EXPECT_NE(err.find("the training log (Is a directory)"), std::string::npos) << err;
+}
+
 TEST(Trainer, DamagedCheckpointIsRefusedOnResume) {
   const fs::path d = Dir("damaged");
   const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 8);

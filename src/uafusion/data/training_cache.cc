@@ -7,6 +7,7 @@
 
 #include "uafusion/io/hdf5_file.h"
 #include "uafusion/util/atomic_file.h"
+#include "uafusion/util/sha256.h"
 
 namespace uafusion {
 
@@ -51,8 +52,9 @@ std::vector<CacheDataset> TrainingCacheSchema(int width, int height) {
   std::vector<CacheDataset> s(kNumDatasets);
   s[kImages] = {"images", E::kUint8, {2, H, W, 3}, 1, kDeflated, kPerPair};
   s[kIndex] = {"pairs/index", E::kInt64, {}, 1024, kPlain, kPerPair};
-  s[kImage0] = {"pairs/image0", E::kString, {}, 256, kPlain, kPerPair};
-  s[kImage1] = {"pairs/image1", E::kString, {}, 256, kPlain, kPerPair};
+  const uint64_t L = kMaxCachedNameBytes;
+  s[kImage0] = {"pairs/image0", E::kUint8, {L}, 256, kDeflated, kPerPair};
+  s[kImage1] = {"pairs/image1", E::kUint8, {L}, 256, kDeflated, kPerPair};
   s[kStatus] = {"pairs/status", E::kInt32, {}, 1024, kPlain, kPerPair};
   s[kThetaG] = {"pairs/theta_g", E::kFloat64, {5}, 256, kPlain, kPerPair};
   s[kLambdaG] = {"pairs/lambda_g", E::kFloat64, {5}, 256, kPlain, kPerPair};
@@ -136,7 +138,6 @@ constexpr const char* kFormat = "uafusion-training-cache";
 size_t ElementSize(CacheElement e) {
   switch (e) {
     case CacheElement::kUint8:
-    case CacheElement::kString:  // its text
       return 1;
     case CacheElement::kInt32:
     case CacheElement::kFloat32:
@@ -168,14 +169,11 @@ bool WithElementType(CacheElement e, F&& f) {
       return f(float{});
     case CacheElement::kFloat64:
       return f(double{});
-    case CacheElement::kString:
-      break;
   }
-  throw std::logic_error("WithElementType: strings have no numeric type");
+  throw std::logic_error("WithElementType: not a CacheElement");
 }
 
 h5::Handle CreateDataset(hid_t file, const CacheDataset& d, int deflate) {
-  if (d.element == CacheElement::kString) return h5::CreateStringRows(file, d.name, d.chunk_rows);
   const std::vector<hsize_t> shape(d.row_shape.begin(), d.row_shape.end());
   h5::Handle h;
   WithElementType(d.element, [&](auto type) {
@@ -185,24 +183,17 @@ h5::Handle CreateDataset(hid_t file, const CacheDataset& d, int deflate) {
   return h;
 }
 
-// Appends whole rows (a string dataset: one row, the text).
+// Appends whole rows.
 bool AppendBytes(hid_t dataset, const CacheDataset& d, const std::vector<unsigned char>& bytes) {
-  if (d.element == CacheElement::kString)
-    return h5::AppendString(dataset, std::string(bytes.begin(), bytes.end()));
   const hsize_t rows = bytes.size() / RowBytes(d);
   return WithElementType(d.element, [&](auto type) {
     return h5::AppendRows(dataset, reinterpret_cast<const decltype(type)*>(bytes.data()), rows);
   });
 }
 
-// Reads rows [begin, begin + count) (a string dataset: count is 1).
+// Reads rows [begin, begin + count).
 bool ReadBytes(hid_t dataset, const CacheDataset& d, hsize_t begin, hsize_t count,
                std::vector<unsigned char>* bytes) {
-  if (d.element == CacheElement::kString) {
-    const std::optional<std::string> text = h5::ReadString(dataset, begin);
-    if (text) bytes->assign(text->begin(), text->end());
-    return text.has_value();
-  }
   bytes->resize(count * RowBytes(d));
   return WithElementType(d.element, [&](auto type) {
     return h5::ReadRows(dataset, begin, count, reinterpret_cast<decltype(type)*>(bytes->data()));
@@ -220,6 +211,23 @@ void Put(RawPair* raw, Dataset d, const T* data, size_t count) {
   std::vector<unsigned char>& bytes = (*raw)[d];
   bytes.resize(count * sizeof(T));
   if (count > 0) std::memcpy(bytes.data(), data, bytes.size());
+}
+
+// A name as its fixed-length row, NUL-padded. A longer name, or one holding a NUL, is refused
+// rather than cut: a cut name would name another file.
+void PutName(RawPair* raw, Dataset d, const std::string& name) {
+  if (name.size() > kMaxCachedNameBytes || name.find('\0') != std::string::npos)
+    throw std::invalid_argument("training cache: an image name longer than " +
+                                std::to_string(kMaxCachedNameBytes) + " bytes or with a NUL");
+  std::vector<unsigned char>& bytes = (*raw)[d];
+  bytes.assign(kMaxCachedNameBytes, 0);
+  std::copy(name.begin(), name.end(), bytes.begin());
+}
+
+std::string GetName(const RawPair& raw, Dataset d) {
+  const std::vector<unsigned char>& bytes = raw[d];
+  const auto end = std::find(bytes.begin(), bytes.end(), 0);
+  return std::string(bytes.begin(), end);
 }
 
 template <typename T>
@@ -264,8 +272,8 @@ RawPair Encode(const CachedPair& p, int64_t match_offset) {
   RawPair raw;
   PutImages(&raw, p.net_image0, p.net_image1);
   Put(&raw, kIndex, &p.index, 1);
-  Put(&raw, kImage0, p.image0.data(), p.image0.size());
-  Put(&raw, kImage1, p.image1.data(), p.image1.size());
+  PutName(&raw, kImage0, p.image0);
+  PutName(&raw, kImage1, p.image1);
   const int32_t status = static_cast<int32_t>(p.status), count = static_cast<int32_t>(p.px.size());
   Put(&raw, kStatus, &status, 1);
   Put(&raw, kThetaG, p.theta_g.data(), kNumPoseParams);
@@ -296,8 +304,8 @@ CachedPair Decode(const RawPair& raw, int width, int height) {
   p.net_image1 =
       cv::Mat(height, width, CV_8UC3, const_cast<unsigned char*>(images + plane)).clone();
   Get(raw, kIndex, &p.index, 1);
-  p.image0.assign(raw[kImage0].begin(), raw[kImage0].end());
-  p.image1.assign(raw[kImage1].begin(), raw[kImage1].end());
+  p.image0 = GetName(raw, kImage0);
+  p.image1 = GetName(raw, kImage1);
   int32_t status = 0, count = 0;
   Get(raw, kStatus, &status, 1);
   p.status = static_cast<GeometricStatus>(status);
@@ -321,6 +329,21 @@ CachedPair Decode(const RawPair& raw, int width, int height) {
   Get(raw, kInlier, p.inlier.data(), p.inlier.size());
   Get(raw, kScore, p.score.data(), p.score.size());
   return p;
+}
+
+// The metadata's checksum, stored as the file attribute metadata_sha256: the format, version,
+// image size and source, and the schema's dataset names and row shapes (so a cache whose
+// attributes were damaged or edited is refused; the rows themselves are HDF5's to check).
+std::string MetadataDigest(int width, int height, const std::string& source) {
+  Sha256 sha;
+  sha.Update(std::string(kFormat) + "\n" + std::to_string(kTrainingCacheVersion) + "\n" +
+             std::to_string(width) + "x" + std::to_string(height) + "\n" + source + "\n");
+  for (const CacheDataset& d : TrainingCacheSchema(width, height)) {
+    std::string shape;
+    for (auto n : d.row_shape) shape += " " + std::to_string(n);
+    sha.Update(d.name + shape + "\n");
+  }
+  return sha.HexDigest();
 }
 
 }  // namespace
@@ -358,6 +381,7 @@ std::optional<TrainingCacheWriter> TrainingCacheWriter::Create(const std::string
   h5::WriteIntAttribute(f, "width", {width});
   h5::WriteIntAttribute(f, "height", {height});
   h5::WriteStringAttribute(f, "source", source);
+  h5::WriteStringAttribute(f, "metadata_sha256", MetadataDigest(width, height, source));
   impl->schema = TrainingCacheSchema(width, height);
   for (const CacheDataset& d : impl->schema) {
     impl->datasets.push_back(CreateDataset(f, d, deflate));
@@ -421,27 +445,46 @@ std::string TrainingCacheReader::source() const { return impl_->source; }
 namespace {
 
 // The file attributes: a cache of this version, with its image size.
-bool ReadAttributes(hid_t f, const std::string& path, int* width, int* height, std::string* error) {
-  const auto format = h5::ReadStringAttribute(f, "format");
+bool ReadAttributes(hid_t f, const std::string& path, int* width, int* height, std::string* source,
+                    std::string* error) {
+  // The version (an integer) first: a cache of another version is not read further, so its
+  // strings are never read with this version's types.
   const auto version = h5::ReadIntAttribute(f, "version");
+  const auto format = version ? h5::ReadStringAttribute(f, "format") : std::nullopt;
   const auto w = h5::ReadIntAttribute(f, "width"), h = h5::ReadIntAttribute(f, "height");
-  if (!format || *format != kFormat) {
-    *error = path + ": not a uafusion training cache (no format attribute)";
+  if (!version) {
+    *error = path + ": not a uafusion training cache (no version attribute)";
     return false;
   }
-  if (!version || version->size() != 1 || (*version)[0] != kTrainingCacheVersion) {
+  if (version->size() != 1 || (*version)[0] != kTrainingCacheVersion) {
     *error = path + ": training cache version " +
              (version && !version->empty() ? std::to_string((*version)[0]) : "?") +
              ", this build reads version " + std::to_string(kTrainingCacheVersion) +
              "; run uafusion prepare again";
     return false;
   }
+  if (!format || *format != kFormat) {
+    *error = path + ": not a uafusion training cache (no format attribute)";
+    return false;
+  }
   if (!w || !h || w->size() != 1 || h->size() != 1) {
     *error = path + ": training cache without width/height";
     return false;
   }
+  // The writer's own bounds below, the network's above: a larger claim is damage.
+  if ((*w)[0] < 8 || (*h)[0] < 8 || (*w)[0] > 4096 || (*h)[0] > 4096) {
+    *error = path + ": training cache width/height outside [8, 4096] (damaged)";
+    return false;
+  }
   *width = static_cast<int>((*w)[0]);
   *height = static_cast<int>((*h)[0]);
+  *source = h5::ReadStringAttribute(f, "source").value_or("");
+  // Caches written before the checksum have none and are read as they are.
+  const auto digest = h5::ReadStringAttribute(f, "metadata_sha256");
+  if (digest && *digest != MetadataDigest(*width, *height, *source)) {
+    *error = path + ": checksum mismatch (metadata_sha256): the cache's metadata is damaged";
+    return false;
+  }
   return true;
 }
 
@@ -484,9 +527,8 @@ std::optional<TrainingCacheReader> TrainingCacheReader::Open(const std::string& 
     *error = path + ": not a readable HDF5 file (missing, truncated or damaged)";
     return std::nullopt;
   }
-  if (!ReadAttributes(impl->file.get(), path, &impl->width, &impl->height, error))
+  if (!ReadAttributes(impl->file.get(), path, &impl->width, &impl->height, &impl->source, error))
     return std::nullopt;
-  impl->source = h5::ReadStringAttribute(impl->file.get(), "source").value_or("");
   if (!impl->OpenDatasets(error)) return std::nullopt;
   return TrainingCacheReader(std::move(impl));
 }

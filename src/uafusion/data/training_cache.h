@@ -2,10 +2,12 @@
 // HDF5 file that h5py opens as it is and that is read a pair at a time (chunked by pair).
 //
 //   attributes  format = "uafusion-training-cache", version, width, height (the network's
-//               image size), source
+//               image size), source, metadata_sha256 (of the others and the schema); the
+//               strings are fixed-length, so nothing in the file is read through HDF5's global
+//               heap (whose reader libhdf5 1.10 does not bounds-check on damaged files)
 //   images               uint8   [N, 2, H, W, 3]  both views, RGB, resized to W x H
 //   pairs/index          int64   [N]        position of the pair in the source list
-//   pairs/image0, image1 string  [N]        source image names
+//   pairs/image0, image1 uint8   [N, 1024]  source image names, UTF-8, NUL-padded
 //   pairs/status         int32   [N]        GeometricStatus: 0 geometry succeeded, else 1..4
 //   pairs/theta_g        float64 [N, 5]     geometric (alpha, beta, yaw, pitch, roll), radians
 //   pairs/lambda_g       float64 [N, 5]     its inverse variances, 1/rad^2; 0 where status != 0
@@ -41,15 +43,18 @@
 
 namespace uafusion {
 
-inline constexpr int kTrainingCacheVersion = 1;
+// 2: fixed-length names and attributes (1 had variable-length strings) and metadata_sha256.
+inline constexpr int kTrainingCacheVersion = 2;
+// The longest image name a cache stores, bytes.
+inline constexpr size_t kMaxCachedNameBytes = 1024;
 
 // ------------------------------------------------------------------------------------ schema
 
-enum class CacheElement { kUint8, kInt32, kInt64, kFloat32, kFloat64, kString };
+enum class CacheElement { kUint8, kInt32, kInt64, kFloat32, kFloat64 };
 
 struct CacheDataset {
   const char* name;                 // path in the file
-  CacheElement element;             // stored type (strings: variable-length UTF-8)
+  CacheElement element;             // stored type
   std::vector<uint64_t> row_shape;  // the shape of one row, after the row dimension
   uint64_t chunk_rows;              // rows per HDF5 chunk
   bool deflated;                    // compressed at the cache's deflate level, else stored plain

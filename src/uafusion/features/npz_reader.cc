@@ -112,6 +112,21 @@ std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
   return arr;
 }
 
+namespace {
+
+// An entry's uncompressed size is the archive's word, and it is allocated before reading: it
+// must fit what its compressed bytes can expand to (deflate's limit is about 1032:1; a stored
+// entry is its own size) and stay under 1 GiB, far beyond any match file.
+bool PlausibleEntrySize(const zip_stat_t& st) {
+  constexpr zip_uint64_t kMaxEntryBytes = zip_uint64_t(1) << 30;
+  constexpr zip_uint64_t kMaxDeflateRatio = 1032;
+  if (st.size > kMaxEntryBytes) return false;
+  if (!(st.valid & ZIP_STAT_COMP_SIZE)) return true;
+  return st.size <= kMaxDeflateRatio * st.comp_size + 1024;
+}
+
+}  // namespace
+
 std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
                                                        std::string* error) {
   int zerr = 0;
@@ -126,7 +141,15 @@ std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
   for (zip_int64_t i = 0; i < count; ++i) {
     zip_stat_t st;
     if (zip_stat_index(archive.get(), i, 0, &st) != 0) continue;
+    if (!(st.valid & ZIP_STAT_NAME) || st.name == nullptr || !(st.valid & ZIP_STAT_SIZE)) {
+      if (error) *error = path + ": entry " + std::to_string(i) + " has no name or size";
+      return std::nullopt;
+    }
     std::string name = st.name;
+    if (!PlausibleEntrySize(st)) {
+      if (error) *error = path + ": entry " + name + " claims more data than the archive holds";
+      return std::nullopt;
+    }
     std::string bytes(st.size, '\0');
     zip_file_t* f = zip_fopen_index(archive.get(), i, 0);
     const zip_int64_t got = f ? zip_fread(f, bytes.data(), st.size) : -1;

@@ -180,7 +180,8 @@ std::optional<std::vector<PairRecord>> ReadKitti(const std::string& seq_dir, con
     if (!Numbers(l, 1, 12, &p)) return fail(Where(calib_path, l) + "P0 needs 12 numbers");
     if (p[1] != 0.0 || p[4] != 0.0) return fail(Where(calib_path, l) + "P0 has skew");
     cam = Camera{p[0], p[5], p[2], p[6]};
-    if (!cam->IsValid()) return fail(Where(calib_path, l) + "P0 has a focal length outside [0.001, 1e8] px");
+    if (!cam->IsValid())
+      return fail(Where(calib_path, l) + "P0 has a focal length outside [0.001, 1e8] px");
   }
   if (!cam) return fail(calib_path.string() + ": no P0 line");
   fs::path poses_path = o.poses_file;
@@ -463,9 +464,7 @@ std::string ScannetBanetOptionsFrom(DatasetSpec* d, ScannetBanetOptions* o) {
   return "";
 }
 
-}  // namespace
-
-std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std::string* error) {
+std::optional<std::vector<PairRecord>> ReadAnyDataset(const std::string& spec, std::string* error) {
   std::optional<DatasetSpec> d = ParseDatasetSpec(spec, error);
   if (!d) return std::nullopt;
   auto bad = [&](const std::string& why) -> std::optional<std::vector<PairRecord>> {
@@ -498,6 +497,19 @@ std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std:
     return run(ScannetBanetOptionsFrom(&*d, &o), [&] { return ReadScannetBanet(path, o, error); });
   }
   return bad("unknown kind '" + d->kind + "' (" + kDatasetKinds + ")");
+}
+
+}  // namespace
+
+std::optional<std::vector<PairRecord>> ReadDataset(const std::string& spec, std::string* error) {
+  auto pairs = ReadAnyDataset(spec, error);
+  if (!pairs) return std::nullopt;
+  for (const PairRecord& r : *pairs)
+    if (const std::string why = PairRecordProblem(r); !why.empty()) {
+      if (error) *error = "dataset '" + spec + "': record " + std::to_string(r.line) + ": " + why;
+      return std::nullopt;
+    }
+  return pairs;
 }
 
 }  // namespace uafusion

@@ -39,12 +39,18 @@ bool ParseCamera(const std::vector<double>& c, int width, int height, Camera* ca
   for (int col = 0; col < 3; ++col)
     for (int row = 0; row < 3; ++row) (*R)(row, col) = c[5 + 3 * col + row];
   *t = Eigen::Vector3d(c[14], c[15], c[16]);
-  if ((*R * R->transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-4 || R->determinant() < 0) {
+  if (!((*R * R->transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-4) ||
+      R->determinant() < 0) {
     *why = "camera rotation is not a rotation";
     return false;
   }
-  if (!(cam->fx > 0 && cam->fy > 0)) {
-    *why = "camera focal length is not positive";
+  if (!cam->IsValid()) {
+    *why = "camera needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8";
+    return false;
+  }
+  // As in the pairs file: beyond this the pose's composition and its error norms overflow.
+  if (!(t->cwiseAbs().maxCoeff() <= 1e100)) {
+    *why = "camera translation is out of range (|t_i| <= 1e100)";
     return false;
   }
   return true;
@@ -130,8 +136,11 @@ std::optional<cv::Mat> ReadDemonDepth(const std::string& path, const std::string
   const h5::Handle file = h5::OpenFile(path, false);
   const h5::Handle ds = file.valid() ? h5::OpenDataset(file.get(), view + "/depth") : h5::Handle();
   const auto extents = ds.valid() ? h5::ReadIntAttribute(ds.get(), "extents") : std::nullopt;
-  if (!extents || extents->size() != 2 || (*extents)[0] <= 0 || (*extents)[1] <= 0) {
-    *error = path + ": " + view + "/depth is missing or has no [h, w] extents";
+  // WebP's own limit on a side, so that h * w and its float16 bytes stay in an int.
+  constexpr int64_t kMaxSide = 16383;
+  if (!extents || extents->size() != 2 || (*extents)[0] <= 0 || (*extents)[1] <= 0 ||
+      (*extents)[0] > kMaxSide || (*extents)[1] > kMaxSide) {
+    *error = path + ": " + view + "/depth is missing or has no [h, w] extents (at most 16383)";
     return std::nullopt;
   }
   const int h = static_cast<int>((*extents)[0]), w = static_cast<int>((*extents)[1]);

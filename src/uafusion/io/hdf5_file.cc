@@ -1,5 +1,6 @@
 #include "uafusion/io/hdf5_file.h"
 
+#include <algorithm>
 #include <mutex>
 
 namespace uafusion::h5 {
@@ -31,13 +32,6 @@ hid_t NativeType<float>() {
 template <>
 hid_t NativeType<double>() {
   return H5T_NATIVE_DOUBLE;
-}
-
-Handle StringType() {
-  Handle t(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(t.get(), H5T_VARIABLE);
-  H5Tset_cset(t.get(), H5T_CSET_UTF8);
-  return t;
 }
 
 // The dataset's shape, rows first.
@@ -147,8 +141,12 @@ std::optional<std::vector<T>> ReadAll(hid_t loc, const std::string& path,
   if (!ds.valid()) return std::nullopt;
   const std::vector<hsize_t> shape = Shape(ds.get());
   if (shape.empty()) return std::nullopt;
+  // The shape is the file's word: a damaged or hostile one may claim more than memory holds.
   hsize_t n = 1;
-  for (hsize_t d : shape) n *= d;
+  for (hsize_t d : shape) {
+    if (d != 0 && n > kMaxReadAllBytes / sizeof(T) / d) return std::nullopt;
+    n *= d;
+  }
   std::vector<T> out(n);
   if (n > 0 && H5Dread(ds.get(), NativeType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     return std::nullopt;
@@ -164,7 +162,7 @@ std::optional<std::vector<T>> ReadAttribute(hid_t obj, const std::string& name) 
   const Handle attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
   const Handle space(H5Aget_space(attr.get()), H5Sclose);
   const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  if (n < 0) return std::nullopt;
+  if (n < 0 || n > kMaxAttributeElements) return std::nullopt;
   std::vector<T> out(n);
   const Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (H5Tget_class(type.get()) != H5T_INTEGER && H5Tget_class(type.get()) != H5T_FLOAT)
@@ -187,32 +185,30 @@ std::optional<std::string> ReadStringAttribute(hid_t obj, const std::string& nam
   if (H5Aexists(obj, name.c_str()) <= 0) return std::nullopt;
   const Handle attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose);
   const Handle type(H5Aget_type(attr.get()), H5Tclose);
-  if (H5Tget_class(type.get()) != H5T_STRING) return std::nullopt;
-  if (H5Tis_variable_str(type.get()) > 0) {
-    char* s = nullptr;
-    const Handle mem = StringType();
-    if (H5Aread(attr.get(), mem.get(), &s) < 0 || !s) return std::nullopt;
-    std::string out(s);
-    H5free_memory(s);
-    return out;
-  }
+  // Fixed-length only: a variable-length string lives in the global heap, whose reader does not
+  // check a damaged file's addresses (libhdf5 1.10 crashes).
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) != 0)
+    return std::nullopt;
   const size_t size = H5Tget_size(type.get());
+  if (size == 0 || size > kMaxStringAttributeBytes) return std::nullopt;
   std::string out(size, '\0');
-  const Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(mem.get(), size);
-  if (H5Aread(attr.get(), mem.get(), out.data()) < 0) return std::nullopt;
+  // Read as stored (HDF5 does not convert between ASCII and UTF-8), padding stripped below.
+  if (H5Aread(attr.get(), type.get(), out.data()) < 0) return std::nullopt;
   out.resize(out.find('\0') == std::string::npos ? size : out.find('\0'));
   return out;
 }
 
 bool WriteStringAttribute(hid_t obj, const std::string& name, const std::string& value) {
   if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
-  const Handle type = StringType();
+  const Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), std::max<size_t>(1, value.size()));  // HDF5 has no 0-length string
+  H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
   const Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   const Handle attr(
       H5Acreate2(obj, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  const char* s = value.c_str();
-  return attr.valid() && H5Awrite(attr.get(), type.get(), &s) >= 0;
+  const std::string padded = value.empty() ? std::string(1, '\0') : value;
+  return attr.valid() && H5Awrite(attr.get(), type.get(), padded.data()) >= 0;
 }
 
 bool WriteIntAttribute(hid_t obj, const std::string& name, const std::vector<int64_t>& values) {
@@ -306,31 +302,6 @@ bool ReadRows(hid_t dataset, hsize_t begin, hsize_t count, T* out) {
   Handle fs, ms;
   return SelectRows(dataset, begin, count, &fs, &ms) &&
          H5Dread(dataset, NativeType<T>(), ms.get(), fs.get(), H5P_DEFAULT, out) >= 0;
-}
-
-Handle CreateStringRows(hid_t loc, const std::string& path, hsize_t chunk_rows) {
-  const Handle type = StringType();
-  return CreateExtendible(loc, path, type.get(), {}, chunk_rows, 0);
-}
-
-bool AppendString(hid_t dataset, const std::string& value) {
-  Handle fs, ms;
-  const Handle type = StringType();
-  const char* s = value.c_str();
-  return Grow(dataset, 1, &fs, &ms) &&
-         H5Dwrite(dataset, type.get(), ms.get(), fs.get(), H5P_DEFAULT, &s) >= 0;
-}
-
-std::optional<std::string> ReadString(hid_t dataset, hsize_t row) {
-  Handle fs, ms;
-  if (!SelectRows(dataset, row, 1, &fs, &ms)) return std::nullopt;
-  const Handle type = StringType();
-  char* s = nullptr;
-  if (H5Dread(dataset, type.get(), ms.get(), fs.get(), H5P_DEFAULT, &s) < 0 || !s)
-    return std::nullopt;
-  std::string out(s);
-  H5free_memory(s);
-  return out;
 }
 
 #define UAFUSION_H5_INSTANTIATE(T)                                                               \

@@ -47,12 +47,20 @@ Handle CreateGroup(hid_t loc, const std::string& path);
 // Names of the links in a group, in increasing name order (as h5py's keys()).
 std::vector<std::string> ChildNames(hid_t group);
 
-// The whole of a small dataset, converted to T; *dims gets its shape.
+// The most ReadAll and a numeric attribute read: beyond it the file is refused (nullopt), since
+// its shape is the file's word and a damaged one may claim more than memory holds.
+inline constexpr hsize_t kMaxReadAllBytes = hsize_t(1) << 30;
+inline constexpr hssize_t kMaxAttributeElements = hssize_t(1) << 20;
+inline constexpr size_t kMaxStringAttributeBytes = size_t(1) << 20;
+
+// The whole of a small dataset, converted to T; *dims gets its shape. nullopt when it is missing,
+// unreadable or larger than kMaxReadAllBytes.
 template <typename T>
 std::optional<std::vector<T>> ReadAll(hid_t loc, const std::string& path,
                                       std::vector<hsize_t>* dims = nullptr);
 
-// Attributes on an object (a file, group or dataset).
+// Attributes on an object (a file, group or dataset). Strings are fixed-length UTF-8, written
+// and read (a variable-length one reads as nullopt: see ReadStringAttribute).
 std::optional<std::string> ReadStringAttribute(hid_t obj, const std::string& name);
 std::optional<std::vector<int64_t>> ReadIntAttribute(hid_t obj, const std::string& name);
 std::optional<std::vector<double>> ReadDoubleAttribute(hid_t obj, const std::string& name);
@@ -74,9 +82,5 @@ template <typename T>
 bool AppendRows(hid_t dataset, const T* data, hsize_t rows);
 template <typename T>
 bool ReadRows(hid_t dataset, hsize_t begin, hsize_t count, T* out);
-// Variable-length UTF-8 strings, one a row.
-Handle CreateStringRows(hid_t loc, const std::string& path, hsize_t chunk_rows);
-bool AppendString(hid_t dataset, const std::string& value);
-std::optional<std::string> ReadString(hid_t dataset, hsize_t row);
 
 }  // namespace uafusion::h5

@@ -18,6 +18,22 @@ constexpr double kMaxQuarterTurns = 1e6;
 constexpr double kMaxTranslation = 1e100;
 }  // namespace
 
+std::string PairRecordProblem(const PairRecord& r) {
+  if (r.has_intrinsics && !(r.camera0.IsValid() && r.camera1.IsValid()))
+    return "K0/K1 needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8";
+  if (!r.has_ground_truth) return "";
+  const Eigen::Matrix3d R = r.cam1_from_cam0.topLeftCorner<3, 3>();
+  // Written so that NaN (entries whose products overflow) fails too.
+  if (!((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() <= 1e-3) ||
+      !(R.determinant() > 0.0))
+    return "T_0to1 rotation is not a rotation matrix";
+  if (!((r.cam1_from_cam0.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() <= 1e-9))
+    return "T_0to1 last row must be 0 0 0 1";
+  if (!(r.cam1_from_cam0.topRightCorner<3, 1>().cwiseAbs().maxCoeff() <= kMaxTranslation))
+    return "T_0to1 translation is out of range (|t_i| <= 1e100)";
+  return "";
+}
+
 std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, std::string* error) {
   std::ifstream in(path);
   if (!in) {
@@ -69,23 +85,15 @@ std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, st
       }
       const auto c0 = Camera::FromK(K0), c1 = Camera::FromK(K1);
       if (!c0 || !c1) return fail("K0/K1 is not a calibration matrix [fx 0 cx; 0 fy cy; 0 0 1]");
-      if (!c0->IsValid() || !c1->IsValid())
-        return fail("K0/K1 needs focal lengths in [0.001, 1e8] px and |cx|, |cy| <= 1e8");
       r.has_intrinsics = true;
       r.camera0 = *c0;
       r.camera1 = *c1;
     }
     if (tok.size() == 38) {
       for (int i = 0; i < 16; ++i) r.cam1_from_cam0(i / 4, i % 4) = v[22 + i];
-      const Eigen::Matrix3d R = r.cam1_from_cam0.topLeftCorner<3, 3>();
-      if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 || R.determinant() < 0.0)
-        return fail("T_0to1 rotation is not a rotation matrix");
-      if ((r.cam1_from_cam0.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
-        return fail("T_0to1 last row must be 0 0 0 1");
-      if (!(r.cam1_from_cam0.topRightCorner<3, 1>().cwiseAbs().maxCoeff() <= kMaxTranslation))
-        return fail("T_0to1 translation is out of range (|t_i| <= 1e100)");
       r.has_ground_truth = true;
     }
+    if (const std::string why = PairRecordProblem(r); !why.empty()) return fail(why);
     out.push_back(r);
   }
   return out;

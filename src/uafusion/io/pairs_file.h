@@ -29,6 +29,13 @@ struct PairRecord {
   int resize_width = 0, resize_height = 0;
 };
 
+// What every reader's record must satisfy, checked in this one place (the pairs file and every
+// dataset reader, after its own format checks): with intrinsics, valid cameras
+// (Camera::IsValid); with ground truth, a finite rotation matrix (orthonormal to 1e-3, det > 0),
+// the last row 0 0 0 1 and |t_i| <= 1e100 (beyond it the error norms overflow). Empty when it
+// holds, else why not.
+std::string PairRecordProblem(const PairRecord& r);
+
 // nullopt with *error "FILE:LINE: why" on the first malformed line (never a partial list).
 std::optional<std::vector<PairRecord>> ReadPairsFile(const std::string& path, std::string* error);
 

@@ -1,5 +1,6 @@
 #include "uafusion/io/result_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 
@@ -143,6 +144,12 @@ nlohmann::json NetworkRecordToJson(const ImagePairResult& solved, const NetworkE
   j["R"] = Rows(fused.R);
   j["t"] = Translation(fused);
   j["covariance_f"] = FusedCovariance(e.lambda_f);
+  // Where the printed pose comes from, in one word: the network alone when geometry failed (its
+  // lambda_g is 0, so Bayes' rule gives the network's estimate), geometry alone when the gate
+  // rejected the network on every parameter, else the fusion.
+  const bool all_rejected =
+      std::all_of(e.gate_rejected.begin(), e.gate_rejected.end(), [](bool r) { return r; });
+  j["pose_source"] = !ok ? "network_only" : all_rejected ? "geometry_only" : "fused";
   // The consistency gate: where the network was rejected, theta_f and lambda_f are geometry's.
   j["gate"] = {{"mode", e.gate},
                {"threshold", e.gate_threshold},

@@ -12,15 +12,14 @@ namespace {
 
 constexpr const char* kFormat = "uafusion_sigma_correction";
 
-// The checksum covers everything but itself, in nlohmann's sorted-key dump.
-std::string ContentDigest(nlohmann::json j) {
+}  // namespace
+
+std::string SigmaCorrectionDigest(nlohmann::json j) {
   j.erase("sha256");
   Sha256 sha;
   sha.Update(j.dump());
   return sha.HexDigest();
 }
-
-}  // namespace
 
 nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::json& report) {
   nlohmann::json weights = nlohmann::json::object();
@@ -38,14 +37,14 @@ nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::j
                       {"source", c.source},
                       {"fit_samples", c.fit_samples},
                       {"report", report}};
-  j["sha256"] = ContentDigest(j);
+  j["sha256"] = SigmaCorrectionDigest(j);
   return j;
 }
 
 SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
   if (!j.is_object() || j.value("format", "") != kFormat)
     throw std::invalid_argument("not a uafusion sigma correction (format field)");
-  if (!j.contains("sha256") || j["sha256"] != ContentDigest(j))
+  if (!j.contains("sha256") || j["sha256"] != SigmaCorrectionDigest(j))
     throw std::invalid_argument("checksum mismatch: the file is damaged or was edited");
   if (j.at("features").get<std::vector<std::string>>() != SigmaFeatureNames())
     throw std::invalid_argument("its features are not this version's (refit it: fit-sigma)");

@@ -16,6 +16,8 @@
 
 namespace uafusion {
 
+// The checksum stored as "sha256": SHA-256 of everything but itself, in nlohmann's sorted-key dump.
+std::string SigmaCorrectionDigest(nlohmann::json j);
 // `report` is stored as given (the fitting command's coverage tables).
 nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::json& report);
 // Throws std::invalid_argument naming what is wrong (field, feature list, checksum).

@@ -1,5 +1,6 @@
 #include "uafusion/net/net_config.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace uafusion {
@@ -25,17 +26,22 @@ void NetConfig::Check() const {
     if (!ok) throw std::invalid_argument(std::string("NetConfig: ") + what);
   };
   need(version == kNetConfigVersion, "version differs from this build's");
-  need(image_width >= 32 && image_height >= 32, "image_width/height >= 32");
+  // Upper bounds too: a config comes from a file, and one that asks for a network or an input
+  // beyond any real use would exhaust memory instead of being refused.
+  need(image_width >= 32 && image_height >= 32 && image_width <= 4096 && image_height <= 4096,
+       "image_width/height in [32, 4096]");
   need(resnet_depth == 18 || resnet_depth == 34, "resnet_depth is 18 or 34");
   need(resnet_width >= 4 && resnet_width <= 128, "resnet_width in [4, 128]");
   need(gnn_dim >= 8 && gnn_dim <= 1024, "gnn_dim in [8, 1024]");
   need(gnn_layers >= 1 && gnn_layers <= 12, "gnn_layers in [1, 12]");
-  need(max_points >= 8, "max_points >= 8");
-  need(head_hidden >= 8, "head_hidden >= 8");
+  need(max_points >= 8 && max_points <= 65536, "max_points in [8, 65536]");
+  need(head_hidden >= 8 && head_hidden <= 8192, "head_hidden in [8, 8192]");
   need(use_resnet || point_encoder != PointEncoder::kNone,
        "the network needs an image or a point "
        "branch");
-  for (double s : image_std) need(s > 0, "image_std > 0");
+  for (double s : image_std) need(s > 0 && std::isfinite(s), "image_std finite and > 0");
+  for (double m : image_mean) need(std::isfinite(m), "image_mean finite");
+  for (double l : median_log_lambda) need(std::isfinite(l), "median_log_lambda finite");
   need(gate.probability > 0.0 && gate.probability < 1.0, "gate_probability in (0, 1)");
 }
 

@@ -7,6 +7,7 @@
 
 #include "uafusion/eval/pose_metrics.h"
 #include "uafusion/net/model_io.h"
+#include "uafusion/util/atomic_file.h"
 #include "uafusion/util/statistics.h"
 
 namespace uafusion {
@@ -150,7 +151,9 @@ std::optional<std::vector<AblationResult>> RunAblation(
     const auto ev = EvaluateOnCache(*net, test_cache, base.batch_size, error);
     if (!ev) return std::nullopt;
     const AblationResult r = Summarize(v, *ev);
-    std::ofstream(done) << ToJson(r).dump(2) << "\n";
+    if (!WriteStringAtomically(done.string(), "the variant's result", ToJson(r).dump(2) + "\n",
+                               error))
+      return std::nullopt;
     out.push_back(r);
   }
   return out;

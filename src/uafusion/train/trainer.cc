@@ -251,7 +251,8 @@ bool LoadCheckpoint(const std::string& path, const NetConfig& config, PoseNet& n
   adam.load(optim);
   c10::IValue digest;
   if (archive.try_read("uafusion_sha256", digest) &&
-      (!digest.isString() || digest.toStringRef() != NetworkDigest(net, {state_value.toStringRef()}))) {
+      (!digest.isString() ||
+       digest.toStringRef() != NetworkDigest(net, {state_value.toStringRef()}))) {
     *error = path + ": checksum mismatch (uafusion_sha256): the checkpoint is damaged";
     return false;
   }
@@ -279,17 +280,16 @@ bool Resume(const std::string& path, const NetConfig& config, PoseNet& net,
 }
 
 // The log holds the epochs up to the checkpoint; a killed run's later lines are dropped.
-void KeepLogBefore(const std::string& path, int start_epoch) {
-  std::vector<std::string> keep;
+bool KeepLogBefore(const std::string& path, int start_epoch, std::string* error) {
+  std::string keep;
   std::ifstream in(path);
   for (std::string line; std::getline(in, line);) {
     try {
-      if (nlohmann::json::parse(line).at("epoch").get<int>() < start_epoch) keep.push_back(line);
+      if (nlohmann::json::parse(line).at("epoch").get<int>() < start_epoch) keep += line + "\n";
     } catch (const std::exception&) {
     }
   }
-  std::ofstream out(path, std::ios::trunc);
-  for (const std::string& l : keep) out << l << "\n";
+  return WriteStringAtomically(path, "the training log", keep, error);
 }
 
 // ------------------------------------------------------------------------------- an epoch
@@ -404,7 +404,8 @@ bool RecordEpoch(const TrainRun& run, const RunFiles& files, EpochResult er, Tra
   }
   result->epochs.push_back(er);
   if (!rank0) return true;
-  std::ofstream(files.log, std::ios::app) << er.ToJson().dump() << "\n";
+  if (!AppendStringToFile(files.log, "the training log", er.ToJson().dump() + "\n", error))
+    return false;
   return SaveCheckpoint(run.net, run.adam, CheckpointState(run.o.net, er.epoch + 1, *result),
                         files.checkpoint, error);
 }
@@ -457,7 +458,8 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
   int start_epoch = 0;
   if (o.resume && !Resume(files.checkpoint, o.net, net, adam, &result, &start_epoch, error))
     return std::nullopt;
-  KeepLogBefore(files.log, start_epoch);
+  // Rank 0 alone writes the log (RecordEpoch), so it alone trims it.
+  if (par.rank == 0 && !KeepLogBefore(files.log, start_epoch, error)) return std::nullopt;
   const TrainRun run{o,   par, *train, n_train, (n_train + o.batch_size - 1) / o.batch_size,
                      net, adam};
   net->train();

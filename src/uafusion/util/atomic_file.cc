@@ -50,6 +50,15 @@ bool WriteStringToFile(const std::string& path, const std::string& content, std:
   return static_cast<bool>(out);
 }
 
+bool AppendStringToFile(const std::string& path, const std::string& what,
+                        const std::string& content, std::string* error) {
+  std::ofstream out(path, std::ios::binary | std::ios::app);
+  out << content;
+  out.close();
+  if (!out) *error = path + ": cannot append to " + what + " (" + std::strerror(errno) + ")";
+  return static_cast<bool>(out);
+}
+
 bool WriteStringAtomically(const std::string& path, const std::string& what,
                            const std::string& content, std::string* error) {
   return WriteFileAtomically(

@@ -25,6 +25,11 @@ bool WriteFileAtomically(
 // content into path (truncated first), closed and checked; false with *error the system's reason.
 bool WriteStringToFile(const std::string& path, const std::string& content, std::string* error);
 
+// content appended to path (created if absent), closed and checked: a log that grows a line at a
+// time. false with *error "PATH: cannot append to WHAT (reason)".
+bool AppendStringToFile(const std::string& path, const std::string& what,
+                        const std::string& content, std::string* error);
+
 // WriteFileAtomically of a content already in memory.
 bool WriteStringAtomically(const std::string& path, const std::string& what,
                            const std::string& content, std::string* error);
