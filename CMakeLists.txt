@@ -35,6 +35,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(ZLIB REQUIRED)  # zlib1g-dev: CRC-32 of PNG chunks (features/image_file_check)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # libssl-dev: SHA-256 of model files
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
@@ -60,7 +61,8 @@ include(cmake/UafusionLayers.cmake)
 #        -> eval -> io -> data
 uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen PRIVATE_LIBS OpenSSL::Crypto)
 uafusion_add_layer(geometry DEPS util)
-uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS} PRIVATE_LIBS PkgConfig::LIBZIP)
+uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS}
+                   PRIVATE_LIBS PkgConfig::LIBZIP ZLIB::ZLIB)
 uafusion_add_layer(estimators DEPS features)
 uafusion_add_layer(refine DEPS features PUBLIC_LIBS Ceres::ceres)
 uafusion_add_layer(uncertainty DEPS features)

@@ -3,7 +3,8 @@
 # AddressSanitizer + UndefinedBehaviorSanitizer, built with Debian's clang in its own folder.
 #   scripts/fuzz.sh [RUNS] [TARGET...]      RUNS executions per target (default 1000000)
 # Environment: FUZZ_BUILD (build folder, default build-fuzz), FUZZ_TORCH=ON to add the model and
-# network-config targets (a LibTorch build), FUZZ_JOBS (targets run at once, default nproc).
+# network-config targets (a LibTorch build), FUZZ_JOBS (targets run at once, default nproc),
+# FUZZ_SECONDS (stop a target after this long even short of RUNS; default 0, no limit).
 # Each target works on a copy of its seed corpus (FUZZ_BUILD/corpus/T, kept between runs, so a
 # later run starts from what the last one found); a crash leaves FUZZ_BUILD/crashes/T/crash-* and
 # the script exits non-zero. The summary line per target gives its executions and crashes.
@@ -14,6 +15,7 @@ shift || true
 dir=${FUZZ_BUILD:-build-fuzz}
 torch=${FUZZ_TORCH:-OFF}
 jobs=${FUZZ_JOBS:-$(nproc)}
+seconds=${FUZZ_SECONDS:-0}
 command -v clang++ >/dev/null || { echo "fuzz: clang++ is needed (apt-get install clang)"; exit 2; }
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DUAFUSION_FUZZ=ON -DUAFUSION_WITH_TORCH="$torch" -DUAFUSION_BUILD_BENCH=OFF \
@@ -21,7 +23,7 @@ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clan
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(npy npz_matches match_text pairs_file tum kitti colmap scannet_banet demon_h5
-           training_cache sigma_correction)
+           training_cache sigma_correction image_file)
   [ "$torch" = ON ] && targets+=(net_config model)
 fi
 cmake --build "$dir" -j"$(nproc)" --target "${targets[@]/#/fuzz_}"
@@ -31,10 +33,14 @@ fuzz_one() {
   local t=$1 corpus="$dir/corpus/$1" crashes="$dir/crashes/$1"
   mkdir -p "$corpus" "$crashes"
   cp -n tests/fuzz/corpus/"$t"/* "$corpus"/
-  local start=$SECONDS rc=0
+  local start=$SECONDS rc=0 extra=()
+  # libhdf5 keeps allocations across inputs (its free lists) that LeakSanitizer, checking after
+  # each input, reports as leaks that do not reproduce on the input alone: no leak check there.
+  case $t in demon_h5 | training_cache) extra+=(-detect_leaks=0) ;; esac
   # -rss_limit_mb and -malloc_limit_mb: a claimed size that would exhaust memory is a finding.
   "$dir/tests/fuzz/fuzz_$t" "$corpus" -runs="$runs" -seed=1 -max_len=1048576 -timeout=20 \
     -rss_limit_mb=4096 -malloc_limit_mb=2048 -artifact_prefix="$crashes/" -print_final_stats=1 \
+    -max_total_time="$seconds" "${extra[@]}" \
     > "$dir/fuzz_$t.log" 2>&1 || rc=$?
   local execs
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$dir/fuzz_$t.log" | tail -1)
@@ -42,5 +48,5 @@ fuzz_one() {
   return $rc
 }
 export -f fuzz_one
-export dir runs
+export dir runs seconds
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'fuzz_one {}'

@@ -203,6 +203,11 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   std::ofstream(junk) << "not an image";
   ExpectOneLineError(Cli("geometric '" + junk.string() + "' " + img1 + " " + kK),
                      "cannot decode image");
+  // A PNG cut short: our line alone (libpng printed "libpng error: Read Error" before it).
+  const std::string png = Slurp(d / "images/pair00000_0.png");
+  const fs::path cut = Tmp("bad") / "cut.png";
+  std::ofstream(cut, std::ios::binary) << png.substr(0, png.size() / 3);
+  ExpectOneLineError(Cli("pose '" + cut.string() + "' " + img1 + " " + kK), "truncated PNG");
   ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 0,277,159.5,119.5"),
                      "focal lengths in");
   // Finite but absurd intrinsics or coordinates: an error, never a NaN pose with exit 0.

@@ -6,6 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "uafusion/features/image_file_check.h"
 
 namespace uafusion {
 namespace {
@@ -51,6 +55,39 @@ TEST(ImageLoading, MissingAndCorruptFilesAreErrors) {
   std::ofstream(path) << "\x89PNG garbage";
   EXPECT_FALSE(ReadImage(path.string(), &err).has_value());
   EXPECT_NE(err.find("cannot decode"), std::string::npos);
+}
+
+std::string Encode(const std::string& ext, const cv::Mat& img) {
+  std::vector<uchar> buf;
+  EXPECT_TRUE(cv::imencode(ext, img, buf));
+  return std::string(buf.begin(), buf.end());
+}
+
+// A whole PNG or JPEG passes; cut short or with a flipped bit, it is named before any decoder
+// sees it (libpng printed its own line, and libjpeg decoded a cut JPEG into a partly grey image).
+TEST(ImageFileCheck, TruncatedAndDamagedFilesAreNamed) {
+  cv::Mat img(48, 64, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const std::string png = Encode(".png", img), jpg = Encode(".jpg", img);
+  EXPECT_EQ(ImageBytesProblem(png), "");
+  EXPECT_EQ(ImageBytesProblem(jpg), "");
+  EXPECT_EQ(ImageBytesProblem(jpg + "appended by a camera"), "");
+  EXPECT_EQ(ImageBytesProblem("BM not checked"), "");
+  EXPECT_NE(ImageBytesProblem(png.substr(0, png.size() / 2)).find("truncated PNG"),
+            std::string::npos);
+  EXPECT_NE(ImageBytesProblem(png.substr(0, png.size() - 12)).find("no IEND"), std::string::npos);
+  std::string flipped = png;
+  flipped[png.size() / 2] ^= 0x10;
+  EXPECT_NE(ImageBytesProblem(flipped).find("fails its CRC"), std::string::npos);
+  EXPECT_NE(ImageBytesProblem(jpg.substr(0, jpg.size() / 2)).find("truncated JPEG"),
+            std::string::npos);
+  EXPECT_NE(ImageBytesProblem(jpg.substr(0, 40)).find("truncated JPEG"), std::string::npos);
+  // The CLI's one-line error for these is in Cli.BadInputGetsOneLineAndNonZeroExit.
+  const auto path = std::filesystem::temp_directory_path() / "uafusion_truncated.png";
+  std::ofstream(path, std::ios::binary) << png.substr(0, png.size() / 2);
+  std::string err;
+  EXPECT_FALSE(ReadImage(path.string(), &err).has_value());
+  EXPECT_NE(err.find("truncated PNG"), std::string::npos) << err;
 }
 
 }  // namespace

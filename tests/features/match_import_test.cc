@@ -145,6 +145,21 @@ TEST(MatchImport, AnEntryClaimingMoreThanTheArchiveHoldsIsRefused) {
   EXPECT_NE(err.find("claims more data than the archive holds"), std::string::npos) << err;
 }
 
+// Found by the npy fuzz target: a 60 KB header crashed (stack overflow in libstdc++'s regex).
+TEST(MatchImport, AnOverlongNpyHeaderIsAnErrorNotACrash) {
+  std::string header = "{'descr': '<" + std::string(60000, 'a') + "', 'shape': (2,), }";
+  header.resize(64 * ((header.size() + 11) / 64 + 1) - 11, ' ');
+  header += '\n';
+  std::string bytes = "\x93NUMPY\x01";
+  bytes += '\0';
+  bytes += static_cast<char>(header.size() & 0xff);
+  bytes += static_cast<char>(header.size() >> 8);
+  bytes += header + std::string(16, '\0');
+  std::string err;
+  EXPECT_FALSE(ParseNpy(bytes, &err).has_value());
+  EXPECT_NE(err.find("header is too long"), std::string::npos) << err;
+}
+
 TEST(MatchImport, TextFile) {
   const auto path = Dir() / "m.txt";
   std::ofstream(path) << "# x0 y0 x1 y1 score\n1 2 3 4\n5 6 7 8 0.5  # trailing comment\n\n";

@@ -4,7 +4,7 @@
 #     ctest runs a smoke run of every target (a few thousand executions).
 #   - UAFUSION_FUZZ=ON (clang, scripts/fuzz.sh) links them with libFuzzer for coverage-guided runs.
 set(UAFUSION_FUZZ_CORE npy npz_matches match_text pairs_file tum kitti colmap scannet_banet
-                       demon_h5 training_cache sigma_correction)
+                       demon_h5 training_cache sigma_correction image_file)
 set(UAFUSION_FUZZ_TORCH net_config model)
 set(UAFUSION_FUZZ_SMOKE_RUNS 3000 CACHE STRING "Executions of each fuzz target's ctest smoke run")
 

@@ -2,14 +2,27 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "uafusion/features/image_file_check.h"
 
 namespace uafusion {
 
 std::optional<cv::Mat> ReadImage(const std::string& path, std::string* error) {
   if (!std::filesystem::is_regular_file(path)) {
     if (error) *error = "image not found: " + path;
+    return std::nullopt;
+  }
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  if (const std::string why = ImageBytesProblem(bytes); !why.empty()) {
+    if (error) *error = "cannot decode image: " + path + ": " + why;
     return std::nullopt;
   }
   cv::Mat img;

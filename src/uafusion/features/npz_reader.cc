@@ -21,7 +21,7 @@ namespace {
 // The element count of a shape, or nullopt when a dimension is not a number below 2^63 or the
 // product overflows: a header may claim any shape, and the data it has must be checked against it.
 std::optional<size_t> CheckedElements(const std::string& shape, std::vector<size_t>* dims) {
-  const std::regex digits("\\d+");
+  static const std::regex digits("\\d+");
   size_t n = 1;
   for (std::sregex_iterator it(shape.begin(), shape.end(), digits), end; it != end; ++it) {
     const std::string s = it->str();
@@ -72,16 +72,21 @@ std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
   } else {
     return fail("unsupported .npy version " + std::to_string(major));
   }
+  // A simple dtype's header is some 120 bytes. libstdc++'s regex recurses per character (a
+  // 60 KB header overflowed the stack), so a longer header than any simple dtype's is refused.
+  if (header_len > 4096) return fail("the .npy header is too long (over 4 KiB)");
   if (bytes.size() < offset + header_len) return fail("truncated .npy header");
   const std::string header = bytes.substr(offset, header_len);
   std::smatch m;
   NpyArray arr;
-  if (!std::regex_search(header, m, std::regex("'descr'\\s*:\\s*'([^']+)'")))
-    return fail("no descr in .npy header");
+  static const std::regex descr_re("'descr'\\s*:\\s*'([^']+)'");
+  static const std::regex fortran_re("'fortran_order'\\s*:\\s*True");
+  static const std::regex shape_re("'shape'\\s*:\\s*\\(([^)]*)\\)");
+  if (!std::regex_search(header, m, descr_re)) return fail("no descr in .npy header");
   arr.dtype = m[1];
-  if (std::regex_search(header, m, std::regex("'fortran_order'\\s*:\\s*True")))
+  if (std::regex_search(header, m, fortran_re))
     return fail("Fortran-order arrays are not supported");
-  if (!std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(([^)]*)\\)")))
+  if (!std::regex_search(header, m, shape_re))
     return fail("no shape in .npy header");
   const std::optional<size_t> elements = CheckedElements(m[1], &arr.shape);
   if (!elements) return fail("the .npy shape (" + std::string(m[1]) + ") is too large");

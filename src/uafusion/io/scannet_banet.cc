@@ -62,7 +62,7 @@ std::optional<std::vector<PairRecord>> ReadScannetBanet(const std::string& list,
   }
   // Frame ids of at most 9 digits fit an int. libstdc++'s regex recurses per character, so a
   // line is matched only when it is of a path's length.
-  const std::regex frame_re(R"(.*/(scene\d{4}_\d{2})/rgb/frame-(\d{1,9})\.color\.jpg\s*)");
+  static const std::regex frame_re(R"(.*/(scene\d{4}_\d{2})/rgb/frame-(\d{1,9})\.color\.jpg\s*)");
   constexpr size_t kMaxLine = 4096;
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);)

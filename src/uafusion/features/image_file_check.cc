@@ -1,0 +1,60 @@
+#include "uafusion/features/image_file_check.h"
+
+#include <zlib.h>
+
+#include <cstdint>
+
+namespace uafusion {
+
+namespace {
+
+uint32_t BigEndian32(const std::string& b, size_t at) {
+  return (uint32_t(uint8_t(b[at])) << 24) | (uint32_t(uint8_t(b[at + 1])) << 16) |
+         (uint32_t(uint8_t(b[at + 2])) << 8) | uint32_t(uint8_t(b[at + 3]));
+}
+
+// Chunks: 4-byte length, 4-byte type, data, CRC-32 of type and data (PNG spec, section 5.3).
+std::string PngProblem(const std::string& b) {
+  size_t at = 8;
+  while (at + 12 <= b.size()) {
+    const uint32_t length = BigEndian32(b, at);
+    if (length > 0x7fffffffu) return "damaged PNG (a chunk length beyond 2^31)";
+    if (b.size() - at - 12 < length) return "truncated PNG (a chunk runs past the end of the file)";
+    const auto* type = reinterpret_cast<const Bytef*>(b.data() + at + 4);
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), type, uInt(length + 4));
+    if (crc != BigEndian32(b, at + 8 + length))
+      return "damaged PNG (chunk " + b.substr(at + 4, 4) + " fails its CRC)";
+    if (b.compare(at + 4, 4, "IEND") == 0) return "";
+    at += 12 + length;
+  }
+  return "truncated PNG (no IEND chunk)";
+}
+
+// Marker segments (0xFF, a marker, a 2-byte length counting itself) up to the first start of
+// scan; entropy-coded data stuffs every 0xFF it holds, so an end-of-image 0xFF 0xD9 after the
+// scan is the image's own (data appended after it, as some cameras do, is allowed).
+std::string JpegProblem(const std::string& b) {
+  size_t at = 2;
+  while (true) {
+    while (at < b.size() && uint8_t(b[at]) == 0xFF) ++at;  // fill bytes
+    if (at + 3 > b.size()) return "truncated JPEG (ends before its image data)";
+    const uint8_t marker = uint8_t(b[at]);
+    const size_t length = (size_t(uint8_t(b[at + 1])) << 8) | uint8_t(b[at + 2]);
+    if (length < 2) return "damaged JPEG (a segment length below 2)";
+    if (marker == 0xDA) break;  // start of scan
+    at += 1 + length;
+  }
+  if (b.find("\xFF\xD9", at) == std::string::npos)
+    return "truncated JPEG (no end-of-image marker after its image data)";
+  return "";
+}
+
+}  // namespace
+
+std::string ImageBytesProblem(const std::string& bytes) {
+  if (bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) return PngProblem(bytes);
+  if (bytes.size() >= 3 && bytes.compare(0, 3, "\xFF\xD8\xFF") == 0) return JpegProblem(bytes);
+  return "";
+}
+
+}  // namespace uafusion

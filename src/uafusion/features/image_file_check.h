@@ -1,0 +1,16 @@
+// A structural check of an image file before it is decoded. libpng and libjpeg print their own
+// complaints to stderr (a second line before ours) and libjpeg decodes a truncated file into a
+// partly grey image without an error; walking the container first turns both into one clean
+// error. PNG: the signature, then every chunk's length and CRC-32 up to IEND. JPEG: the marker
+// segments up to the first scan, then an end-of-image marker after it. Other formats pass.
+#pragma once
+
+#include <string>
+
+namespace uafusion {
+
+// Empty when the bytes are a whole PNG or JPEG (or another format), else why not, e.g.
+// "truncated PNG (no IEND chunk)".
+std::string ImageBytesProblem(const std::string& bytes);
+
+}  // namespace uafusion
