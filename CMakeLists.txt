@@ -59,7 +59,8 @@ include(cmake/UafusionLayers.cmake)
 # cmake/UafusionLayers.cmake: an upward #include does not compile):
 #   util -> geometry -> features -> estimators, refine, uncertainty -> pipeline
 #        -> eval -> io -> data
-uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen PRIVATE_LIBS OpenSSL::Crypto)
+uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
+                   PRIVATE_LIBS OpenSSL::Crypto)
 uafusion_add_layer(geometry DEPS util)
 uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS}
                    PRIVATE_LIBS PkgConfig::LIBZIP ZLIB::ZLIB)

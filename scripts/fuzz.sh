@@ -33,12 +33,17 @@ fuzz_one() {
   local t=$1 corpus="$dir/corpus/$1" crashes="$dir/crashes/$1"
   mkdir -p "$corpus" "$crashes"
   cp -n tests/fuzz/corpus/"$t"/* "$corpus"/
-  local start=$SECONDS rc=0 extra=()
-  # libhdf5 keeps allocations across inputs (its free lists) that LeakSanitizer, checking after
-  # each input, reports as leaks that do not reproduce on the input alone: no leak check there.
-  case $t in demon_h5 | training_cache) extra+=(-detect_leaks=0) ;; esac
+  local start=$SECONDS rc=0 extra=() asan=$ASAN_OPTIONS
+  # libhdf5 (not ours) keeps allocations across inputs (its free lists) that LeakSanitizer,
+  # checking after each input, reports as leaks that do not reproduce on the input alone; and its
+  # metadata cache mallocs whatever size a damaged file claims, then handles malloc's NULL. So
+  # there: no leak check, and a huge malloc returns NULL as it does in a release build.
+  case $t in demon_h5 | training_cache)
+    extra+=(-detect_leaks=0 -malloc_limit_mb=1048576)
+    asan=${asan/allocator_may_return_null=0/allocator_may_return_null=1} ;;
+  esac
   # -rss_limit_mb and -malloc_limit_mb: a claimed size that would exhaust memory is a finding.
-  "$dir/tests/fuzz/fuzz_$t" "$corpus" -runs="$runs" -seed=1 -max_len=1048576 -timeout=20 \
+  ASAN_OPTIONS=$asan "$dir/tests/fuzz/fuzz_$t" "$corpus" -runs="$runs" -seed=1 -max_len=1048576 -timeout=20 \
     -rss_limit_mb=4096 -malloc_limit_mb=2048 -artifact_prefix="$crashes/" -print_final_stats=1 \
     -max_total_time="$seconds" "${extra[@]}" \
     > "$dir/fuzz_$t.log" 2>&1 || rc=$?

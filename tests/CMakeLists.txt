@@ -8,6 +8,7 @@ set(UAFUSION_TESTS
   util/parse_number_test
   util/hash_test
   util/sha256_test
+  util/json_number_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test

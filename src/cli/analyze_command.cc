@@ -121,7 +121,7 @@ std::vector<Row> ReadRows(const std::string& path) {
         r.lambda[2] = Vec(j.at("lambda_f"));
       }
       r.h_ratio = j.value("h_ratio", 0.0);
-      r.inliers = j.value("inliers", 0);
+      r.inliers = j.value("inliers", 0.0);
       const RelativePose gt = PoseFromTheta(r.theta_gt);
       r.forward_deg = std::acos(std::clamp(std::abs(gt.t.z()), 0.0, 1.0)) * 180 / M_PI;
       r.rot_gt_deg = std::acos(std::clamp((gt.R.trace() - 1) / 2, -1.0, 1.0)) * 180 / M_PI;

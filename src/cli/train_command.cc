@@ -14,6 +14,7 @@
 #include "uafusion/train/distributed.h"
 #include "uafusion/train/trainer.h"
 #include "uafusion/util/atomic_file.h"
+#include "uafusion/util/json_number.h"
 
 namespace uafusion::cli {
 
@@ -47,9 +48,9 @@ void ApplyConfigFile(const std::string& path, TrainOptions* o) {
       } else if (k == "train") {
         for (const auto& [tk, tv] : v.items()) {
           if (tk == "epochs")
-            o->epochs = tv;
+            o->epochs = JsonInteger<int>(tv, tk);
           else if (tk == "batch_size")
-            o->batch_size = tv;
+            o->batch_size = JsonInteger<int>(tv, tk);
           else if (tk == "lr")
             o->lr = tv;
           else if (tk == "lr_final_ratio")
@@ -59,11 +60,11 @@ void ApplyConfigFile(const std::string& path, TrainOptions* o) {
           else if (tk == "rotation_weight")
             o->rotation_weight = tv;
           else if (tk == "seed")
-            o->seed = tv;
+            o->seed = JsonInteger<uint64_t>(tv, tk);
           else if (tk == "threads")
-            o->threads = tv;
+            o->threads = JsonInteger<int>(tv, tk);
           else if (tk == "max_train_pairs")
-            o->max_train_pairs = tv;
+            o->max_train_pairs = JsonInteger<int>(tv, tk);
           else
             throw CommandError(path + ": unknown train field '" + tk + "'");
         }

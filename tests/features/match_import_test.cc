@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include "uafusion/features/npz_reader.h"
 
@@ -143,6 +144,32 @@ TEST(MatchImport, AnEntryClaimingMoreThanTheArchiveHoldsIsRefused) {
   std::string err;
   EXPECT_FALSE(ReadNpz(path, &err).has_value());
   EXPECT_NE(err.find("claims more data than the archive holds"), std::string::npos) << err;
+  // The compressed size is a claim too (fuzz target: 702 bytes allocated 1 GB for 12 s): both
+  // sizes forged, 2 GB compressed and 200 MB uncompressed, in a file of some 300 bytes.
+  const std::string two_gb("\x00\x00\x00\x80", 4), mb200("\x00\x00\x80\x0c", 4);
+  bytes.replace(central + 20, 4, two_gb);
+  bytes.replace(central + 24, 4, mb200);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  EXPECT_FALSE(ReadNpz(path, &err).has_value());
+  EXPECT_NE(err.find("claims more data than the archive holds"), std::string::npos) << err;
+}
+
+// Found by the npz fuzz target (UBSan, float-cast-overflow): a float matches array holding NaN
+// was cast to an index.
+TEST(MatchImport, AMatchIndexThatIsNotAnIntegerIsAnError) {
+  const float k[] = {10, 20, 30, 40};
+  const std::string path = (Dir() / "nanindex.npz").string();
+  for (const float bad : {std::numeric_limits<float>::quiet_NaN(), 0.5f}) {
+    const float m[] = {0, bad};
+    WriteNpz(path,
+             {{"keypoints0", Npy("<f4", "(2, 2)", k, sizeof k)},
+              {"keypoints1", Npy("<f4", "(2, 2)", k, sizeof k)},
+              {"matches", Npy("<f4", "(2,)", m, sizeof m)}},
+             false);
+    std::string err;
+    EXPECT_FALSE(ImportMatches(path, &err).has_value()) << bad;
+    EXPECT_NE(err.find("matches[1] is not an integer index"), std::string::npos) << err;
+  }
 }
 
 // Found by the npy fuzz target: a 60 KB header crashed (stack overflow in libstdc++'s regex).

@@ -119,6 +119,8 @@ TEST(NetConfig, ValuesBeyondAnyRealUseAreRefused) {
   refused([](NetConfig& c) { c.image_std[0] = std::numeric_limits<double>::infinity(); });
   refused([](NetConfig& c) { c.median_log_lambda[4] = std::numeric_limits<double>::infinity(); });
   EXPECT_THROW(NetConfigFromJson(nlohmann::json{{"head_hidden", 1 << 30}}), std::invalid_argument);
+  // A float where an integer belongs: refused, not cast (undefined behaviour for 1e300).
+  EXPECT_THROW(NetConfigFromJson(nlohmann::json{{"gnn_dim", 1e300}}), std::invalid_argument);
 }
 
 TEST(ModelIo, OneFlippedParameterByteIsRefused) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "uafusion/util/json_number.h"
 #include "uafusion/util/statistics.h"
 
 namespace uafusion {
@@ -92,7 +93,7 @@ SigmaCalibration SigmaCalibrationFromJson(const nlohmann::json& j) {
     c.fused_scale = FiveFrom(j, "fused_scale");
     c.reweight = j.value("reweight", false);
     c.source = j.value("source", "");
-    c.fit_pairs = j.value("fit_pairs", 0);
+    c.fit_pairs = JsonInteger<int>(j, "fit_pairs", 0);
     c.report = j.value("report", nlohmann::json::object());
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("calibration: ") + e.what());

@@ -79,6 +79,11 @@ std::optional<Correspondences> ReadMatchesNpz(const std::string& path, std::stri
   Correspondences c;
   for (size_t i = 0; i < n0; ++i) {
     const double j = m.data[i];
+    // An index (float dtypes too): NaN or 2.5 is an error, not cast to size_t (undefined).
+    if (!(j == std::floor(j))) {
+      if (error) *error = path + ": matches[" + std::to_string(i) + "] is not an integer index";
+      return std::nullopt;
+    }
     if (j < 0) continue;
     if (j >= static_cast<double>(n1)) {
       if (error) *error = path + ": matches[" + std::to_string(i) + "] is out of range";

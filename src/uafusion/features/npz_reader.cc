@@ -2,8 +2,10 @@
 
 #include <zip.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <memory>
 #include <regex>
@@ -119,15 +121,16 @@ std::optional<NpyArray> ParseNpy(const std::string& bytes, std::string* error) {
 
 namespace {
 
-// An entry's uncompressed size is the archive's word, and it is allocated before reading: it
-// must fit what its compressed bytes can expand to (deflate's limit is about 1032:1; a stored
-// entry is its own size) and stay under 1 GiB, far beyond any match file.
-bool PlausibleEntrySize(const zip_stat_t& st) {
-  constexpr zip_uint64_t kMaxEntryBytes = zip_uint64_t(1) << 30;
+// An entry's sizes are the archive's word, and the uncompressed one is allocated before reading:
+// it must fit what compressed bytes can expand to (deflate's limit is about 1032:1), its
+// compressed size must fit in the file, and it must stay under 256 MiB, far beyond any match
+// file. (A 702-byte archive claiming more had this reader allocate 1 GB for 12 s.)
+bool PlausibleEntrySize(const zip_stat_t& st, zip_uint64_t file_bytes) {
+  constexpr zip_uint64_t kMaxEntryBytes = zip_uint64_t(1) << 28;
   constexpr zip_uint64_t kMaxDeflateRatio = 1032;
-  if (st.size > kMaxEntryBytes) return false;
-  if (!(st.valid & ZIP_STAT_COMP_SIZE)) return true;
-  return st.size <= kMaxDeflateRatio * st.comp_size + 1024;
+  const zip_uint64_t compressed =
+      (st.valid & ZIP_STAT_COMP_SIZE) ? std::min(st.comp_size, file_bytes) : file_bytes;
+  return st.size <= kMaxEntryBytes && st.size <= kMaxDeflateRatio * compressed + 1024;
 }
 
 }  // namespace
@@ -141,6 +144,9 @@ std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
     if (error) *error = "cannot open " + path + " as an .npz (zip) archive";
     return std::nullopt;
   }
+  std::error_code size_error;
+  zip_uint64_t file_bytes = std::filesystem::file_size(path, size_error);
+  if (size_error) file_bytes = 0;
   std::map<std::string, NpyArray> out;
   const zip_int64_t count = zip_get_num_entries(archive.get(), 0);
   for (zip_int64_t i = 0; i < count; ++i) {
@@ -151,7 +157,7 @@ std::optional<std::map<std::string, NpyArray>> ReadNpz(const std::string& path,
       return std::nullopt;
     }
     std::string name = st.name;
-    if (!PlausibleEntrySize(st)) {
+    if (!PlausibleEntrySize(st, file_bytes)) {
       if (error) *error = path + ": entry " + name + " claims more data than the archive holds";
       return std::nullopt;
     }

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "uafusion/util/atomic_file.h"
+#include "uafusion/util/json_number.h"
 #include "uafusion/util/sha256.h"
 
 namespace uafusion {
@@ -60,7 +61,7 @@ SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
     c.max_log_scale = j.at("max_log_scale").get<double>();
     c.scale_by_residual_variance = j.at("scale_by_residual_variance").get<bool>();
     c.source = j.value("source", "");
-    c.fit_samples = j.value("fit_samples", 0);
+    c.fit_samples = JsonInteger<int>(j, "fit_samples", 0);
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("sigma correction: ") + e.what());
   }

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "uafusion/util/json_number.h"
+
 namespace uafusion {
 
 std::string ToString(PointEncoder v) { return EnumToString(kPointEncoderNames, v); }
@@ -74,29 +76,29 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
   for (const auto& [key, value] : j.items()) {
     try {
       if (key == "version")
-        c.version = value.get<int>();
+        c.version = JsonInteger<int>(value, key);
       else if (key == "image_width")
-        c.image_width = value.get<int>();
+        c.image_width = JsonInteger<int>(value, key);
       else if (key == "image_height")
-        c.image_height = value.get<int>();
+        c.image_height = JsonInteger<int>(value, key);
       else if (key == "use_resnet")
         c.use_resnet = value.get<bool>();
       else if (key == "resnet_depth")
-        c.resnet_depth = value.get<int>();
+        c.resnet_depth = JsonInteger<int>(value, key);
       else if (key == "resnet_width")
-        c.resnet_width = value.get<int>();
+        c.resnet_width = JsonInteger<int>(value, key);
       else if (key == "point_encoder")
         c.point_encoder = EnumFrom(key, value.get<std::string>(), kPointEncoderNames);
       else if (key == "gnn_dim")
-        c.gnn_dim = value.get<int>();
+        c.gnn_dim = JsonInteger<int>(value, key);
       else if (key == "gnn_layers")
-        c.gnn_layers = value.get<int>();
+        c.gnn_layers = JsonInteger<int>(value, key);
       else if (key == "inlier_input")
         c.inlier_input = value.get<bool>();
       else if (key == "max_points")
-        c.max_points = value.get<int>();
+        c.max_points = JsonInteger<int>(value, key);
       else if (key == "head_hidden")
-        c.head_hidden = value.get<int>();
+        c.head_hidden = JsonInteger<int>(value, key);
       else if (key == "geometry_input")
         c.geometry_input = value.get<bool>();
       else if (key == "uncertainty")

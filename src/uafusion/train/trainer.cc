@@ -14,6 +14,7 @@
 #include "uafusion/train/pose_step.h"
 #include "uafusion/util/atomic_file.h"
 #include "uafusion/util/hash.h"
+#include "uafusion/util/json_number.h"
 #include "uafusion/util/statistics.h"
 #include "uafusion/util/timer.h"
 
@@ -59,7 +60,7 @@ EpochResult EpochResult::FromJson(const nlohmann::json& j) {
     if (j.contains(key)) *v = num(j.at(key));
   };
   EpochResult r;
-  r.epoch = j.at("epoch").get<int>();
+  r.epoch = JsonInteger<int>(j.at("epoch"), "epoch");
   r.train_loss = num(j.at("train_loss"));
   r.val_loss = num(j.at("val_loss"));
   r.best = j.at("best").get<bool>();
@@ -256,8 +257,8 @@ bool LoadCheckpoint(const std::string& path, const NetConfig& config, PoseNet& n
     *error = path + ": checksum mismatch (uafusion_sha256): the checkpoint is damaged";
     return false;
   }
-  *start_epoch = state.at("next_epoch").get<int>();
-  result->best_epoch = state.at("best_epoch").get<int>();
+  *start_epoch = JsonInteger<int>(state.at("next_epoch"), "next_epoch");
+  result->best_epoch = JsonInteger<int>(state.at("best_epoch"), "best_epoch");
   const nlohmann::json& best =
       state.at(state.contains(kBestLossKey) ? kBestLossKey : kOldBestLossKey);
   result->best_selection_loss = best.is_null() ? INFINITY : best.get<double>();
@@ -285,7 +286,8 @@ bool KeepLogBefore(const std::string& path, int start_epoch, std::string* error)
   std::ifstream in(path);
   for (std::string line; std::getline(in, line);) {
     try {
-      if (nlohmann::json::parse(line).at("epoch").get<int>() < start_epoch) keep += line + "\n";
+      if (JsonInteger<int>(nlohmann::json::parse(line).at("epoch"), "epoch") < start_epoch)
+        keep += line + "\n";
     } catch (const std::exception&) {
     }
   }
