@@ -40,7 +40,8 @@ fuzz_one() {
   # there: no leak check, and a huge malloc returns NULL as it does in a release build.
   case $t in demon_h5 | training_cache)
     extra+=(-detect_leaks=0 -malloc_limit_mb=1048576)
-    asan=${asan/allocator_may_return_null=0/allocator_may_return_null=1} ;;
+    asan=${asan/allocator_may_return_null=0/allocator_may_return_null=1}
+    asan=${asan/detect_leaks=1/detect_leaks=0} ;;  # also at exit: libhdf5's global state
   esac
   # -rss_limit_mb and -malloc_limit_mb: a claimed size that would exhaust memory is a finding.
   ASAN_OPTIONS=$asan "$dir/tests/fuzz/fuzz_$t" "$corpus" -runs="$runs" -seed=1 -max_len=1048576 -timeout=20 \
