@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -169,6 +170,23 @@ TEST(Cli, WritesToAFullDiskFailWithOneLine) {
 #endif
   EXPECT_TRUE(fs::is_character_file("/dev/full"));
   EXPECT_FALSE(fs::exists("/dev/full.tmp"));
+}
+
+// prepare on a disk that fills up (a 200 KiB tmpfs, where this runs as root; skipped elsewhere):
+// one line and a non-zero exit. libhdf5 printed its error stack from the worker threads, then
+// the process died of SIGSEGV at exit (HDF5 closing the file whose creation had failed).
+TEST(Cli, PrepareOnAFullDiskFailsWithOneLine) {
+  const fs::path d = Rendered(), tiny = Tmp("full_disk") / "mnt";
+  fs::create_directories(tiny);
+  const std::string mount = "mount -t tmpfs -o size=200k tmpfs '" + tiny.string() + "' 2>/dev/null";
+  if (geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a tmpfs";
+  const CliRun r = Cli("prepare --quiet --pairs '" + (d / "pairs_with_gt.txt").string() +
+                       "' --out '" + (tiny / "c.h5").string() + "' --width 64 --height 64");
+  EXPECT_FALSE(fs::exists(tiny / "c.h5"));
+  EXPECT_EQ(std::system(("umount '" + tiny.string() + "'").c_str()), 0);
+  EXPECT_EQ(r.rc, 1) << r.err;  // an error, not a signal
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("cannot"), std::string::npos) << r.err;
 }
 
 TEST(Cli, EvalReportsSeparateAndCrossedGroupings) {
@@ -551,8 +569,8 @@ TEST(Cli, ModelShowsItsChecksumAndRefusesADamagedFile) {
   EXPECT_NE(r.out.find("(matches the contents)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("config: {"), std::string::npos) << r.out;
   const fs::path copy = Tmp("model") / "copy.pt";
-  const CliRun w = Cli(std::string("model '") + UAFUSION_SHIPPED_MODEL + "' --write '" +
-                       copy.string() + "'");
+  const CliRun w =
+      Cli(std::string("model '") + UAFUSION_SHIPPED_MODEL + "' --write '" + copy.string() + "'");
   ASSERT_EQ(w.rc, 0) << w.err;
   const CliRun ok = Cli("model '" + copy.string() + "'");
   EXPECT_EQ(ok.rc, 0) << ok.err;

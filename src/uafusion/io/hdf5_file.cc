@@ -79,8 +79,18 @@ void Handle::Reset() {
 }
 
 void QuietErrors() {
+  // Once per process, before HDF5's first use: no clean-up at exit. libhdf5 1.10 crashed there
+  // (SIGSEGV in H5F__close_cb) after a file's creation had failed on a full disk; every file this
+  // layer opens is closed by its Handle.
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] { H5dont_atexit(); });
+  // Once per thread: a thread-safe libhdf5 keeps the automatic error printing per thread (the
+  // prepare workers printed HDF5's error stack).
+  thread_local bool quiet = false;
+  if (!quiet) {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    quiet = true;
+  }
 }
 
 Handle OpenFile(const std::string& path, bool writable) {

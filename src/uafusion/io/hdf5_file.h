@@ -33,7 +33,8 @@ class Handle {
   Closer close_ = nullptr;
 };
 
-// Silences HDF5's default error printing, once per process.
+// Silences HDF5's default error printing in the calling thread and turns off HDF5's clean-up at
+// exit (OpenFile and CreateFile call it; call it first in a thread that uses HDF5 otherwise).
 void QuietErrors();
 
 // Files. Invalid handle on failure (not HDF5, missing, no permission).
