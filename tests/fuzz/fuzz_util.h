@@ -13,8 +13,6 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "uafusion/features/correspondences.h"
 #include "uafusion/io/pairs_file.h"
 
@@ -70,15 +68,10 @@ inline void ExpectSane(const Correspondences& m) {
     if (!m.x0[i].allFinite() || !m.x1[i].allFinite()) __builtin_trap();
 }
 
+// Every record passes the check each reader's records must pass (io/pairs_file.h).
 inline void ExpectSane(const std::vector<PairRecord>& pairs) {
-  for (const PairRecord& r : pairs) {
-    if (r.has_intrinsics && !(r.camera0.IsValid() && r.camera1.IsValid())) __builtin_trap();
-    if (!r.has_ground_truth) continue;
-    const Eigen::Matrix4d& T = r.cam1_from_cam0;
-    if (!T.allFinite()) __builtin_trap();
-    const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-    if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3) __builtin_trap();
-  }
+  for (const PairRecord& r : pairs)
+    if (!PairRecordProblem(r).empty()) __builtin_trap();
 }
 
 }  // namespace uafusion::fuzz
