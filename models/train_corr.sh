@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # Stage 1 of the learned half at scale: a correspondence-level network (no ResNet: the samples have
 # no images) trained on samples from `uafusion gencorr`, each solved by the real geometric solver,
-# with models/corr_config.json. Resumable: run the same command again after a kill; gencorr
-# continues from OUT.parts/ and train from run/checkpoint.pt.
-#   models/train_corr.sh [BUILD_DIR] [WORK_DIR] [TRAIN_SAMPLES]
+# with models/corr_config.json (or CONFIG: models/corr8_config.json is the weighted eight-point
+# head). Resumable: run the same command again after a kill; gencorr continues from OUT.parts/ and
+# train from run/checkpoint.pt.
+#   models/train_corr.sh [BUILD_DIR] [WORK_DIR] [TRAIN_SAMPLES] [CONFIG]
 set -euo pipefail
 BUILD=${1:-build}
 WORK=${2:-runs/corr}
 COUNT=${3:-16000}
 BIN="$(cd "$BUILD" && pwd)/uafusion"
 CONFIG="$(cd "$(dirname "$0")" && pwd)/corr_config.json"
+[[ $# -ge 4 ]] && CONFIG="$(cd "$(dirname "$4")" && pwd)/$(basename "$4")"
 mkdir -p "$WORK" && cd "$WORK"
 # Train and validation samples from disjoint seeds (every sample is its own scene).
 "$BIN" gencorr --out val.h5 --count 800 --seed 2000 --quiet

@@ -19,7 +19,7 @@ namespace {
 
 struct PrepareArgs {
   std::string pairs, dataset, out, shard;
-  bool merge = false, quiet = false;
+  bool merge = false, concatenate = false, quiet = false;
   std::vector<std::string> inputs;
   int max_pairs = 0;
   PrepareOptions options;
@@ -31,7 +31,7 @@ int Merge(const PrepareArgs& a) {
   if (std::filesystem::exists(a.out))
     throw CommandError(a.out + " exists; merge writes a new file");
   std::string err;
-  const auto n = MergeTrainingCaches(a.inputs, a.out, a.options.deflate, &err);
+  const auto n = MergeTrainingCaches(a.inputs, a.out, a.options.deflate, &err, a.concatenate);
   if (!n) throw CommandError(err);
   std::cout << fmt::format("merged {} caches: {} pairs into {}\n", a.inputs.size(), *n, a.out);
   return 0;
@@ -92,6 +92,9 @@ void AddPrepareCommand(CLI::App& app, int* exit_code) {
   AddCacheBuildFlags(sub, &args->options, &args->shard);
   sub->add_option("--max-pairs", args->max_pairs, "Use at most this many pairs (0: all)");
   sub->add_flag("--merge", args->merge, "Merge the positional caches into --out");
+  sub->add_flag("--concatenate", args->concatenate,
+                "With --merge: the inputs are different sources; their rows follow one another, "
+                "renumbered (not shards of one list)");
   sub->add_option("inputs", args->inputs, "Caches to merge (with --merge)");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   AddPipelineFlags(sub, &args->options.pipeline, &args->flags);

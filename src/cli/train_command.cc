@@ -27,6 +27,7 @@ struct TrainArgs {
   std::optional<double> lr;
   std::optional<uint64_t> seed;
   bool resume = false, quiet = false;
+  std::string init_model;  // --init
   int rank = 0, world_size = 1;
   std::string rendezvous;
 };
@@ -59,6 +60,8 @@ void ApplyConfigFile(const std::string& path, TrainOptions* o) {
             o->weight_decay = tv;
           else if (tk == "rotation_weight")
             o->rotation_weight = tv;
+          else if (tk == "grad_clip")
+            o->grad_clip = tv;
           else if (tk == "seed")
             o->seed = JsonInteger<uint64_t>(tv, tk);
           else if (tk == "threads")
@@ -93,6 +96,7 @@ TrainOptions OptionsFrom(const TrainArgs& a) {
   if (a.lr) o.lr = *a.lr;
   if (a.seed) o.seed = *a.seed;
   o.resume = a.resume;
+  o.init_model = a.init_model;
   for (const std::string& kv : a.net_overrides) {
     const size_t eq = kv.find('=');
     if (eq == std::string::npos) throw CommandError("--net takes key=value, got '" + kv + "'");
@@ -219,6 +223,8 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--max-train-pairs", a->max_train_pairs, "Use the first N pairs only");
   sub->add_option("--stop-after", a->stop_after, "Stop after N epochs of this run");
   sub->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt");
+  sub->add_option("--init", a->init_model,
+                  "Start from this model's weights (fine-tuning; same network config)");
   sub->add_option("--rank", a->rank, "This process's rank (data-parallel training)");
   sub->add_option("--world-size", a->world_size, "Number of training processes");
   sub->add_option("--rendezvous", a->rendezvous,

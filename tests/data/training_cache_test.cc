@@ -246,6 +246,13 @@ TEST(TrainingCache, MergeSortsByIndexAndRefusesOverlap) {
   ExpectSame(*r->Read(2, &err), MakePair(2, 2));
   EXPECT_FALSE(MergeTrainingCaches({d / "s0.h5", d / "s0.h5"}, d / "dup.h5", 1, &err));
   EXPECT_NE(err.find("pair 1 is in both"), std::string::npos) << err;
+  // Concatenated, the same rows twice are different pairs, numbered in input order.
+  ASSERT_TRUE(MergeTrainingCaches({d / "s0.h5", d / "s0.h5"}, d / "cat.h5", 1, &err, true)) << err;
+  const auto c = TrainingCacheReader::Open(d / "cat.h5", &err);
+  EXPECT_EQ(c->Indices(), (std::vector<int64_t>{0, 1, 2, 3}));
+  CachedPair expected = MakePair(3, 2);  // s0's first row, again at position 2
+  expected.index = 2;
+  ExpectSame(*c->Read(2, &err), expected);
 }
 
 TEST(TrainingCache, DamagedOrForeignFilesGetAMessage) {

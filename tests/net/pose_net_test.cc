@@ -87,6 +87,35 @@ TEST(PoseNet, GeometryInputReachesOnlyTheUncertaintyBranch) {
   EXPECT_TRUE(torch::equal(a.log_lambda[1], o.log_lambda[1]));
 }
 
+TEST(PoseBatch, InlierDropoutHidesGeometryInTrainingOnly) {
+  NetConfig c = testing::TinyNet();
+  c.geometry_input = true;
+  std::vector<CachedPair> pairs;
+  for (int i : {1, 2, 4, 5, 7, 8, 10, 11}) pairs.push_back(testing::SyntheticCachedPair(i));  // ok
+  const std::vector<uint64_t> seeds = {1, 2, 3, 4, 5, 6, 7, 8};
+  auto flags = [](const PoseBatch& b, int i) { return b.input.points[i].select(1, 4).sum(); };
+  c.inlier_dropout = 1.0;
+  const PoseBatch all_hidden = MakePoseBatch(pairs, c, &seeds);
+  const PoseBatch inference = MakePoseBatch(pairs, c, nullptr);  // never hidden at inference
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(flags(all_hidden, i).item<float>(), 0.0f);
+    EXPECT_EQ(all_hidden.input.geometry[i].abs().sum().item<float>(), 0.0f);
+    EXPECT_GT(flags(inference, i).item<float>(), 0.0f);
+    EXPECT_EQ(inference.input.geometry[i][5].item<float>(), 1.0f);
+  }
+  c.inlier_dropout = 0.5;
+  const PoseBatch half = MakePoseBatch(pairs, c, &seeds);
+  int hidden = 0;
+  for (int i = 0; i < 8; ++i) hidden += flags(half, i).item<float>() == 0.0f;
+  EXPECT_GT(hidden, 0);
+  EXPECT_LT(hidden, 8);
+  // The same seeds hide the same pairs, and the point subsets do not depend on the dropout.
+  const PoseBatch again = MakePoseBatch(pairs, c, &seeds);
+  EXPECT_TRUE(torch::equal(half.input.points, again.input.points));
+  EXPECT_TRUE(
+      torch::equal(half.input.points.slice(2, 0, 4), all_hidden.input.points.slice(2, 0, 4)));
+}
+
 TEST(PoseNet, TranslationAnglesFollowTheConventions) {
   torch::manual_seed(6);
   const torch::Tensor t = torch::nn::functional::normalize(

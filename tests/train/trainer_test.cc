@@ -48,6 +48,11 @@ TEST(Trainer, EveryAblationTrainsOneStep) {
       {"no_gnn", [](NetConfig& c) { c.point_encoder = PointEncoder::kNone; }},
       {"pointnet", [](NetConfig& c) { c.point_encoder = PointEncoder::kPointNet; }},
       {"geometry_input", [](NetConfig& c) { c.geometry_input = true; }},
+      {"weighted_eight_point",
+       [](NetConfig& c) {
+         c.use_resnet = false;
+         c.pose_solver = PoseSolver::kWeightedEightPoint;
+       }},
   };
   for (auto& [name, edit] : variants) {
     TrainOptions o = Tiny(d / name, cache);
@@ -63,6 +68,43 @@ TEST(Trainer, EveryAblationTrainsOneStep) {
       EXPECT_NE((*model)->config().median_log_lambda[0], 0.0);
     }
   }
+}
+
+TEST(Trainer, InitStartsFromAModelsWeightsAndRefusesAnotherArchitecture) {
+  const fs::path d = Dir("init");
+  const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 4);
+  std::string err;
+  const auto first = Train(Tiny(d / "first", cache), nullptr, &err);
+  ASSERT_TRUE(first) << err;
+  const auto a = LoadModel(first->model_path, &err);
+  ASSERT_TRUE(a) << err;
+  // A step of a vanishing learning rate from the first model's weights keeps them; from a seeded
+  // start of another seed it does not.
+  auto trained_from = [&](const std::string& init, const std::string& name) {
+    TrainOptions o = Tiny(d / name, cache);
+    o.init_model = init;
+    o.seed = 99;
+    o.lr = 1e-12;
+    const auto r = Train(o, nullptr, &err);
+    EXPECT_TRUE(r) << err;
+    return *LoadModel(r->model_path, &err);
+  };
+  auto max_diff = [&](PoseNet& x) {
+    double m = 0;
+    const auto pa = (*a)->named_parameters();
+    for (const auto& p : x->named_parameters())
+      m = std::max(m, (p.value() - *pa.find(p.key())).abs().max().item<double>());
+    return m;
+  };
+  PoseNet from_a = trained_from(first->model_path, "from_a");
+  EXPECT_LT(max_diff(from_a), 1e-6);
+  PoseNet seeded = trained_from("", "seeded");
+  EXPECT_GT(max_diff(seeded), 1e-3);
+  TrainOptions other = Tiny(d / "other", cache);
+  other.net.gnn_dim = 24;
+  other.init_model = first->model_path;
+  EXPECT_FALSE(Train(other, nullptr, &err));
+  EXPECT_NE(err.find("network config differs"), std::string::npos) << err;
 }
 
 TEST(Trainer, OverfitsSixteenPairs) {

@@ -579,7 +579,8 @@ struct MergePlan {
 
 // The rows of every input in pair-index order, with only one file open at a time (there may be
 // tens of thousands of parts, each with HDF5's chunk caches).
-std::optional<MergePlan> PlanMerge(const std::vector<std::string>& inputs, std::string* error) {
+std::optional<MergePlan> PlanMerge(const std::vector<std::string>& inputs, bool concatenate,
+                                   std::string* error) {
   if (inputs.empty()) {
     *error = "merge: no input caches";
     return std::nullopt;
@@ -597,7 +598,8 @@ std::optional<MergePlan> PlanMerge(const std::vector<std::string>& inputs, std::
     }
     const std::vector<int64_t> idx = r->Indices();
     for (size_t row = 0; row < idx.size(); ++row)
-      plan.order.emplace_back(idx[row], k, static_cast<int64_t>(row));
+      plan.order.emplace_back(concatenate ? static_cast<int64_t>(plan.order.size()) : idx[row], k,
+                              static_cast<int64_t>(row));
   }
   std::sort(plan.order.begin(), plan.order.end());
   for (size_t i = 1; i < plan.order.size(); ++i)
@@ -622,8 +624,9 @@ bool CopyRows(const MergePlan& plan, const std::vector<std::string>& inputs,
       if (!open) return false;
       open_input = input;
     }
-    const auto pair = open->Read(row, error);
+    auto pair = open->Read(row, error);
     if (!pair) return false;
+    pair->index = index;  // the same unless the merge concatenates
     if (!writer->Append(*pair)) {
       *error = "an HDF5 write failed (disk full?)";
       return false;
@@ -636,10 +639,10 @@ bool CopyRows(const MergePlan& plan, const std::vector<std::string>& inputs,
 
 std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& inputs,
                                            const std::string& output, int deflate,
-                                           std::string* error) {
+                                           std::string* error, bool concatenate) {
   if (deflate < 0 || deflate > 9)  // a programmer error, thrown here and not reported as a write
     throw std::invalid_argument("TrainingCacheWriter: width/height >= 8 and deflate in [0, 9]");
-  const std::optional<MergePlan> plan = PlanMerge(inputs, error);
+  const std::optional<MergePlan> plan = PlanMerge(inputs, concatenate, error);
   if (!plan) return std::nullopt;
   auto write = [&](const std::string& tmp, std::string* why) {
     auto writer =

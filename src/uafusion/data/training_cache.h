@@ -144,12 +144,14 @@ class TrainingCacheReader {
   std::unique_ptr<Impl> impl_;
 };
 
+// With concatenate, the inputs are different sources (e.g. one cache a data set): their rows
+// follow one another in input order, renumbered 0, 1, ... instead of by their own indices.
 // Streams the pairs of `inputs` into `output`, sorted by pair index, one pair in memory at a time,
 // through output's temporary (util/atomic_file.h), so output is whole or absent. The inputs must
 // share the image size; an index in two inputs is an error (overlapping shards). Returns the
 // number of pairs written; nullopt with *error.
 std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& inputs,
                                            const std::string& output, int deflate,
-                                           std::string* error);
+                                           std::string* error, bool concatenate = false);
 
 }  // namespace uafusion

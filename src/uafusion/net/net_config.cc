@@ -10,6 +10,7 @@ namespace uafusion {
 std::string ToString(PointEncoder v) { return EnumToString(kPointEncoderNames, v); }
 std::string ToString(UncertaintyMode v) { return EnumToString(kUncertaintyModeNames, v); }
 std::string ToString(TranslationOutput v) { return EnumToString(kTranslationOutputNames, v); }
+std::string ToString(PoseSolver v) { return EnumToString(kPoseSolverNames, v); }
 
 namespace {
 
@@ -44,30 +45,46 @@ void NetConfig::Check() const {
   for (double s : image_std) need(s > 0 && std::isfinite(s), "image_std finite and > 0");
   for (double m : image_mean) need(std::isfinite(m), "image_mean finite");
   for (double l : median_log_lambda) need(std::isfinite(l), "median_log_lambda finite");
+  need(pose_solver != PoseSolver::kWeightedEightPoint ||
+           point_encoder == PointEncoder::kAttentionGnn || point_encoder == PointEncoder::kMeanGnn,
+       "pose_solver weighted_eight_point needs point_encoder attention_gnn or mean_gnn");
+  need(inlier_dropout >= 0.0 && inlier_dropout <= 1.0, "inlier_dropout in [0, 1]");
+  need(inlier_threshold > 0.0 && inlier_threshold < 1.0, "inlier_threshold in (0, 1)");
+  need(essential_loss_weight >= 0.0 && essential_loss_weight <= 1e3,
+       "essential_loss_weight in [0, 1000]");
   need(gate.probability > 0.0 && gate.probability < 1.0, "gate_probability in (0, 1)");
 }
 
 nlohmann::json ToJson(const NetConfig& c) {
-  return {{"version", c.version},
-          {"image_width", c.image_width},
-          {"image_height", c.image_height},
-          {"use_resnet", c.use_resnet},
-          {"resnet_depth", c.resnet_depth},
-          {"resnet_width", c.resnet_width},
-          {"point_encoder", ToString(c.point_encoder)},
-          {"gnn_dim", c.gnn_dim},
-          {"gnn_layers", c.gnn_layers},
-          {"inlier_input", c.inlier_input},
-          {"max_points", c.max_points},
-          {"head_hidden", c.head_hidden},
-          {"geometry_input", c.geometry_input},
-          {"uncertainty", ToString(c.uncertainty)},
-          {"translation", ToString(c.translation)},
-          {"median_log_lambda", c.median_log_lambda},
-          {"image_mean", c.image_mean},
-          {"image_std", c.image_std},
-          {"gate", ToString(c.gate.mode)},
-          {"gate_probability", c.gate.probability}};
+  nlohmann::json j = {{"version", c.version},
+                      {"image_width", c.image_width},
+                      {"image_height", c.image_height},
+                      {"use_resnet", c.use_resnet},
+                      {"resnet_depth", c.resnet_depth},
+                      {"resnet_width", c.resnet_width},
+                      {"point_encoder", ToString(c.point_encoder)},
+                      {"gnn_dim", c.gnn_dim},
+                      {"gnn_layers", c.gnn_layers},
+                      {"inlier_input", c.inlier_input},
+                      {"max_points", c.max_points},
+                      {"head_hidden", c.head_hidden},
+                      {"geometry_input", c.geometry_input},
+                      {"uncertainty", ToString(c.uncertainty)},
+                      {"translation", ToString(c.translation)},
+                      {"median_log_lambda", c.median_log_lambda},
+                      {"image_mean", c.image_mean},
+                      {"image_std", c.image_std},
+                      {"gate", ToString(c.gate.mode)},
+                      {"gate_probability", c.gate.probability}};
+  // The fields added since the shipped model only where they are used, so that its file (and the
+  // recipe that rebuilds it byte for byte) is what it was before they existed.
+  if (c.inlier_dropout != 0.0) j["inlier_dropout"] = c.inlier_dropout;
+  if (c.pose_solver != PoseSolver::kRegression) {
+    j["pose_solver"] = ToString(c.pose_solver);
+    j["inlier_threshold"] = c.inlier_threshold;
+    j["essential_loss_weight"] = c.essential_loss_weight;
+  }
+  return j;
 }
 
 NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
@@ -105,6 +122,14 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
         c.uncertainty = EnumFrom(key, value.get<std::string>(), kUncertaintyModeNames);
       else if (key == "translation")
         c.translation = EnumFrom(key, value.get<std::string>(), kTranslationOutputNames);
+      else if (key == "inlier_dropout")
+        c.inlier_dropout = value.get<double>();
+      else if (key == "pose_solver")
+        c.pose_solver = EnumFrom(key, value.get<std::string>(), kPoseSolverNames);
+      else if (key == "inlier_threshold")
+        c.inlier_threshold = value.get<double>();
+      else if (key == "essential_loss_weight")
+        c.essential_loss_weight = value.get<double>();
       else if (key == "median_log_lambda")
         c.median_log_lambda = value.get<std::array<double, 5>>();
       else if (key == "image_mean")

@@ -27,6 +27,12 @@ enum class UncertaintyMode {
   kMedian,     // ablation: lambda_d fixed to the training set's median lambda_g, loss on the fusion
   kNone,       // ablation "w/o Uncertainty": regression of the DNN pose, no fusion
 };
+// How the network's pose branch produces theta_d.
+enum class PoseSolver {
+  kRegression,          // the paper: an MLP on the pooled features regresses the pose
+  kWeightedEightPoint,  // beyond the paper: the GNN weighs each correspondence, a weighted
+                        // eight-point problem gives E in closed form (net/weighted_eight_point.h)
+};
 enum class TranslationOutput {
   kVector,  // predict (tx, ty, tz), normalize, convert to (alpha, beta): continuous
   kAngles,  // ablation "Discontinuity": predict (alpha, beta) directly
@@ -43,12 +49,16 @@ inline constexpr EnumTable<UncertaintyMode, 4> kUncertaintyModeNames = {
      {UncertaintyMode::kAleatoric, "aleatoric"},
      {UncertaintyMode::kMedian, "median"},
      {UncertaintyMode::kNone, "none"}}};
+inline constexpr EnumTable<PoseSolver, 2> kPoseSolverNames = {
+    {{PoseSolver::kRegression, "regression"},
+     {PoseSolver::kWeightedEightPoint, "weighted_eight_point"}}};
 inline constexpr EnumTable<TranslationOutput, 2> kTranslationOutputNames = {
     {{TranslationOutput::kVector, "vector"}, {TranslationOutput::kAngles, "angles"}}};
 
 std::string ToString(PointEncoder v);
 std::string ToString(UncertaintyMode v);
 std::string ToString(TranslationOutput v);
+std::string ToString(PoseSolver v);
 
 struct NetConfig {
   int version = kNetConfigVersion;
@@ -58,15 +68,24 @@ struct NetConfig {
   int resnet_depth = 18;   // 18 or 34 (BasicBlock stages 2-2-2-2 or 3-4-6-3)
   int resnet_width = 16;   // channels of the first stage (64 in the standard ResNet)
   PointEncoder point_encoder = PointEncoder::kAttentionGnn;
-  int gnn_dim = 128;         // feature size d of the GNN (the paper: 128)
-  int gnn_layers = 4;        // message-passing layers (the paper: 4)
-  bool inlier_input = true;  // add the geometric inlier flag to each correspondence (n x 5)
-  int max_points = 256;      // correspondences per pair fed to the GNN (a subset when more)
-  int head_hidden = 256;     // hidden width of the pose and uncertainty MLPs
+  int gnn_dim = 128;            // feature size d of the GNN (the paper: 128)
+  int gnn_layers = 4;           // message-passing layers (the paper: 4)
+  bool inlier_input = true;     // add the geometric inlier flag to each correspondence (n x 5)
+  int max_points = 256;         // correspondences per pair fed to the GNN (a subset when more)
+  double inlier_dropout = 0.0;  // training only: the share of pairs shown as if geometry had
+                                // failed (inlier flags and geometry_input features zeroed), so
+                                // that the network also learns to weigh matches on its own
+  int head_hidden = 256;        // hidden width of the pose and uncertainty MLPs
   bool geometry_input = false;  // beyond the paper: the uncertainty branch also reads the solver's
                                 // log lambda_g, success and inlier statistics (PoseNetInput)
   UncertaintyMode uncertainty = UncertaintyMode::kFused;
   TranslationOutput translation = TranslationOutput::kVector;
+  PoseSolver pose_solver = PoseSolver::kRegression;  // kWeightedEightPoint needs a GNN encoder
+  double inlier_threshold = 5e-3;  // kWeightedEightPoint's training label: a correspondence fits
+                                   // the true pose when its Sampson distance in K-normalized
+                                   // units is below this (5e-3: 2.5 px at f = 500 px)
+  double essential_loss_weight = 0.5;  // kWeightedEightPoint: weight of the essential-matrix loss
+                                       // beside the weights' cross-entropy (pose_loss.h)
   std::array<double, 5> median_log_lambda{};  // kMedian: log of the training set's median lambda_g
   std::array<double, 3> image_mean{0.45, 0.45, 0.45};  // RGB in [0, 1], subtracted
   std::array<double, 3> image_std{0.25, 0.25, 0.25};   // and divided by

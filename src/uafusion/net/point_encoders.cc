@@ -43,9 +43,13 @@ AttentionGnnImpl::AttentionGnnImpl(int in_channels, int dim, int layers, bool at
 }
 
 torch::Tensor AttentionGnnImpl::forward(const torch::Tensor& points, const torch::Tensor& mask,
-                                        torch::Tensor* attention_out) {
+                                        torch::Tensor* attention_out,
+                                        torch::Tensor* point_features_out) {
   const int64_t B = points.size(0), N = points.size(1);
-  if (N == 0) return torch::zeros({B, dim_}, points.options());
+  if (N == 0) {
+    if (point_features_out) *point_features_out = torch::zeros({B, 0, dim_}, points.options());
+    return torch::zeros({B, dim_}, points.options());
+  }
   const torch::Tensor valid = mask.to(torch::kBool);
   const torch::Tensor keep = valid.to(points.dtype()).unsqueeze(-1);
   torch::Tensor f = embed_->forward(points) * keep;
@@ -69,7 +73,9 @@ torch::Tensor AttentionGnnImpl::forward(const torch::Tensor& points, const torch
     }
     f = (f + update_[l]->as<nn::Sequential>()->forward(torch::cat({f, msg}, -1))) * keep;
   }
-  return MaskedMean(out_->forward(f), valid);
+  const torch::Tensor out = out_->forward(f) * keep;
+  if (point_features_out) *point_features_out = out;
+  return MaskedMean(out, valid);
 }
 
 PointNetImpl::PointNetImpl(int in_channels, int dim) : dim_(dim) {

@@ -17,9 +17,11 @@ class AttentionGnnImpl : public torch::nn::Module {
  public:
   AttentionGnnImpl(int in_channels, int dim, int layers, bool attention);
   // points [B, N, C], mask [B, N] (bool) -> [B, dim]. *attention_out, when given, receives the
-  // last layer's attention weights [B, N, N] (the paper's Fig. 8).
+  // last layer's attention weights [B, N, N] (the paper's Fig. 8); *point_features_out the output
+  // MLP's features of each correspondence before the pooling, [B, N, dim], zero where masked.
   torch::Tensor forward(const torch::Tensor& points, const torch::Tensor& mask,
-                        torch::Tensor* attention_out = nullptr);
+                        torch::Tensor* attention_out = nullptr,
+                        torch::Tensor* point_features_out = nullptr);
   int feature_size() const { return dim_; }
 
  private:

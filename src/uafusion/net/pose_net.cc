@@ -1,5 +1,7 @@
 #include "uafusion/net/pose_net.h"
 
+#include "uafusion/net/weighted_eight_point.h"
+
 namespace uafusion {
 
 namespace nn = torch::nn;
@@ -37,17 +39,25 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
     case PointEncoder::kNone:
       break;
   }
-  const int out = c.translation == TranslationOutput::kVector ? 6 : 5;
-  pose_head_ =
-      register_module("pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
-                                                  nn::Linear(c.head_hidden, c.head_hidden),
-                                                  nn::ReLU(), nn::Linear(c.head_hidden, out)));
-  const int uncertainty_features = features + (c.geometry_input ? kGeometryFeatures : 0);
+  if (c.pose_solver == PoseSolver::kWeightedEightPoint) {
+    // Each correspondence's own features beside the pair's pooled ones (its context).
+    weight_head_ = register_module(
+        "weight_head", nn::Sequential(nn::Linear(c.gnn_dim + features, c.head_hidden), nn::ReLU(),
+                                      nn::Linear(c.head_hidden, 1)));
+  } else {
+    const int out = c.translation == TranslationOutput::kVector ? 6 : 5;
+    pose_head_ =
+        register_module("pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
+                                                    nn::Linear(c.head_hidden, c.head_hidden),
+                                                    nn::ReLU(), nn::Linear(c.head_hidden, out)));
+  }
+  const int uncertainty_features = features + (c.geometry_input ? kGeometryFeatures : 0) +
+                                   (weight_head_ ? kEightPointFeatures : 0);
   uncertainty_head_ = register_module(
-      "uncertainty_head", nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden), nn::ReLU(),
-                                         nn::Linear(c.head_hidden, c.head_hidden), nn::ReLU(),
-                                         nn::Linear(c.head_hidden, 5)));
-  if (c.translation == TranslationOutput::kVector) {
+      "uncertainty_head", nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden),
+                                         nn::ReLU(), nn::Linear(c.head_hidden, c.head_hidden),
+                                         nn::ReLU(), nn::Linear(c.head_hidden, 5)));
+  if (pose_head_ && c.translation == TranslationOutput::kVector) {
     // Start near forward motion (t = +z) rather than at a random direction.
     torch::NoGradGuard no_grad;
     auto last = pose_head_[4]->as<nn::Linear>();
@@ -59,28 +69,62 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
 PoseNetOutput PoseNetImpl::forward(const PoseNetInput& in, bool want_attention) {
   std::vector<torch::Tensor> feats;
   PoseNetOutput out;
+  torch::Tensor point_features;
   if (resnet_) feats.push_back(resnet_->forward(in.images));
   if (gnn_)
-    feats.push_back(gnn_->forward(in.points, in.mask, want_attention ? &out.attention : nullptr));
+    feats.push_back(gnn_->forward(in.points, in.mask, want_attention ? &out.attention : nullptr,
+                                  weight_head_ ? &point_features : nullptr));
   if (pointnet_) feats.push_back(pointnet_->forward(in.points, in.mask));
   const torch::Tensor f = torch::cat(feats, 1);
+  if (weight_head_)
+    SolveEightPoint(in, f, point_features, &out);
+  else
+    RegressPose(f, &out);
+  // Log inverse variances around a prior of 1/(0.1 rad)^2, so training starts at a sane scale.
+  std::vector<torch::Tensor> fu = {f};
+  if (config_.geometry_input) fu.push_back(in.geometry);
+  if (weight_head_) fu.push_back(out.solver_features);
+  out.log_lambda = uncertainty_head_->forward(torch::cat(fu, 1)) + std::log(100.0);
+  return out;
+}
+
+void PoseNetImpl::RegressPose(const torch::Tensor& f, PoseNetOutput* out) {
   const torch::Tensor raw = pose_head_->forward(f);
   torch::Tensor alpha_beta, euler;
   if (config_.translation == TranslationOutput::kVector) {
     const torch::Tensor t = raw.slice(1, 0, 3);
-    out.t = t / t.norm(2, 1, true).clamp_min(1e-8);
-    alpha_beta = AlphaBetaFromUnitT(out.t);
+    out->t = t / t.norm(2, 1, true).clamp_min(1e-8);
+    alpha_beta = AlphaBetaFromUnitT(out->t);
     euler = raw.slice(1, 3, 6);
   } else {
     alpha_beta = raw.slice(1, 0, 2);
-    out.t = UnitTFromAlphaBeta(alpha_beta);
+    out->t = UnitTFromAlphaBeta(alpha_beta);
     euler = raw.slice(1, 2, 5);
   }
-  out.theta = torch::cat({alpha_beta, euler}, 1);
-  // Log inverse variances around a prior of 1/(0.1 rad)^2, so training starts at a sane scale.
-  const torch::Tensor fu = config_.geometry_input ? torch::cat({f, in.geometry}, 1) : f;
-  out.log_lambda = uncertainty_head_->forward(fu) + std::log(100.0);
-  return out;
+  out->theta = torch::cat({alpha_beta, euler}, 1);
+}
+
+void PoseNetImpl::SolveEightPoint(const PoseNetInput& in, const torch::Tensor& f,
+                                  const torch::Tensor& point_features, PoseNetOutput* out) {
+  const int64_t B = in.points.size(0), N = in.points.size(1);
+  const torch::Tensor context = f.unsqueeze(1).expand({B, N, f.size(1)});
+  out->weight_logits = weight_head_->forward(torch::cat({point_features, context}, -1)).squeeze(-1);
+  const torch::Tensor mask = in.mask.to(torch::kBool);
+  const torch::Tensor w = torch::sigmoid(out->weight_logits) * mask.to(f.dtype());
+  out->essential = WeightedEightPoint(in.points, w, mask);
+  // The pose is read off E without a gradient (the SVD of an essential matrix has two equal
+  // singular values, where its derivative does not exist); E itself is trained (pose_loss.h).
+  const EssentialPose pose = DecomposeEssential(out->essential, in.points, w);
+  out->t = pose.t.to(f.dtype());
+  out->theta = ThetaFromRotationTranslation(pose.R, pose.t).to(f.dtype());
+  // How much support the solution has and how well it fits it, for the uncertainty branch.
+  torch::NoGradGuard no_grad;
+  const torch::Tensor wd = w.to(torch::kFloat64);
+  const torch::Tensor support = wd.sum(1);
+  const torch::Tensor fit =
+      (wd * SampsonSquared(out->essential, in.points)).sum(1) / support.clamp_min(1e-9);
+  out->solver_features =
+      torch::stack({torch::log1p(support) / 5.0, torch::log(fit + 1e-12) / 10.0}, 1).to(f.dtype());
 }
 
 }  // namespace uafusion

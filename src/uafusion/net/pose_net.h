@@ -18,11 +18,15 @@ namespace uafusion {
 // log lambda_g / 10 (0 where geometry failed), success, log(1 + inliers) / 5, the inlier share.
 inline constexpr int kGeometryFeatures = 8;
 
+// What the uncertainty branch also reads with PoseSolver::kWeightedEightPoint: log(1 + the sum of
+// the weights) / 5 and log(the weighted mean squared Sampson distance under E) / 10.
+inline constexpr int kEightPointFeatures = 2;
+
 struct PoseNetInput {
-  torch::Tensor images;  // [B, 6, H, W] float, normalized; undefined without use_resnet
+  torch::Tensor images;    // [B, 6, H, W] float, normalized; undefined without use_resnet
   torch::Tensor geometry;  // [B, kGeometryFeatures] float, with geometry_input; else undefined
-  torch::Tensor points;  // [B, N, C] float: K-normalized x0 y0 x1 y1 (and the inlier flag)
-  torch::Tensor mask;    // [B, N] bool, true for a real correspondence
+  torch::Tensor points;    // [B, N, C] float: K-normalized x0 y0 x1 y1 (and the inlier flag)
+  torch::Tensor mask;      // [B, N] bool, true for a real correspondence
 };
 
 struct PoseNetOutput {
@@ -30,6 +34,11 @@ struct PoseNetOutput {
   torch::Tensor log_lambda;  // [B, 5] log inverse variances, log(1/rad^2)
   torch::Tensor t;           // [B, 3] unit translation (from the vector, or from the angles)
   torch::Tensor attention;   // [B, N, N] of the last GNN layer, when asked for
+  // PoseSolver::kWeightedEightPoint only (else undefined):
+  torch::Tensor weight_logits;    // [B, N] each correspondence's logit; its weight is the sigmoid
+  torch::Tensor essential;        // [B, 3, 3] float64 E of the weighted eight-point problem, unit
+                                  // norm, differentiable in the logits (theta and t are not)
+  torch::Tensor solver_features;  // [B, kEightPointFeatures], no gradient
 };
 
 class PoseNetImpl : public torch::nn::Module {
@@ -53,6 +62,13 @@ class PoseNetImpl : public torch::nn::Module {
   AttentionGnn gnn_{nullptr};
   PointNet pointnet_{nullptr};
   torch::nn::Sequential pose_head_{nullptr}, uncertainty_head_{nullptr};
+  torch::nn::Sequential weight_head_{nullptr};  // kWeightedEightPoint: a logit a correspondence
+
+  // The pose branch's theta (and t) from the pooled features f, by regression or by the weighted
+  // eight-point head from the GNN's per-correspondence features.
+  void RegressPose(const torch::Tensor& f, PoseNetOutput* out);
+  void SolveEightPoint(const PoseNetInput& in, const torch::Tensor& f,
+                       const torch::Tensor& point_features, PoseNetOutput* out);
 };
 TORCH_MODULE(PoseNet);
 

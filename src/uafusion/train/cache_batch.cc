@@ -67,12 +67,15 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
   const int64_t B = static_cast<int64_t>(inputs.size());
   const int C = c.point_channels();
   std::vector<std::vector<int>> chosen;
+  std::vector<bool> hide_geometry;  // NetConfig::inlier_dropout, in training only
   int64_t N = 0;
   for (size_t i = 0; i < inputs.size(); ++i) {
     std::mt19937_64 rng(seeds ? seeds->at(i) : 0);
     chosen.push_back(SelectPoints(static_cast<int>(inputs[i]->normalized.size()), c.max_points,
                                   seeds ? &rng : nullptr));
     N = std::max<int64_t>(N, chosen.back().size());
+    hide_geometry.push_back(seeds && c.inlier_dropout > 0 &&
+                            std::uniform_real_distribution<double>(0, 1)(rng) < c.inlier_dropout);
   }
   PoseBatch b;
   std::vector<torch::Tensor> images, theta_g, log_lambda_g, geometry;
@@ -85,13 +88,14 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
     const NetworkInput& p = *inputs[i];
     // Without the ResNet the images are not read (correspondence-level samples have none).
     if (c.use_resnet)
-      images.push_back(
-          torch::cat({ImageTensor(p.net_image0, c), ImageTensor(p.net_image1, c)}, 0));
-    if (c.geometry_input) geometry.push_back(GeometryFeatures(p));
+      images.push_back(torch::cat({ImageTensor(p.net_image0, c), ImageTensor(p.net_image1, c)}, 0));
+    if (c.geometry_input)
+      geometry.push_back(hide_geometry[i] ? torch::zeros({kGeometryFeatures})
+                                          : GeometryFeatures(p));
     for (size_t k = 0; k < chosen[i].size(); ++k) {
       const int m = chosen[i][k];
       for (int j = 0; j < 4; ++j) points[i][k][j] = p.normalized[m][j];
-      if (c.inlier_input) points[i][k][4] = p.inlier[m] ? 1.0f : 0.0f;
+      if (c.inlier_input) points[i][k][4] = p.inlier[m] && !hide_geometry[i] ? 1.0f : 0.0f;
       mask[i][k] = true;
     }
     theta_g.push_back(PoseTensor(p.theta_g));

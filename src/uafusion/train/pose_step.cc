@@ -8,11 +8,16 @@ namespace {
 
 // Eq. 10 on what the model reports; the aleatoric ablation trains the network alone on the
 // Gaussian negative log-likelihood instead.
-torch::Tensor StepLoss(UncertaintyMode mode, const PoseStep& s, const torch::Tensor& theta_gt,
-                       double w) {
-  if (mode == UncertaintyMode::kAleatoric)
-    return GaussianNll(s.net.theta, s.net.log_lambda, theta_gt);
-  return PoseLoss(s.theta_output, theta_gt, w);
+// With the weighted eight-point head, theta_d carries no gradient: the head's own loss trains the
+// weights, and Eq. 10 (or the NLL) trains the uncertainty branch alone.
+torch::Tensor StepLoss(const NetConfig& c, const PoseStep& s, const PoseBatch& b, double w) {
+  torch::Tensor loss = c.uncertainty == UncertaintyMode::kAleatoric
+                           ? GaussianNll(s.net.theta, s.net.log_lambda, b.theta_gt)
+                           : PoseLoss(s.theta_output, b.theta_gt, w);
+  if (c.pose_solver == PoseSolver::kWeightedEightPoint)
+    loss = loss + EightPointLoss(s.net.weight_logits, b.input.mask, b.input.points, s.net.essential,
+                                 b.theta_gt, c.inlier_threshold, c.essential_loss_weight);
+  return loss;
 }
 
 // The fusion of the network with geometry: the plain one while training, gated at inference.
@@ -52,7 +57,7 @@ PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_atten
       s.theta_output = s.net.theta;
       break;
   }
-  if (b.theta_gt.defined()) s.loss = StepLoss(c.uncertainty, s, b.theta_gt, w);
+  if (b.theta_gt.defined()) s.loss = StepLoss(c, s, b, w);
   return s;
 }
 

@@ -32,6 +32,7 @@ void TrainOptions::Check() const {
   need(batch_size >= 1, "batch_size >= 1");
   need(lr > 0 && lr_final_ratio > 0 && lr_final_ratio <= 1, "lr > 0, lr_final_ratio in (0, 1]");
   need(weight_decay >= 0 && rotation_weight >= 0, "weight_decay, rotation_weight >= 0");
+  need(grad_clip >= 0 && std::isfinite(grad_clip), "grad_clip >= 0 and finite");
   need(threads >= 1, "threads >= 1");
   net.Check();
 }
@@ -346,6 +347,14 @@ double SumOverProcesses(const TrainRun& run, double local_loss) {
   return grads.back().item<double>();
 }
 
+// Clips the summed gradient to grad_clip; false (and the gradient left out) when it is not finite.
+bool GradientIsUsable(const TrainRun& run) {
+  const double max_norm =
+      run.o.grad_clip > 0 ? run.o.grad_clip : std::numeric_limits<double>::infinity();
+  const double norm = torch::nn::utils::clip_grad_norm_(run.net->parameters(), max_norm);
+  return std::isfinite(norm);
+}
+
 // One pass over the training pairs in the epoch's order, an optimizer step a global batch: sets
 // er's lr (the last step's) and train_loss.
 bool TrainEpoch(const TrainRun& run, int epoch, const TrainProgress& progress, EpochResult* er,
@@ -364,7 +373,7 @@ bool TrainEpoch(const TrainRun& run, int epoch, const TrainProgress& progress, E
     const std::optional<double> local_loss = BackwardOnSlice(run, epoch, order, begin, end, error);
     if (!local_loss) return false;
     const double loss = SumOverProcesses(run, *local_loss);
-    run.adam.step();
+    if (GradientIsUsable(run)) run.adam.step();
     loss_sum += loss;
     if (progress)
       progress(epoch, static_cast<int>(b + 1), static_cast<int>(run.batches),
@@ -435,6 +444,25 @@ PoseNet SeededNet(const NetConfig& config, uint64_t seed) {
   return PoseNet(config);
 }
 
+// Copies the weights of the model at path into net (fine-tuning); false with *error when it does
+// not load or its architecture differs from net's.
+bool InitFromModel(const std::string& path, PoseNet& net, std::string* error) {
+  std::optional<PoseNet> init = LoadModel(path, error);
+  if (!init) return false;
+  NetConfig a = (*init)->config(), b = net->config();
+  a.gate = b.gate;  // inference-only: free to differ
+  if (ToJson(a) != ToJson(b)) {
+    *error = path + ": its network config differs from the training config: " + ToJson(a).dump() +
+             " against " + ToJson(b).dump();
+    return false;
+  }
+  torch::NoGradGuard no_grad;
+  const auto from = (*init)->named_parameters(), from_buffers = (*init)->named_buffers();
+  for (auto& p : net->named_parameters()) p.value().copy_(*from.find(p.key()));
+  for (auto& p : net->named_buffers()) p.value().copy_(*from_buffers.find(p.key()));
+  return true;
+}
+
 }  // namespace
 
 std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& progress,
@@ -458,6 +486,8 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
   result.model_path = files.model;
   result.best_selection_loss = INFINITY;
   int start_epoch = 0;
+  if (!o.init_model.empty() && !o.resume && !InitFromModel(o.init_model, net, error))
+    return std::nullopt;
   if (o.resume && !Resume(files.checkpoint, o.net, net, adam, &result, &start_epoch, error))
     return std::nullopt;
   // Rank 0 alone writes the log (RecordEpoch), so it alone trims it.

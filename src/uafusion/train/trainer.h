@@ -27,11 +27,17 @@ struct TrainOptions {
   double lr_final_ratio = 0.05;  // the cosine schedule ends at lr * this
   double weight_decay = 0.0;     // Adam's L2 penalty
   double rotation_weight = 1.0;  // w in Eq. 10
+  double grad_clip = 0.0;        // the gradient's global norm is clipped to this (0: no clip); a
+                                 // step whose gradient is not finite is skipped either way (the
+                                 // eight-point head's eigenvector derivative can blow up on a
+                                 // degenerate batch)
   uint64_t seed = 0;             // initial weights, shuffling, point subsets
   int threads = 2;               // LibTorch intra-op threads
   int max_train_pairs = 0;       // use only the first this many cache rows (0: all)
   int stop_after_epochs = 0;     // stop (as if killed) after this many epochs of this run (0: no)
   bool resume = false;           // continue from out_dir/checkpoint.pt
+  std::string init_model;        // start from this model's weights (fine-tuning; its network
+                                 // config must equal `net` but for the gate); empty: seeded init
 
   void Check() const;  // throws std::invalid_argument
 };

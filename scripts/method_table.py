@@ -1,0 +1,95 @@
+#!/usr/bin/env python3
+"""Per-method errors of an `uafusion eval --method geometric,dnn,fused` JSONL, over all pairs and
+over the pairs where geometry succeeded, with the share of each parameter's error within 1 and 2
+sigma. Standard library only (runs on Debian's /usr/bin/python3).
+
+  scripts/method_table.py EVAL.jsonl [EVAL2.jsonl ...]
+
+The errors are the ones eval wrote (err_R_g/d/f, err_t_g/d/f, degrees, 180 where a method
+failed); AUC@5/10/20 is SuperGlue's pose AUC of max(err_R, err_t), as eval's summary."""
+import json
+import math
+import statistics
+import sys
+
+NAMES = ("alpha", "beta", "yaw", "pitch", "roll")
+
+
+def pose_auc(errors, thresholds=(5, 10, 20)):
+    """SuperGlue's pose_auc (as eval/pose_metrics.cc): trapezoids of the recall curve up to t."""
+    errs, n, out = sorted(errors), len(errors), []
+    for t in thresholds:
+        area, prev_e, prev_r = 0.0, 0.0, 0.0
+        for k, e in enumerate(errs):
+            if e >= t:
+                break
+            r = (k + 1) / n
+            area += 0.5 * (prev_r + r) * (e - prev_e)
+            prev_e, prev_r = e, r
+        area += prev_r * (t - prev_e)
+        out.append(100.0 * area / t)
+    return out
+
+
+def wrap(d):
+    return (d + math.pi) % (2 * math.pi) - math.pi
+
+
+def coverage(records, key):
+    """Share within 1 and 2 sigma per parameter of theta_KEY under lambda_KEY."""
+    within1, within2, n = [0] * 5, [0] * 5, [0] * 5
+    for r in records:
+        th, lam, gt = r.get("theta_" + key), r.get("lambda_" + key), r["theta_gt"]
+        if th is None or lam is None:
+            continue
+        for k in range(5):
+            if not lam[k] or lam[k] <= 0:
+                continue
+            d = th[k] - gt[k] if k == 0 else wrap(th[k] - gt[k])
+            z = abs(d) * math.sqrt(lam[k])
+            n[k] += 1
+            within1[k] += z <= 1.0
+            within2[k] += z <= 2.0
+    return [(100.0 * a / m if m else float("nan"), 100.0 * b / m if m else float("nan"))
+            for a, b, m in zip(within1, within2, n)]
+
+
+def row(name, records, suffix):
+    R = [r["err_R_" + suffix] for r in records]
+    t = [r["err_t_" + suffix] for r in records]
+    auc = pose_auc([max(a, b) for a, b in zip(R, t)])
+    return "| {} | {} | {:.2f} / {:.2f} | {:.2f} / {:.2f} | {:.1f} / {:.1f} / {:.1f} |".format(
+        name, len(records), statistics.mean(R), statistics.median(R), statistics.mean(t),
+        statistics.median(t), *auc)
+
+
+def main(paths):
+    for path in paths:
+        with open(path) as f:
+            records = [json.loads(line) for line in f if '"method":"fused"' in line]
+        if not records:
+            print(path + ": no fused records (run eval with --method geometric,dnn,fused)")
+            continue
+        ok = [r for r in records if r.get("geometric_status") == "success"]
+        print("\n" + path)
+        print("| method | pairs | R mean / median | t mean / median | AUC@5 / 10 / 20 |")
+        print("|---|---|---|---|---|")
+        for subset, rs in (("all", records), ("geometry ok", ok)):
+            if not rs:
+                continue
+            for name, suffix in (("geometric", "g"), ("dnn", "d"), ("fused", "f")):
+                print(row("{} ({})".format(name, subset), rs, suffix))
+        print("| sigma | pairs | " + " | ".join(NAMES) + " |  (within 1 sigma / 2 sigma, %)")
+        print("|---|---|" + "---|" * 5)
+        for subset, rs in (("all", records), ("geometry ok", ok)):
+            for key in ("d", "f"):
+                cov = coverage(rs, key)
+                print("| {} ({}) | {} | {} |".format(
+                    {"d": "dnn", "f": "fused"}[key], subset, len(rs),
+                    " | ".join("{:.0f} / {:.0f}".format(a, b) for a, b in cov)))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)
+    main(sys.argv[1:])
