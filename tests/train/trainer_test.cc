@@ -83,6 +83,7 @@ TEST(Trainer, InitStartsFromAModelsWeightsAndRefusesAnotherArchitecture) {
   auto trained_from = [&](const std::string& init, const std::string& name) {
     TrainOptions o = Tiny(d / name, cache);
     o.init_model = init;
+    o.net.inlier_dropout = 0.25;  // training-only: may differ from the model's
     o.seed = 99;
     o.lr = 1e-12;
     const auto r = Train(o, nullptr, &err);

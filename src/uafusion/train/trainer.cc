@@ -450,7 +450,11 @@ bool InitFromModel(const std::string& path, PoseNet& net, std::string* error) {
   std::optional<PoseNet> init = LoadModel(path, error);
   if (!init) return false;
   NetConfig a = (*init)->config(), b = net->config();
-  a.gate = b.gate;  // inference-only: free to differ
+  // What only inference or the loss reads is free to differ; the architecture is not.
+  a.gate = b.gate;
+  a.inlier_dropout = b.inlier_dropout;
+  a.inlier_threshold = b.inlier_threshold;
+  a.essential_loss_weight = b.essential_loss_weight;
   if (ToJson(a) != ToJson(b)) {
     *error = path + ": its network config differs from the training config: " + ToJson(a).dump() +
              " against " + ToJson(b).dump();

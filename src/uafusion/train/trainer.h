@@ -37,7 +37,9 @@ struct TrainOptions {
   int stop_after_epochs = 0;     // stop (as if killed) after this many epochs of this run (0: no)
   bool resume = false;           // continue from out_dir/checkpoint.pt
   std::string init_model;        // start from this model's weights (fine-tuning; its network
-                                 // config must equal `net` but for the gate); empty: seeded init
+                                 // config must equal `net` but for the gate and the training-only
+                                 // inlier_dropout, inlier_threshold, essential_loss_weight);
+                                 // empty: seeded init
 
   void Check() const;  // throws std::invalid_argument
 };
