@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 
 #include "render_util.h"
 #include "test_util.h"
@@ -101,6 +102,37 @@ TEST(TrainingCache, WriteReadRoundTripOnePairAtATime) {
     ASSERT_TRUE(p) << err;
     ExpectSame(*p, MakePair(10 + i, i == 1 ? 0 : 7 + i));
   }
+}
+
+// On a disk that fills up (a 1 MiB tmpfs, where this runs as root; skipped elsewhere), a cache
+// whose every Append and Close succeeded opens whole. HDF5 keeps the datasets' headers in its
+// metadata cache until the file is flushed, so the disk may be found full only at Close: a
+// Close that ignored it left a cache without datasets (seen once in CI, as prepare's merge
+// error "training cache is missing datasets").
+TEST(TrainingCache, AWriteOnAFullDiskFailsAtAppendOrCloseOrLeavesAWholeFile) {
+  const fs::path tiny = Dir("full_disk") / "mnt";
+  fs::create_directories(tiny);
+  const std::string mount = "mount -t tmpfs -o size=1m tmpfs '" + tiny.string() + "' 2>/dev/null";
+  if (geteuid() != 0 || std::system(mount.c_str()) != 0) GTEST_SKIP() << "cannot mount a tmpfs";
+  int failed = 0, tried = 0;
+  for (int rows = 1; rows <= 100; rows += 9, ++tried) {
+    const fs::path path = tiny / ("c" + std::to_string(rows) + ".h5");
+    std::string err;
+    auto w = TrainingCacheWriter::Create(path, 16, 12, "unit", 0, &err);
+    bool ok = w.has_value();
+    for (int i = 0; ok && i < rows; ++i) ok = w->Append(MakePair(i, 300));
+    if (w) ok = w->Close() && ok;
+    failed += !ok;
+    if (ok) {
+      const auto r = TrainingCacheReader::Open(path, &err);
+      ASSERT_TRUE(r) << rows << " rows: " << err;
+      EXPECT_EQ(r->size(), rows);
+    }
+    fs::remove(path);  // each size starts on the same free space
+  }
+  EXPECT_EQ(std::system(("umount '" + tiny.string() + "'").c_str()), 0);
+  EXPECT_GT(failed, 0) << "the disk never filled: the test checked nothing";
+  EXPECT_LT(failed, tried) << "no cache fitted: the test checked nothing";
 }
 
 // The HDF5 class of a schema element, and its size in bytes.

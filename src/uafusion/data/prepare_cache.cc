@@ -134,7 +134,7 @@ bool WritePart(const std::vector<CachedPair>& rows, const fs::path& path,
     if (!w) return false;
     bool ok = true;
     for (const CachedPair& row : rows) ok = ok && w->Append(row);
-    w->Close();
+    ok = w->Close() && ok;
     if (!ok) *why = "an HDF5 write failed (disk full?)";
     return ok;
   };

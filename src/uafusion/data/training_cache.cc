@@ -414,10 +414,13 @@ bool TrainingCacheWriter::Append(const CachedPair& p) {
   return true;
 }
 
-void TrainingCacheWriter::Close() {
-  if (!impl_) return;
-  H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL);
+bool TrainingCacheWriter::Close() {
+  if (!impl_) return true;
+  bool ok = H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) >= 0;
+  for (h5::Handle& d : impl_->datasets) ok = d.Close() && ok;
+  ok = impl_->file.Close() && ok;
   impl_.reset();
+  return ok;
 }
 
 // ------------------------------------------------------------------------------------ reader
@@ -648,8 +651,9 @@ std::optional<int64_t> MergeTrainingCaches(const std::vector<std::string>& input
     auto writer =
         TrainingCacheWriter::Create(tmp, plan->width, plan->height, plan->source, deflate, why);
     if (!writer || !CopyRows(*plan, inputs, &*writer, why)) return false;
-    writer->Close();
-    return true;
+    if (writer->Close()) return true;
+    *why = "an HDF5 write failed at close (disk full?)";
+    return false;
   };
   if (!WriteFileAtomically(output, "the merged training cache", write, error)) return std::nullopt;
   return static_cast<int64_t>(plan->order.size());

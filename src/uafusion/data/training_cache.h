@@ -110,7 +110,9 @@ class TrainingCacheWriter {
   // Throws std::invalid_argument on images of the wrong size or inconsistent match arrays;
   // false on an HDF5 write failure.
   bool Append(const CachedPair& pair);
-  void Close();
+  // Flushes and closes the file; false when that failed (HDF5 holds the datasets' headers until
+  // then, so a full disk may show only here). Closing twice is a no-op that returns true.
+  bool Close();
 
   TrainingCacheWriter(TrainingCacheWriter&&) noexcept;
   TrainingCacheWriter& operator=(TrainingCacheWriter&&) noexcept;

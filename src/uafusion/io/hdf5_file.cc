@@ -73,9 +73,12 @@ Handle& Handle::operator=(Handle&& o) noexcept {
   return *this;
 }
 
-void Handle::Reset() {
-  if (id_ >= 0 && close_) close_(id_);
+void Handle::Reset() { Close(); }
+
+bool Handle::Close() {
+  const bool ok = id_ < 0 || !close_ || close_(id_) >= 0;
   id_ = H5I_INVALID_HID;
+  return ok;
 }
 
 void QuietErrors() {

@@ -25,6 +25,8 @@ class Handle {
   Handle& operator=(const Handle&) = delete;
   ~Handle() { Reset(); }
   void Reset();
+  // Closes now; false when HDF5's close failed (a file's last writes, e.g. on a full disk).
+  bool Close();
   hid_t get() const { return id_; }
   bool valid() const { return id_ >= 0; }
 
