@@ -67,13 +67,9 @@ int Run(const std::string& model_path, const std::string& cache_path, int rows) 
     }
     if (!pair->geometry_ok()) continue;
     const PoseBatch b = MakePoseBatch(std::vector<CachedPair>{*pair}, c, nullptr);
-    const torch::Tensor E_gt = EssentialFromTheta(b.theta_gt);
-    const torch::Tensor truth =
-        (SampsonSquared(E_gt, b.input.points) < c.inlier_threshold * c.inlier_threshold)
-            .to(torch::kFloat64);
-    torch::Tensor solver = torch::zeros_like(truth);
-    for (int64_t k = 0; k < b.input.points.size(1); ++k)
-      solver[0][k] = b.input.points[0][k][4].item<float>();  // the flags the network saw
+    const torch::Tensor truth = TrueInliers(b.theta_gt, b.input.points, c.inlier_threshold);
+    // The flags the network saw (column 4 of its points).
+    const torch::Tensor solver = b.input.points.select(2, 4).to(torch::kFloat64);
     oracle.Add(EightPointTheta(b, truth)[0], b.theta_gt[0]);
     if (c.inlier_input) flags.Add(EightPointTheta(b, solver)[0], b.theta_gt[0]);
     learned.Add((*net)->forward(b.input).theta[0], b.theta_gt[0]);

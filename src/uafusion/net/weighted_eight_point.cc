@@ -84,8 +84,7 @@ torch::Tensor WeightedEightPoint(const torch::Tensor& points, const torch::Tenso
   const torch::Tensor m = mask.to(torch::kFloat64).unsqueeze(-1);
   auto [p0, T0] = Hartley(points.slice(-1, 0, 2).to(torch::kFloat64), m);
   auto [p1, T1] = Hartley(points.slice(-1, 2, 4).to(torch::kFloat64), m);
-  const torch::Tensor one = torch::ones({B, N, 1}, p0.options());
-  const torch::Tensor x0 = torch::cat({p0, one}, -1), x1 = torch::cat({p1, one}, -1);
+  const torch::Tensor x0 = Homogeneous(p0, 0), x1 = Homogeneous(p1, 0);
   // A row is kron(x1, x0), so that A e = x1^T E x0 with E flattened row by row.
   const torch::Tensor A = (x1.unsqueeze(-1) * x0.unsqueeze(-2)).reshape({B, N, 9});
   const torch::Tensor w = weights.to(torch::kFloat64).unsqueeze(-1) * m;
@@ -145,6 +144,13 @@ torch::Tensor SampsonSquared(const torch::Tensor& E, const torch::Tensor& points
   const torch::Tensor r = (x1 * Ex0).sum(-1);
   const torch::Tensor g = Ex0.slice(-1, 0, 2).pow(2).sum(-1) + Etx1.slice(-1, 0, 2).pow(2).sum(-1);
   return r * r / g.clamp_min(1e-30);
+}
+
+torch::Tensor TrueInliers(const torch::Tensor& theta_gt, const torch::Tensor& points,
+                          double threshold) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor d2 = SampsonSquared(EssentialFromTheta(theta_gt), points);
+  return (d2 < threshold * threshold).to(torch::kFloat64);
 }
 
 }  // namespace uafusion

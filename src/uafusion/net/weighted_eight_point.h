@@ -45,4 +45,9 @@ torch::Tensor EssentialFromTheta(const torch::Tensor& theta);
 // E [B, 3, 3], in K-normalized units squared.
 torch::Tensor SampsonSquared(const torch::Tensor& E, const torch::Tensor& points);
 
+// The true inliers [B, N] (1 or 0, float64, no gradient): a Sampson distance under the essential
+// matrix of theta_gt [B, 5] below threshold (K-normalized units). The eight-point head's labels.
+torch::Tensor TrueInliers(const torch::Tensor& theta_gt, const torch::Tensor& points,
+                          double threshold);
+
 }  // namespace uafusion

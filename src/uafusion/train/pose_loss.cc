@@ -29,7 +29,7 @@ torch::Tensor EightPointLoss(const torch::Tensor& logits, const torch::Tensor& m
   torch::Tensor label, pos, neg;
   {
     torch::NoGradGuard no_grad;
-    label = (SampsonSquared(E_gt, points) < threshold * threshold).to(logits.dtype());
+    label = TrueInliers(theta_gt, points, threshold).to(logits.dtype());
     pos = (label > 0.5).logical_and(m).to(logits.dtype());
     neg = (label < 0.5).logical_and(m).to(logits.dtype());
   }
