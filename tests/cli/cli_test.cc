@@ -168,6 +168,13 @@ TEST(Cli, WritesToAFullDiskFailWithOneLine) {
   EXPECT_NE(m.err.find("/dev/full: cannot write the model"), std::string::npos) << m.err;
   EXPECT_EQ(std::count(m.err.begin(), m.err.end(), '\n'), 1) << m.err;
 #endif
+  // prepare solved every pair into a new /dev/full.parts/ folder before failing on the device.
+  ExpectOneLineError(Cli("prepare --quiet --pairs '" + (d / "pairs_with_gt.txt").string() +
+                         "' --out /dev/full --width 64 --height 64"),
+                     "/dev/full: not a regular file");
+  EXPECT_FALSE(fs::exists("/dev/full.parts"));
+  std::error_code ignored;
+  fs::remove_all("/dev/full.parts", ignored);
   EXPECT_TRUE(fs::is_character_file("/dev/full"));
   EXPECT_FALSE(fs::exists("/dev/full.tmp"));
 }

@@ -417,5 +417,35 @@ TEST(PrepareCache, KilledRunResumesAndShardsMergeToTheSameCache) {
   EXPECT_LT((PoseFromTheta(good->theta_gt).R - PoseFromTheta(good->theta_g).R).norm(), 0.05);
 }
 
+// A pair the cache cannot hold (an image name longer than it stores) is one pair not made, with
+// its reason, and the run goes on; it threw out of the writer before. An --out that is not a
+// regular file is refused before any pair is solved, and no OUT.parts/ is made beside it.
+TEST(PrepareCache, AnUncacheableNameIsAPairNotMadeAndADeviceOutIsRefused) {
+  const fs::path d = Dir("uncacheable");
+  std::string err;
+  auto pairs = ReadPairsFile(WritePairs(d), &err);
+  ASSERT_TRUE(pairs) << err;
+  // The same image under a longer name (a folder of "./" segments), so that it still reads.
+  std::string dots;
+  while (dots.size() <= kMaxCachedNameBytes) dots += "./";
+  (*pairs)[1].image0 = (d / dots).string() + fs::path((*pairs)[1].image0).filename().string();
+  ASSERT_TRUE(fs::exists((*pairs)[1].image0));
+  PrepareOptions o;
+  o.width = 64;
+  o.height = 48;
+  o.num_threads = 1;
+  const auto r = PrepareCache(*pairs, (d / "c.h5").string(), o, nullptr, &err);
+  ASSERT_TRUE(r) << err;
+  EXPECT_EQ(r->processed, 4);
+  EXPECT_EQ(r->image_errors, 1);
+  EXPECT_NE(r->first_image_error.find("a cache stores 1024 at most"), std::string::npos)
+      << r->first_image_error;
+
+  fs::create_directories(d / "folder");
+  EXPECT_FALSE(PrepareCache(*pairs, (d / "folder").string(), o, nullptr, &err));
+  EXPECT_NE(err.find("not a regular file"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(d / "folder.parts"));
+}
+
 }  // namespace
 }  // namespace uafusion

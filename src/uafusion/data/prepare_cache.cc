@@ -35,6 +35,12 @@ void PrepareOptions::Check() const {
 
 std::optional<CachedPair> PreparePair(const PairRecord& rec, int64_t index, const PrepareOptions& o,
                                       std::string* error) {
+  for (const std::string* name : {&rec.image0, &rec.image1})
+    if (!IsCacheableName(*name)) {
+      *error = "an image name of " + std::to_string(name->size()) + " bytes: a cache stores " +
+               std::to_string(kMaxCachedNameBytes) + " at most, and no NUL";
+      return std::nullopt;
+    }
   const auto img0 = ReadPairImage(rec, 0, error);
   if (!img0) return std::nullopt;
   const auto img1 = ReadPairImage(rec, 1, error);
@@ -275,6 +281,13 @@ std::optional<PrepareReport> BuildCacheResumably(int64_t count, const CacheRowPr
   PrepareReport report;
   const fs::path parts = out + ".parts";
   std::error_code ec;
+  // A device (/dev/full) or a folder is no place for a cache: it is made in OUT.parts/ and then
+  // renamed to OUT. Refused before any pair is solved.
+  const fs::file_status st = fs::status(out, ec);
+  if (!ec && fs::exists(st) && !fs::is_regular_file(st)) {
+    *error = out + ": not a regular file (a cache is written into OUT.parts/, then renamed to OUT)";
+    return std::nullopt;
+  }
   fs::create_directories(parts, ec);
   if (ec) {
     *error = parts.string() + ": cannot create (" + ec.message() + ")";

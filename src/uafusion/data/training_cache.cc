@@ -213,10 +213,9 @@ void Put(RawPair* raw, Dataset d, const T* data, size_t count) {
   if (count > 0) std::memcpy(bytes.data(), data, bytes.size());
 }
 
-// A name as its fixed-length row, NUL-padded. A longer name, or one holding a NUL, is refused
-// rather than cut: a cut name would name another file.
+// A name as its fixed-length row, NUL-padded (callers check IsCacheableName first).
 void PutName(RawPair* raw, Dataset d, const std::string& name) {
-  if (name.size() > kMaxCachedNameBytes || name.find('\0') != std::string::npos)
+  if (!IsCacheableName(name))
     throw std::invalid_argument("training cache: an image name longer than " +
                                 std::to_string(kMaxCachedNameBytes) + " bytes or with a NUL");
   std::vector<unsigned char>& bytes = (*raw)[d];

@@ -47,6 +47,11 @@ namespace uafusion {
 inline constexpr int kTrainingCacheVersion = 2;
 // The longest image name a cache stores, bytes.
 inline constexpr size_t kMaxCachedNameBytes = 1024;
+// Whether a cache can store this image name: at most kMaxCachedNameBytes, no NUL. A longer one is
+// refused rather than cut, since a cut name would name another file.
+inline bool IsCacheableName(const std::string& name) {
+  return name.size() <= kMaxCachedNameBytes && name.find('\0') == std::string::npos;
+}
 
 // ------------------------------------------------------------------------------------ schema
 
