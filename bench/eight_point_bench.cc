@@ -3,7 +3,8 @@
 // with the true inliers as weights (Sampson distance under the ground truth below the model's
 // inlier_threshold), with the solver's inlier flags as weights, with the model's learned weights
 // (the network's theta_d), and of the geometric pose, all on the same subset of correspondences
-// the network sees. So it separates what the head could reach from what the weights give.
+// the network sees. So it separates what the head could reach from what the weights give. With
+// pose_solver regression_and_eight_point, each head's pose and their fusion too.
 //   eight_point_bench --model M.pt --cache C.h5 [--rows N]
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -50,13 +51,14 @@ int Run(const std::string& model_path, const std::string& cache_path, int rows) 
     return 1;
   }
   const NetConfig& c = (*net)->config();
-  if (c.pose_solver != PoseSolver::kWeightedEightPoint) {
+  if (!c.eight_point_head()) {
     std::fprintf(stderr, "eight_point_bench: %s has no eight-point head\n", model_path.c_str());
     return 1;
   }
   (*net)->eval();
   torch::NoGradGuard no_grad;
-  Sums oracle, flags, learned, geometric;
+  const bool both = c.pose_solver == PoseSolver::kBoth;
+  Sums oracle, flags, learned, geometric, regression_head, eight_point_head;
   int n = 0;
   const int64_t total = rows > 0 ? std::min<int64_t>(rows, cache->size()) : cache->size();
   for (int64_t i = 0; i < total; ++i) {
@@ -72,7 +74,10 @@ int Run(const std::string& model_path, const std::string& cache_path, int rows) 
     const torch::Tensor solver = b.input.points.select(2, 4).to(torch::kFloat64);
     oracle.Add(EightPointTheta(b, truth)[0], b.theta_gt[0]);
     if (c.inlier_input) flags.Add(EightPointTheta(b, solver)[0], b.theta_gt[0]);
-    learned.Add((*net)->forward(b.input).theta[0], b.theta_gt[0]);
+    const PoseNetOutput out = (*net)->forward(b.input);
+    learned.Add(out.theta[0], b.theta_gt[0]);
+    if (both) regression_head.Add(out.theta_regression[0], b.theta_gt[0]);
+    if (both) eight_point_head.Add(out.theta_eight_point[0], b.theta_gt[0]);
     geometric.Add(b.theta_g[0], b.theta_gt[0]);
     ++n;
   }
@@ -84,7 +89,13 @@ int Run(const std::string& model_path, const std::string& cache_path, int rows) 
   };
   line("eight-point, true inliers", oracle);
   if (c.inlier_input) line("eight-point, solver's inlier flags", flags);
-  line("eight-point, learned weights (dnn)", learned);
+  if (both) {
+    line("regression head", regression_head);
+    line("eight-point, learned weights", eight_point_head);
+    line("both heads fused (dnn)", learned);
+  } else {
+    line("eight-point, learned weights (dnn)", learned);
+  }
   line("geometric (5-point, BA)", geometric);
   return 0;
 }
@@ -96,7 +107,7 @@ int main(int argc, char** argv) {
   CLI::App app("The weighted eight-point head's ceiling on a training cache");
   std::string model, cache;
   int rows = 0;
-  app.add_option("--model", model, "A model with pose_solver weighted_eight_point")->required();
+  app.add_option("--model", model, "A model with an eight-point head (pose_solver)")->required();
   app.add_option("--cache", cache, "A training cache (prepare or gencorr)")->required();
   app.add_option("--rows", rows, "Read at most this many rows (0: all)");
   CLI11_PARSE(app, argc, argv);

@@ -140,6 +140,9 @@ int Run(const TrainArgs& a) {
       &err, parallel);
   bar.Finish();
   if (!result) throw CommandError(err);
+  if (!o.init_model.empty() && !o.resume)
+    std::cout << fmt::format("init {}: {} tensors copied, {} new\n", o.init_model,
+                             result->init_copied, result->init_fresh);
   for (const EpochResult& e : result->epochs)
     std::cout << fmt::format("epoch {:3d}  train {:.4f}  val {:.4f}  t_f {:.2f}  R_f {:.2f}{}\n",
                              e.epoch, e.train_loss, e.val_loss, e.val_err_t_f, e.val_err_R_f,
@@ -224,7 +227,8 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--stop-after", a->stop_after, "Stop after N epochs of this run");
   sub->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt");
   sub->add_option("--init", a->init_model,
-                  "Start from this model's weights (fine-tuning; same network config)");
+                  "Start from this model's weights (fine-tuning; the same network config, but for "
+                  "pose_solver, whose new head starts fresh)");
   sub->add_option("--rank", a->rank, "This process's rank (data-parallel training)");
   sub->add_option("--world-size", a->world_size, "Number of training processes");
   sub->add_option("--rendezvous", a->rendezvous,

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "torch_util.h"
+#include "uafusion/fusion/bayes_fusion.h"
 #include "uafusion/geometry/pose_parameterization.h"
 #include "uafusion/net/pose_net.h"
 #include "uafusion/train/pose_loss.h"
@@ -193,6 +194,48 @@ TEST(PoseNet, EightPointHeadLearnsToWeighOutliersDown) {
   EXPECT_TRUE(torch::isfinite(o.theta).all().item<bool>());
   EXPECT_TRUE(torch::isfinite(o.log_lambda).all().item<bool>());
   EXPECT_EQ(o.weight_logits.sizes(), (std::vector<int64_t>{8, 40}));
+}
+
+// Both heads: theta_d is the circular Bayes fusion of the regression and the eight-point pose by
+// their own sigma, so an eight-point fit the uncertainty branch trusts little (here its log lambda
+// set to -50 through the last layer's bias) leaves the regression's pose, and one it trusts much
+// gives the fit's.
+TEST(PoseNet, BothHeadsAreFusedByTheirOwnSigma) {
+  NetConfig c = testing::TinyNet();
+  c.use_resnet = false;
+  c.pose_solver = PoseSolver::kBoth;
+  torch::manual_seed(3);
+  PoseNet net(c);
+  net->eval();
+  const Problem p = MakeProblem(40, 8, 7);
+  PoseNetInput in;
+  in.points = p.points.to(torch::kFloat32);
+  in.points = torch::cat({in.points, torch::ones({1, 40, 1})}, -1);  // the inlier flags
+  in.mask = torch::ones({1, 40}, torch::kBool);
+  const PoseNetOutput o = net->forward(in);
+  const FusedPose expected = FusePose(o.theta_eight_point, o.log_lambda_eight_point,
+                                      o.theta_regression, o.log_lambda_regression);
+  EXPECT_LT((o.theta - expected.theta).abs().max().item<double>(), 1e-6);
+  EXPECT_LT((o.log_lambda - expected.log_lambda).abs().max().item<double>(), 1e-6);
+  EXPECT_TRUE(o.theta_regression.requires_grad());
+  EXPECT_FALSE(o.theta_eight_point.requires_grad());
+  auto last = [&]() {
+    auto seq = net->named_modules()["uncertainty_head"]->as<torch::nn::Sequential>();
+    return (*seq)[seq->size() - 1]->as<torch::nn::Linear>();
+  };
+  for (const double log_lambda_8 : {-50.0, 50.0}) {
+    {
+      torch::NoGradGuard no_grad;
+      last()->weight.zero_();
+      last()->bias.zero_();
+      last()->bias.slice(0, 5, 10).fill_(log_lambda_8 - std::log(100.0));
+    }
+    const PoseNetOutput q = net->forward(in);
+    const torch::Tensor& follows = log_lambda_8 < 0 ? q.theta_regression : q.theta_eight_point;
+    // The angles compared on the circle (beta and the Euler angles).
+    const torch::Tensor d = WrapAngle(q.theta - follows);
+    EXPECT_LT(d.abs().max().item<double>(), 1e-5) << log_lambda_8;
+  }
 }
 
 TEST(NetConfig, EightPointNeedsAGnnAndRoundTrips) {

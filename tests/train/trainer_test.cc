@@ -53,6 +53,11 @@ TEST(Trainer, EveryAblationTrainsOneStep) {
          c.use_resnet = false;
          c.pose_solver = PoseSolver::kWeightedEightPoint;
        }},
+      {"regression_and_eight_point",
+       [](NetConfig& c) {
+         c.use_resnet = false;
+         c.pose_solver = PoseSolver::kBoth;
+       }},
   };
   for (auto& [name, edit] : variants) {
     TrainOptions o = Tiny(d / name, cache);
@@ -106,6 +111,26 @@ TEST(Trainer, InitStartsFromAModelsWeightsAndRefusesAnotherArchitecture) {
   other.init_model = first->model_path;
   EXPECT_FALSE(Train(other, nullptr, &err));
   EXPECT_NE(err.find("network config differs"), std::string::npos) << err;
+  // Adding the eight-point head: what both have is copied, the new head starts fresh.
+  TrainOptions both = Tiny(d / "both", cache);
+  both.net.pose_solver = PoseSolver::kBoth;
+  both.init_model = first->model_path;
+  both.lr = 1e-12;
+  const auto r = Train(both, nullptr, &err);
+  ASSERT_TRUE(r) << err;
+  const auto b = LoadModel(r->model_path, &err);
+  ASSERT_TRUE(b) << err;
+  const auto pb = (*b)->named_parameters(), pa = (*a)->named_parameters();
+  int same = 0;
+  for (const auto& p : pb) {
+    const torch::Tensor* q = pa.find(p.key());
+    if (q && q->sizes() == p.value().sizes())
+      same += (p.value() - *q).abs().max().item<double>() < 1e-6;
+  }
+  EXPECT_GT(r->init_fresh, 0);  // the weight head and the uncertainty branch's last layer
+  EXPECT_GT(same, 0);
+  EXPECT_EQ(same + r->init_fresh, static_cast<int>(pb.size() + (*b)->named_buffers().size()));
+  EXPECT_EQ(r->init_copied, same + static_cast<int>((*b)->named_buffers().size()));
 }
 
 TEST(Trainer, OverfitsSixteenPairs) {

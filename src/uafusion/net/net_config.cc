@@ -25,8 +25,8 @@ E EnumFrom(const std::string& field, const std::string& s, const EnumTable<E, N>
 }  // namespace
 
 void NetConfig::Check() const {
-  auto need = [](bool ok, const char* what) {
-    if (!ok) throw std::invalid_argument(std::string("NetConfig: ") + what);
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("NetConfig: " + what);
   };
   need(version == kNetConfigVersion, "version differs from this build's");
   // Upper bounds too: a config comes from a file, and one that asks for a network or an input
@@ -45,9 +45,9 @@ void NetConfig::Check() const {
   for (double s : image_std) need(s > 0 && std::isfinite(s), "image_std finite and > 0");
   for (double m : image_mean) need(std::isfinite(m), "image_mean finite");
   for (double l : median_log_lambda) need(std::isfinite(l), "median_log_lambda finite");
-  need(pose_solver != PoseSolver::kWeightedEightPoint ||
-           point_encoder == PointEncoder::kAttentionGnn || point_encoder == PointEncoder::kMeanGnn,
-       "pose_solver weighted_eight_point needs point_encoder attention_gnn or mean_gnn");
+  need(!eight_point_head() || point_encoder == PointEncoder::kAttentionGnn ||
+           point_encoder == PointEncoder::kMeanGnn,
+       "pose_solver " + ToString(pose_solver) + " needs point_encoder attention_gnn or mean_gnn");
   need(inlier_dropout >= 0.0 && inlier_dropout <= 1.0, "inlier_dropout in [0, 1]");
   need(inlier_threshold > 0.0 && inlier_threshold < 1.0, "inlier_threshold in (0, 1)");
   need(essential_loss_weight >= 0.0 && essential_loss_weight <= 1e3,

@@ -32,6 +32,8 @@ enum class PoseSolver {
   kRegression,          // the paper: an MLP on the pooled features regresses the pose
   kWeightedEightPoint,  // beyond the paper: the GNN weighs each correspondence, a weighted
                         // eight-point problem gives E in closed form (net/weighted_eight_point.h)
+  kBoth,  // beyond the paper: both heads, each with its own sigma, fused per parameter (circular
+          // Bayes, as with geometry), so a fit with little support falls back to the regression
 };
 enum class TranslationOutput {
   kVector,  // predict (tx, ty, tz), normalize, convert to (alpha, beta): continuous
@@ -49,9 +51,10 @@ inline constexpr EnumTable<UncertaintyMode, 4> kUncertaintyModeNames = {
      {UncertaintyMode::kAleatoric, "aleatoric"},
      {UncertaintyMode::kMedian, "median"},
      {UncertaintyMode::kNone, "none"}}};
-inline constexpr EnumTable<PoseSolver, 2> kPoseSolverNames = {
+inline constexpr EnumTable<PoseSolver, 3> kPoseSolverNames = {
     {{PoseSolver::kRegression, "regression"},
-     {PoseSolver::kWeightedEightPoint, "weighted_eight_point"}}};
+     {PoseSolver::kWeightedEightPoint, "weighted_eight_point"},
+     {PoseSolver::kBoth, "regression_and_eight_point"}}};
 inline constexpr EnumTable<TranslationOutput, 2> kTranslationOutputNames = {
     {{TranslationOutput::kVector, "vector"}, {TranslationOutput::kAngles, "angles"}}};
 
@@ -80,7 +83,7 @@ struct NetConfig {
                                 // log lambda_g, success and inlier statistics (PoseNetInput)
   UncertaintyMode uncertainty = UncertaintyMode::kFused;
   TranslationOutput translation = TranslationOutput::kVector;
-  PoseSolver pose_solver = PoseSolver::kRegression;  // kWeightedEightPoint needs a GNN encoder
+  PoseSolver pose_solver = PoseSolver::kRegression;  // the eight-point heads need a GNN encoder
   double inlier_threshold = 5e-3;  // kWeightedEightPoint's training label: a correspondence fits
                                    // the true pose when its Sampson distance in K-normalized
                                    // units is below this (5e-3: 2.5 px at f = 500 px)
@@ -92,6 +95,8 @@ struct NetConfig {
   FusionGateOptions gate;  // inference: reject a network inconsistent with geometry (fusion_gate.h)
 
   int point_channels() const { return inlier_input ? 5 : 4; }
+  bool regression_head() const { return pose_solver != PoseSolver::kWeightedEightPoint; }
+  bool eight_point_head() const { return pose_solver != PoseSolver::kRegression; }
   void Check() const;  // throws std::invalid_argument
 };
 

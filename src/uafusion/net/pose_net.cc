@@ -1,5 +1,6 @@
 #include "uafusion/net/pose_net.h"
 
+#include "uafusion/fusion/bayes_fusion.h"
 #include "uafusion/net/weighted_eight_point.h"
 
 namespace uafusion {
@@ -39,12 +40,13 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
     case PointEncoder::kNone:
       break;
   }
-  if (c.pose_solver == PoseSolver::kWeightedEightPoint) {
+  if (c.eight_point_head()) {
     // Each correspondence's own features beside the pair's pooled ones (its context).
     weight_head_ = register_module(
         "weight_head", nn::Sequential(nn::Linear(c.gnn_dim + features, c.head_hidden), nn::ReLU(),
                                       nn::Linear(c.head_hidden, 1)));
-  } else {
+  }
+  if (c.regression_head()) {
     const int out = c.translation == TranslationOutput::kVector ? 6 : 5;
     pose_head_ =
         register_module("pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
@@ -56,7 +58,8 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
   uncertainty_head_ = register_module(
       "uncertainty_head", nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden),
                                          nn::ReLU(), nn::Linear(c.head_hidden, c.head_hidden),
-                                         nn::ReLU(), nn::Linear(c.head_hidden, 5)));
+                                         nn::ReLU(),
+                                         nn::Linear(c.head_hidden, pose_head_ && weight_head_ ? 10 : 5)));
   if (pose_head_ && c.translation == TranslationOutput::kVector) {
     // Start near forward motion (t = +z) rather than at a random direction.
     torch::NoGradGuard no_grad;
@@ -76,16 +79,34 @@ PoseNetOutput PoseNetImpl::forward(const PoseNetInput& in, bool want_attention) 
                                   weight_head_ ? &point_features : nullptr));
   if (pointnet_) feats.push_back(pointnet_->forward(in.points, in.mask));
   const torch::Tensor f = torch::cat(feats, 1);
-  if (weight_head_)
-    SolveEightPoint(in, f, point_features, &out);
-  else
-    RegressPose(f, &out);
+  if (weight_head_) SolveEightPoint(in, f, point_features, &out);
+  const torch::Tensor theta_8 = out.theta;
+  if (pose_head_) RegressPose(f, &out);
   // Log inverse variances around a prior of 1/(0.1 rad)^2, so training starts at a sane scale.
   std::vector<torch::Tensor> fu = {f};
   if (config_.geometry_input) fu.push_back(in.geometry);
   if (weight_head_) fu.push_back(out.solver_features);
-  out.log_lambda = uncertainty_head_->forward(torch::cat(fu, 1)) + std::log(100.0);
+  const torch::Tensor log_lambda = uncertainty_head_->forward(torch::cat(fu, 1)) + std::log(100.0);
+  if (pose_head_ && weight_head_)
+    FuseHeads(theta_8, log_lambda, &out);
+  else
+    out.log_lambda = log_lambda;
   return out;
+}
+
+void PoseNetImpl::FuseHeads(const torch::Tensor& theta_8, const torch::Tensor& log_lambda,
+                            PoseNetOutput* out) const {
+  out->theta_regression = out->theta;
+  out->log_lambda_regression = log_lambda.slice(1, 0, 5);
+  out->theta_eight_point = theta_8;
+  out->log_lambda_eight_point = log_lambda.slice(1, 5, 10);
+  // The same circular Bayes fusion as with geometry: the fit in the measurement's place, whose
+  // angles are moved to their nearest circular neighbour of the regression's.
+  const FusedPose fused = FusePose(theta_8, out->log_lambda_eight_point, out->theta_regression,
+                                   out->log_lambda_regression);
+  out->theta = fused.theta;
+  out->log_lambda = fused.log_lambda;
+  out->t = UnitTFromAlphaBeta(fused.theta.slice(1, 0, 2));
 }
 
 void PoseNetImpl::RegressPose(const torch::Tensor& f, PoseNetOutput* out) {

@@ -39,6 +39,10 @@ struct PoseNetOutput {
   torch::Tensor essential;        // [B, 3, 3] float64 E of the weighted eight-point problem, unit
                                   // norm, differentiable in the logits (theta and t are not)
   torch::Tensor solver_features;  // [B, kEightPointFeatures], no gradient
+  // PoseSolver::kBoth only: each head's own pose and log inverse variances, [B, 5] (theta and
+  // log_lambda above are their fusion; the eight-point theta carries no gradient).
+  torch::Tensor theta_regression, log_lambda_regression;
+  torch::Tensor theta_eight_point, log_lambda_eight_point;
 };
 
 class PoseNetImpl : public torch::nn::Module {
@@ -69,6 +73,10 @@ class PoseNetImpl : public torch::nn::Module {
   void RegressPose(const torch::Tensor& f, PoseNetOutput* out);
   void SolveEightPoint(const PoseNetInput& in, const torch::Tensor& f,
                        const torch::Tensor& point_features, PoseNetOutput* out);
+  // kBoth: out's regression pose and the eight-point theta_8, with the uncertainty branch's ten
+  // log inverse variances (regression's, then the eight-point's), fused into out's pose.
+  void FuseHeads(const torch::Tensor& theta_8, const torch::Tensor& log_lambda,
+                 PoseNetOutput* out) const;
 };
 TORCH_MODULE(PoseNet);
 

@@ -14,7 +14,12 @@ torch::Tensor StepLoss(const NetConfig& c, const PoseStep& s, const PoseBatch& b
   torch::Tensor loss = c.uncertainty == UncertaintyMode::kAleatoric
                            ? GaussianNll(s.net.theta, s.net.log_lambda, b.theta_gt)
                            : PoseLoss(s.theta_output, b.theta_gt, w);
-  if (c.pose_solver == PoseSolver::kWeightedEightPoint)
+  // Both heads: each one's sigma is trained on its own error too, so that the fusion of the two
+  // weighs them by what each is worth.
+  if (c.pose_solver == PoseSolver::kBoth)
+    loss = loss + GaussianNll(s.net.theta_regression, s.net.log_lambda_regression, b.theta_gt) +
+           GaussianNll(s.net.theta_eight_point, s.net.log_lambda_eight_point, b.theta_gt);
+  if (c.eight_point_head())
     loss = loss + EightPointLoss(s.net.weight_logits, b.input.mask, b.input.points, s.net.essential,
                                  b.theta_gt, c.inlier_threshold, c.essential_loss_weight);
   return loss;

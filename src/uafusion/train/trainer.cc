@@ -445,8 +445,10 @@ PoseNet SeededNet(const NetConfig& config, uint64_t seed) {
 }
 
 // Copies the weights of the model at path into net (fine-tuning); false with *error when it does
-// not load or its architecture differs from net's.
-bool InitFromModel(const std::string& path, PoseNet& net, std::string* error) {
+// not load or its architecture differs from net's. Only pose_solver may differ: then a tensor of
+// the same name and shape is copied and the rest (a head the model lacks) start fresh.
+bool InitFromModel(const std::string& path, PoseNet& net, TrainResult* result,
+                   std::string* error) {
   std::optional<PoseNet> init = LoadModel(path, error);
   if (!init) return false;
   NetConfig a = (*init)->config(), b = net->config();
@@ -455,6 +457,7 @@ bool InitFromModel(const std::string& path, PoseNet& net, std::string* error) {
   a.inlier_dropout = b.inlier_dropout;
   a.inlier_threshold = b.inlier_threshold;
   a.essential_loss_weight = b.essential_loss_weight;
+  a.pose_solver = b.pose_solver;
   if (ToJson(a) != ToJson(b)) {
     *error = path + ": its network config differs from the training config: " + ToJson(a).dump() +
              " against " + ToJson(b).dump();
@@ -462,8 +465,17 @@ bool InitFromModel(const std::string& path, PoseNet& net, std::string* error) {
   }
   torch::NoGradGuard no_grad;
   const auto from = (*init)->named_parameters(), from_buffers = (*init)->named_buffers();
-  for (auto& p : net->named_parameters()) p.value().copy_(*from.find(p.key()));
-  for (auto& p : net->named_buffers()) p.value().copy_(*from_buffers.find(p.key()));
+  auto copy = [result](torch::OrderedDict<std::string, torch::Tensor> to,
+                       const torch::OrderedDict<std::string, torch::Tensor>& source) {
+    for (auto& p : to) {
+      const torch::Tensor* q = source.find(p.key());
+      const bool same = q && q->sizes() == p.value().sizes();
+      if (same) p.value().copy_(*q);
+      ++(same ? result->init_copied : result->init_fresh);
+    }
+  };
+  copy(net->named_parameters(), from);
+  copy(net->named_buffers(), from_buffers);
   return true;
 }
 
@@ -490,7 +502,7 @@ std::optional<TrainResult> Train(const TrainOptions& o_in, const TrainProgress& 
   result.model_path = files.model;
   result.best_selection_loss = INFINITY;
   int start_epoch = 0;
-  if (!o.init_model.empty() && !o.resume && !InitFromModel(o.init_model, net, error))
+  if (!o.init_model.empty() && !o.resume && !InitFromModel(o.init_model, net, &result, error))
     return std::nullopt;
   if (o.resume && !Resume(files.checkpoint, o.net, net, adam, &result, &start_epoch, error))
     return std::nullopt;

@@ -66,6 +66,9 @@ struct TrainResult {
   double best_selection_loss = 0.0;  // what picks the best epoch: its validation loss, or its
                                      // training loss when there is no validation cache
   std::string model_path;
+  // init_model only: the parameter tensors copied from it, and those that start fresh (a head the
+  // init model does not have, where only pose_solver differs).
+  int init_copied = 0, init_fresh = 0;
 };
 
 // Data-parallel hooks (train/distributed.h): this process's rank among world_size, and a sum
