@@ -55,11 +55,13 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
   }
   const int uncertainty_features = features + (c.geometry_input ? kGeometryFeatures : 0) +
                                    (weight_head_ ? kEightPointFeatures : 0);
-  uncertainty_head_ = register_module(
-      "uncertainty_head", nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden),
-                                         nn::ReLU(), nn::Linear(c.head_hidden, c.head_hidden),
-                                         nn::ReLU(),
-                                         nn::Linear(c.head_hidden, pose_head_ && weight_head_ ? 10 : 5)));
+  // Five log inverse variances, or ten with both heads (the regression's, then the fit's).
+  const int uncertainty_outputs = pose_head_ && weight_head_ ? 10 : 5;
+  uncertainty_head_ =
+      register_module("uncertainty_head",
+                      nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden), nn::ReLU(),
+                                     nn::Linear(c.head_hidden, c.head_hidden), nn::ReLU(),
+                                     nn::Linear(c.head_hidden, uncertainty_outputs)));
   if (pose_head_ && c.translation == TranslationOutput::kVector) {
     // Start near forward motion (t = +z) rather than at a random direction.
     torch::NoGradGuard no_grad;

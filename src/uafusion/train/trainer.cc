@@ -447,8 +447,7 @@ PoseNet SeededNet(const NetConfig& config, uint64_t seed) {
 // Copies the weights of the model at path into net (fine-tuning); false with *error when it does
 // not load or its architecture differs from net's. Only pose_solver may differ: then a tensor of
 // the same name and shape is copied and the rest (a head the model lacks) start fresh.
-bool InitFromModel(const std::string& path, PoseNet& net, TrainResult* result,
-                   std::string* error) {
+bool InitFromModel(const std::string& path, PoseNet& net, TrainResult* result, std::string* error) {
   std::optional<PoseNet> init = LoadModel(path, error);
   if (!init) return false;
   NetConfig a = (*init)->config(), b = net->config();
