@@ -83,25 +83,6 @@ std::string DefaultSigmaCorrectionPath() {
   return FindShippedFile("geometric_sigma.json", "UAFUSION_SIGMA_CORRECTION");
 }
 
-namespace {
-
-SigmaCorrection ResolveSigmaCorrection(const PipelineFlags& f) {
-  if (f.sigma_correction == "none") return {};
-  const bool automatic = f.sigma_correction == "auto";
-  const std::string path = automatic ? DefaultSigmaCorrectionPath() : f.sigma_correction;
-  if (automatic && (f.unscaled || !std::filesystem::exists(path))) return {};
-  std::string err;
-  const auto c = LoadSigmaCorrection(path, &err);
-  if (!c) throw CommandError("--sigma-correction: " + err);
-  if (c->scale_by_residual_variance == f.unscaled)
-    throw CommandError("--sigma-correction: " + path + " was fitted " +
-                       (f.unscaled ? "on the scaled sigma; drop --unscaled"
-                                   : "on the unscaled sigma; add --unscaled"));
-  return *c;
-}
-
-}  // namespace
-
 void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   const auto method = RansacMethodFromString(f.ransac);
   if (!method) throw CLI::ValidationError("--ransac", "unknown method '" + f.ransac + "'");
@@ -111,7 +92,11 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   o->geometric.ba.loss = *loss;
   if (f.no_reselect) o->geometric.reselect_iterations = 0;
   o->geometric.uncertainty.scale_by_residual_variance = !f.unscaled;
-  o->geometric.sigma_correction = ResolveSigmaCorrection(f);
+  std::string err;
+  const auto correction =
+      ResolveSigmaCorrection(f.sigma_correction, DefaultSigmaCorrectionPath(), f.unscaled, &err);
+  if (!correction) throw CommandError("--sigma-correction: " + err);
+  o->geometric.sigma_correction = *correction;
 }
 
 }  // namespace uafusion::cli

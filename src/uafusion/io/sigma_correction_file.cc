@@ -1,5 +1,6 @@
 #include "uafusion/io/sigma_correction_file.h"
 
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
@@ -81,6 +82,24 @@ std::optional<SigmaCorrection> LoadSigmaCorrection(const std::string& path, std:
     *error = path + ": " + e.what();
     return std::nullopt;
   }
+}
+
+std::optional<SigmaCorrection> ResolveSigmaCorrection(const std::string& choice,
+                                                      const std::string& shipped, bool unscaled,
+                                                      std::string* error) {
+  if (choice == "none") return SigmaCorrection{};
+  const bool automatic = choice == "auto";
+  const std::string path = automatic ? shipped : choice;
+  if (automatic && (unscaled || !std::filesystem::exists(path))) return SigmaCorrection{};
+  auto c = LoadSigmaCorrection(path, error);
+  if (!c) return std::nullopt;
+  if (c->scale_by_residual_variance == unscaled) {
+    *error = path + " was fitted " +
+             (unscaled ? "on the scaled sigma; drop --unscaled"
+                       : "on the unscaled sigma; add --unscaled");
+    return std::nullopt;
+  }
+  return c;
 }
 
 bool SaveSigmaCorrection(const SigmaCorrection& c, const nlohmann::json& report,

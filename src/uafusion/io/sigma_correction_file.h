@@ -25,6 +25,13 @@ SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j);
 
 // nullopt with *error "PATH: reason" on a missing, unreadable or malformed file.
 std::optional<SigmaCorrection> LoadSigmaCorrection(const std::string& path, std::string* error);
+// What a user's choice of correction means: "none" is the first-order sigma (no correction);
+// "auto" is `shipped` when that file exists and `unscaled` is off (it was fitted on the scaled
+// sigma), else none; anything else is a file. nullopt with *error on a bad file, or on one fitted
+// on the other sigma (scaled or not) than `unscaled` asks for.
+std::optional<SigmaCorrection> ResolveSigmaCorrection(const std::string& choice,
+                                                      const std::string& shipped, bool unscaled,
+                                                      std::string* error);
 // Written atomically; false with *error on failure.
 bool SaveSigmaCorrection(const SigmaCorrection& c, const nlohmann::json& report,
                          const std::string& path, std::string* error);
