@@ -11,9 +11,16 @@ endif()
 option(UAFUSION_WITH_TORCH "Build the network, fusion and training (LibTorch)" ON)
 option(UAFUSION_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(UAFUSION_BUILD_BENCH "Build the benchmarks" ON)
+option(UAFUSION_PYTHON "Build the Python module (pybind11-dev, python3-dev, python3-numpy)" ON)
+option(UAFUSION_PCH "Parse LibTorch's header once per build (a precompiled <torch/torch.h>)" ON)
 option(UAFUSION_FUZZ "Link the fuzz targets with libFuzzer (clang; scripts/fuzz.sh)" OFF)
 set(UAFUSION_SANITIZE "" CACHE STRING
     "Sanitizers for every target, e.g. address,undefined,float-cast-overflow (scripts/sanitize.sh)")
+
+if(UAFUSION_PYTHON)
+  # The static layers are linked into the Python module, a shared object.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 if(UAFUSION_SANITIZE)
   # float-cast-overflow is not in GCC's "undefined" group: name it. A finding stops the test.
@@ -53,6 +60,7 @@ if(UAFUSION_WITH_TORCH)
 endif()
 
 set(UAFUSION_WARNINGS -Wall -Wextra)
+include(GNUInstallDirs)
 include(cmake/UafusionLayers.cmake)
 
 # The geometric core, bottom to top. Each layer links only the layers below it (see
@@ -105,11 +113,61 @@ if(UAFUSION_WITH_TORCH)
   uafusion_add_layer(train DEPS net fusion data PRIVATE_LIBS gloo fmt::fmt)
   target_compile_definitions(uafusion_train PRIVATE USE_C10D_GLOO)
   uafusion_add_group(torch fusion net train)
+  # <torch/torch.h> alone takes about 20 s of a 25 s compile: precompiled once for the libraries
+  # (-fPIC), once for the CLI and once for the other executables (-fPIE; GCC takes a precompiled
+  # header only where every macro it was made with is defined alike), and reused by every target
+  # that includes it: about a quarter less compile time where LibTorch is included.
+  if(UAFUSION_PCH)
+    target_precompile_headers(uafusion_fusion PRIVATE <torch/torch.h>)
+    target_precompile_headers(uafusion PRIVATE <torch/torch.h>)
+    # The CLI's sources that never include LibTorch: loading the 500 MB header costs them more
+    # than it saves.
+    set(torch_cli_sources eval_command pose_command network_flags attention_figure train_command
+                          calibrate_command model_command)
+    get_target_property(cli_sources uafusion SOURCES)
+    foreach(f IN LISTS cli_sources)
+      get_filename_component(stem ${f} NAME_WE)
+      if(NOT stem IN_LIST torch_cli_sources)
+        set_source_files_properties(${f} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+      endif()
+    endforeach()
+  endif()
+  # uafusion_use_torch_pch(TARGET [DONOR]): TARGET reuses the precompiled header of DONOR, by
+  # default the libraries'. A donor of its own kind is made with target_precompile_headers.
+  function(uafusion_use_torch_pch target)
+    set(donor uafusion_fusion)
+    if(ARGC GREATER 1)
+      set(donor ${ARGV1})
+    endif()
+    if(UAFUSION_PCH AND TARGET ${donor})
+      target_precompile_headers(${target} REUSE_FROM ${donor})
+    endif()
+  endfunction()
+  uafusion_use_torch_pch(uafusion_net)
+  uafusion_use_torch_pch(uafusion_train)
   target_compile_definitions(uafusion_torch INTERFACE UAFUSION_WITH_TORCH=1)
   target_sources(uafusion PRIVATE src/cli/train_command.cc src/cli/calibrate_command.cc
                                   src/cli/model_command.cc)
   target_link_libraries(uafusion PRIVATE uafusion::torch)
 endif()
+
+# The Python module, for the system Python: a pyenv or venv first on PATH has neither Debian's
+# numpy nor its pybind11 (-DPython3_EXECUTABLE=... builds for another).
+if(UAFUSION_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module NumPy)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(src/python)
+  else()
+    message(STATUS "Python 3 with numpy, or pybind11, not found: no Python module")
+    set(UAFUSION_PYTHON OFF)
+  endif()
+endif()
+
+include(cmake/UafusionInstall.cmake)
 
 if(UAFUSION_BUILD_TESTS)
   enable_testing()

@@ -18,13 +18,21 @@ function(uafusion_add_layer name)
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/uafusion/${name}/*.cc)
   add_library(uafusion_${name} STATIC ${sources})
   add_library(uafusion::${name} ALIAS uafusion_${name})
-  target_include_directories(uafusion_${name} PUBLIC $<BUILD_INTERFACE:${stage}>)
+  target_include_directories(uafusion_${name} PUBLIC $<BUILD_INTERFACE:${stage}>
+                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(uafusion_${name} PRIVATE ${UAFUSION_WARNINGS})
   set(deps "")
   foreach(d IN LISTS L_DEPS)
     list(APPEND deps uafusion_${d})
   endforeach()
   target_link_libraries(uafusion_${name} PUBLIC ${deps} ${L_PUBLIC_LIBS} PRIVATE ${L_PRIVATE_LIBS})
+  # Installed as uafusion::NAME (find_package(uafusion)), with its headers under
+  # include/uafusion/NAME.
+  set_target_properties(uafusion_${name} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS uafusion_${name} EXPORT uafusionTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/uafusion/${name}/
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/uafusion/${name} FILES_MATCHING PATTERN "*.h")
 endfunction()
 
 # uafusion_add_group(NAME layer...): an INTERFACE target uafusion_NAME (ALIAS uafusion::NAME) that
@@ -35,4 +43,6 @@ function(uafusion_add_group name)
   foreach(d IN LISTS ARGN)
     target_link_libraries(uafusion_${name} INTERFACE uafusion_${d})
   endforeach()
+  set_target_properties(uafusion_${name} PROPERTIES EXPORT_NAME ${name})
+  install(TARGETS uafusion_${name} EXPORT uafusionTargets)
 endfunction()

@@ -18,7 +18,7 @@ jobs=${FUZZ_JOBS:-$(nproc)}
 seconds=${FUZZ_SECONDS:-0}
 command -v clang++ >/dev/null || { echo "fuzz: clang++ is needed (apt-get install clang)"; exit 2; }
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
-  -DUAFUSION_FUZZ=ON -DUAFUSION_WITH_TORCH="$torch" -DUAFUSION_BUILD_BENCH=OFF \
+  -DUAFUSION_FUZZ=ON -DUAFUSION_WITH_TORCH="$torch" -DUAFUSION_BUILD_BENCH=OFF -DUAFUSION_PYTHON=OFF -DUAFUSION_PCH=OFF \
   -DUAFUSION_SANITIZE=address,undefined,float-cast-overflow > "$dir.configure.log" && mv "$dir.configure.log" "$dir/configure.log"
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then

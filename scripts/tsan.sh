@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${1:-build-tsan}
 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAFUSION_WITH_TORCH=OFF \
-  -DUAFUSION_BUILD_BENCH=OFF -DUAFUSION_BUILD_TESTS=OFF -DUAFUSION_SANITIZE=thread
+  -DUAFUSION_BUILD_BENCH=OFF -DUAFUSION_BUILD_TESTS=OFF -DUAFUSION_PYTHON=OFF -DUAFUSION_SANITIZE=thread
 cmake --build "$dir" -j"$(nproc)" --target uafusion
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

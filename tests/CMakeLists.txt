@@ -65,6 +65,13 @@ if(UAFUSION_WITH_TORCH)
     target_compile_options(${name} PRIVATE ${UAFUSION_WARNINGS})
     target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${name} PRIVATE uafusion::torch GTest::gtest_main)
+    # The first one precompiles LibTorch's header for the others (see the top CMakeLists.txt).
+    if(NOT torch_test_pch AND UAFUSION_PCH)
+      target_precompile_headers(${name} PRIVATE <torch/torch.h>)
+      set(torch_test_pch ${name})
+    else()
+      uafusion_use_torch_pch(${name} ${torch_test_pch})
+    endif()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
   endforeach()
   add_dependencies(distributed_test uafusion)
@@ -93,3 +100,33 @@ set_tests_properties(Layers.OwnLayersCompile PROPERTIES RESOURCE_LOCK build_tree
 
 # Fuzz targets for the parsers of outside bytes, with a smoke run of each (fuzz/CMakeLists.txt).
 add_subdirectory(fuzz)
+
+# The Python module's tests (pytest, Debian's python3-pytest), one ctest each file. The thread
+# test measures throughput, so it runs alone.
+if(UAFUSION_PYTHON)
+  foreach(f estimate_relative_pose cli_round_trip conventions readme_example examples threads)
+    add_test(NAME Python.${f}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${f}.py)
+    set_tests_properties(Python.${f} PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;UAFUSION_CLI=$<TARGET_FILE:uafusion>;UAFUSION_PYTHON_PATH=${PROJECT_BINARY_DIR}/python;UAFUSION_PYTHON=${Python3_EXECUTABLE}")
+  endforeach()
+  set_tests_properties(Python.threads PROPERTIES RUN_SERIAL TRUE)
+endif()
+
+# The installed package used as a user would (tests/consumer/run.sh): find_package(uafusion) from
+# a C++ project, the installed CLI and Python module finding the installed model.
+set(consumer_python "")
+if(UAFUSION_PYTHON)
+  set(consumer_python ${Python3_EXECUTABLE})
+endif()
+add_test(NAME Install.ConsumerProjectBuildsAndRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+                 ${consumer_python})
+set_tests_properties(Install.ConsumerProjectBuildsAndRuns PROPERTIES
+  PASS_REGULAR_EXPRESSION "consumer: ok" RESOURCE_LOCK build_tree)
+add_test(NAME Install.DebianPackageHasItsContentsAndDependencies
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run.sh ${PROJECT_BINARY_DIR}
+                 $<$<BOOL:${UAFUSION_PYTHON}>:python>)
+set_tests_properties(Install.DebianPackageHasItsContentsAndDependencies PROPERTIES
+  RESOURCE_LOCK build_tree)

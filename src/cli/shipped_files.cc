@@ -12,8 +12,10 @@ std::string FindShippedFile(const std::string& name, const char* env_var) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec)
-    for (const fs::path& dir : {exe.parent_path(), exe.parent_path().parent_path()}) {
-      const fs::path p = dir / "models" / name;
+    for (const fs::path& dir :
+         {exe.parent_path() / "models", exe.parent_path().parent_path() / "models",
+          exe.parent_path().parent_path() / "share/uafusion/models"}) {
+      const fs::path p = dir / name;
       if (fs::exists(p, ec)) return p.string();
     }
   return "models/" + name;

@@ -1,0 +1,72 @@
+"""The Python module gives what the CLI prints, to 1e-9, on the bundled pair."""
+import numpy as np
+import pytest
+
+import uafusion
+from conftest import K_DEMO, run_cli_json
+
+K_FLAG = "554.2562584,554.2562584,319.5,239.5"
+VOLATILE = {"timings_ms", "time_ms", "img0", "img1", "note"}
+
+
+def assert_same(a, b, path=""):
+    """Equal records: numbers to 1e-9 (relative), everything else exactly."""
+    if isinstance(a, dict):
+        assert set(a) - VOLATILE == set(b) - VOLATILE, path
+        for k in set(a) - VOLATILE:
+            assert_same(a[k], b[k], path + "." + k)
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, "%s[%d]" % (path, i))
+    elif isinstance(a, float) or isinstance(b, float):
+        assert a == pytest.approx(b, rel=1e-9, abs=1e-12), path
+    else:
+        assert a == b, path
+
+
+def test_geometric_matches_the_cli(cli, demo_images):
+    want = run_cli_json(cli, "geometric", *demo_images, "--K0", K_FLAG)
+    img = [uafusion.read_image(p) for p in demo_images]
+    got = uafusion.pose(img[0], img[1], K_DEMO, geometric_only=True)
+    got.pop("cam1_from_cam0")
+    assert_same(got, want)
+
+
+@pytest.mark.skipif(not uafusion.with_network, reason="built without LibTorch")
+def test_pose_matches_the_cli(cli, demo_images):
+    model = uafusion.shipped_file("uafusion_default.pt", "UAFUSION_MODEL")
+    if model is None:
+        pytest.skip("no shipped model")
+    want = run_cli_json(cli, "pose", *demo_images, "--K0", K_FLAG, "--model", model)
+    img = [uafusion.read_image(p) for p in demo_images]
+    got = uafusion.pose(img[0], img[1], K_DEMO, model=model)
+    fused = got.pop("cam1_from_cam0")
+    assert_same(got, want)
+    np.testing.assert_allclose(fused["R"], np.array(want["R"]), rtol=0, atol=1e-9)
+
+
+def test_matches_from_arrays_equal_the_cli_on_the_same_matches(cli, demo_images, tmp_path):
+    img = [uafusion.read_image(p) for p in demo_images]
+    m = uafusion.match(img[0], img[1])
+    assert m["points0"].shape[0] > 100 and m["num_keypoints0"] >= m["points0"].shape[0]
+    path = tmp_path / "m.txt"
+    np.savetxt(path, np.hstack([m["points0"], m["points1"]]), fmt="%.17g")
+    want = run_cli_json(cli, "geometric", *demo_images, "--K0", K_FLAG, "--matches", str(path))
+    r = uafusion.estimate_relative_pose(m["points0"], m["points1"], K_DEMO, K_DEMO)
+    np.testing.assert_allclose(r["theta"], want["theta_g"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r["lambda"], want["lambda_g"], rtol=1e-9)
+    assert r["num_inliers"] == want["inliers"]
+
+
+def test_bad_images_raise_the_clis_message(tmp_path):
+    bad = tmp_path / "bad.png"
+    bad.write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 10)
+    with pytest.raises(ValueError) as e:
+        uafusion.read_image(str(bad))
+    assert "bad.png" in str(e.value) and "\n" not in str(e.value)
+    with pytest.raises(TypeError, match="uint8"):
+        uafusion.match(np.zeros((10, 10)), np.zeros((10, 10)))
+    with pytest.raises(ValueError, match="differ in size"):
+        uafusion.pose(np.zeros((10, 10), np.uint8), np.zeros((12, 10), np.uint8), K_DEMO,
+                      geometric_only=True)

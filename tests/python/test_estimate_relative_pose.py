@@ -1,0 +1,114 @@
+"""uafusion.estimate_relative_pose: the geometric pose and its uncertainty from numpy arrays."""
+import tracemalloc
+
+import numpy as np
+import pytest
+
+import uafusion
+from conftest import make_scene
+
+
+def errors(result, s):
+    p = result["cam1_from_cam0"]
+    return uafusion.pose_errors(p["R"], p["t"], s["R"], s["t"])
+
+
+def test_recovers_a_known_pose_with_outliers():
+    s = make_scene(1, n=400, outliers=0.3)
+    r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+    assert r is not None and r["status"] == "success"
+    err_R, err_t = errors(r, s)
+    assert err_R < 0.2 and err_t < 1.0
+    # The inlier mask finds the outliers it was given.
+    mask = r["inlier_mask"]
+    assert mask.dtype == bool and mask.shape == (400,)
+    assert (mask & s["outlier"]).sum() <= 3
+    assert r["num_inliers"] == mask.sum()
+    # cam1_from_cam0 and theta say the same thing.
+    back = uafusion.pose_from_theta(r["theta"])
+    np.testing.assert_allclose(back["R"], r["cam1_from_cam0"]["R"], atol=1e-12)
+    assert r["covariance"].shape == (5, 5)
+    np.testing.assert_allclose(1.0 / np.diag(r["covariance"]), r["lambda"], rtol=1e-6)
+    assert set(r["timings_ms"]) == {"ransac", "refine", "uncertainty", "total"}
+
+
+def test_sigma_is_honest_over_seeds():
+    # Over 40 seeded scenes the errors of theta fall within 2 sigma about as a Gaussian's do.
+    z = []
+    for seed in range(40):
+        s = make_scene(100 + seed, n=200, noise_px=1.0)
+        r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+        truth = uafusion.theta_from_pose(s["R"], s["t"])
+        d = np.angle(np.exp(1j * (r["theta"] - truth)))
+        z.extend(d * np.sqrt(r["lambda"]))
+    within2 = np.mean(np.abs(np.array(z)) < 2)
+    assert 0.8 < within2 <= 1.0, within2
+
+
+def test_float32_strided_and_camera_forms_give_the_same_pose():
+    s = make_scene(2)
+    ref = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+    both = np.hstack([s["x0"], s["x1"]])  # columns 0-1 and 2-3: strided views, no copy
+    K = s["K"]
+    cams = [{"fx": K[0, 0], "fy": K[1, 1], "cx": K[0, 2], "cy": K[1, 2]},
+            {"model": "PINHOLE", "width": 640, "height": 480,
+             "params": [K[0, 0], K[1, 1], K[0, 2], K[1, 2]]},
+            uafusion.Camera(K[0, 0], K[1, 1], K[0, 2], K[1, 2])]
+    for cam in cams:
+        r = uafusion.estimate_relative_pose(both[:, :2], both[:, 2:], cam, None)
+        np.testing.assert_allclose(r["theta"], ref["theta"], atol=1e-12)
+    r32 = uafusion.estimate_relative_pose(s["x0"].astype(np.float32), s["x1"].astype(np.float32),
+                                          K, K)
+    assert np.max(np.abs(r32["theta"] - ref["theta"])) < 1e-3
+
+
+def test_the_input_arrays_are_not_copied():
+    # numpy registers its buffers with tracemalloc: a converted copy of 1.6 MB each would show.
+    s = make_scene(3, n=100000, outliers=0.0)
+    both = np.hstack([s["x0"], s["x1"]])
+    tracemalloc.start()
+    uafusion.estimate_relative_pose_result(both[:, :2], both[:, 2:], s["K"], s["K"],
+                                           {"ransac": "ransac", "reselect": False})
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < 0.25 * s["x0"].nbytes, peak
+
+
+def test_no_pose_is_none_and_the_result_says_why():
+    s = make_scene(4, n=4)
+    assert uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"]) is None
+    r = uafusion.estimate_relative_pose_result(s["x0"], s["x1"], s["K"], s["K"])
+    assert r["status"] == "too_few_matches" and r["message"]
+    assert r["cam1_from_cam0"] is None and r["covariance"] is None
+
+
+@pytest.mark.parametrize("change, error, words", [
+    (lambda a: (a[0][:, :1], a[1], a[2]), ValueError, "N x 2"),
+    (lambda a: (a[0].astype(np.int64), a[1], a[2]), TypeError, "float32 or float64"),
+    (lambda a: (np.where(np.arange(len(a[0]))[:, None] == 5, np.nan, a[0]), a[1], a[2]),
+     ValueError, "row 5 is not finite"),
+    (lambda a: (a[0][:10], a[1], a[2]), ValueError, "differ in length"),
+    (lambda a: (a[0], a[1], np.eye(3) * 0), ValueError, "pinhole K"),
+    (lambda a: (a[0], a[1], {"fx": 1e-300, "fy": 1, "cx": 0, "cy": 0}), ValueError,
+     "focal lengths"),
+    (lambda a: (a[0], a[1], {"model": "OPENCV", "params": [1] * 8}), ValueError, "undistort"),
+    (lambda a: (a[0].tolist(), a[1], a[2]), TypeError, "numpy array"),
+])
+def test_bad_input_raises_one_line(change, error, words):
+    s = make_scene(5)
+    x0, x1, K = change((s["x0"], s["x1"], s["K"]))
+    with pytest.raises(error, match=words) as e:
+        uafusion.estimate_relative_pose(x0, x1, K, None)
+    assert "\n" not in str(e.value)
+
+
+def test_bad_options_raise_with_the_checks_message():
+    s = make_scene(6)
+    with pytest.raises(ValueError, match="unknown key 'treshold_px'.*threshold_px"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"treshold_px": 2})
+    with pytest.raises(ValueError, match="unknown ransac method 'prosac'"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"ransac": "prosac"})
+    with pytest.raises(ValueError, match="threshold"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"threshold_px": -1})
+    with pytest.raises(TypeError, match="'max_side' has the wrong type"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"max_side": "big"})
