@@ -91,12 +91,17 @@ py::dict Match(const py::handle& image0, const py::handle& image1, const py::han
     r = MatchSift(a, b, o);
     ms = timer.ElapsedMs();
   }
-  const size_t n = r.matches.size();
-  Eigen::MatrixX2d p0(n, 2), p1(n, 2);
-  for (size_t i = 0; i < n; ++i) p0.row(i) = r.matches.x0[i], p1.row(i) = r.matches.x1[i];
+  const auto rows = [](const std::vector<Eigen::Vector2d>& v) {
+    Eigen::MatrixX2d m(v.size(), 2);
+    for (size_t i = 0; i < v.size(); ++i) m.row(i) = v[i];
+    return m;
+  };
   py::dict d;
-  d["points0"] = p0;
-  d["points1"] = p1;
+  d["keypoints0"] = rows(r.keypoints0);
+  d["keypoints1"] = rows(r.keypoints1);
+  d["matches"] = r.match_of0;  // SuperGlue's layout: per keypoint of image 0, an index or -1
+  d["points0"] = rows(r.matches.x0);
+  d["points1"] = rows(r.matches.x1);
   d["scores"] = r.matches.score;
   d["num_keypoints0"] = r.num_keypoints0;
   d["num_keypoints1"] = r.num_keypoints1;

@@ -19,6 +19,24 @@ TEST(SiftMatcher, MatchesOnARenderedPairAgreeWithTheTruePose) {
   EXPECT_GT(good, 0.8 * d.size());
 }
 
+TEST(SiftMatcher, KeypointsAndTheMatchIndexSayTheSameAsTheMatches) {
+  const auto p = testing::RenderRoomPair(1, 320, 240);
+  const SiftMatchResult r = MatchSift(p.view0.image, p.view1.image, SiftMatcherOptions{});
+  ASSERT_EQ(r.keypoints0.size(), static_cast<size_t>(r.num_keypoints0));
+  ASSERT_EQ(r.keypoints1.size(), static_cast<size_t>(r.num_keypoints1));
+  ASSERT_EQ(r.match_of0.size(), r.keypoints0.size());
+  size_t k = 0;  // the matches follow the order of image 0's keypoints
+  for (size_t i = 0; i < r.match_of0.size(); ++i) {
+    const int j = r.match_of0[i];
+    if (j < 0) continue;
+    ASSERT_LT(k, r.matches.size());
+    EXPECT_EQ(r.matches.x0[k], r.keypoints0[i]);
+    EXPECT_EQ(r.matches.x1[k], r.keypoints1[j]);
+    ++k;
+  }
+  EXPECT_EQ(k, r.matches.size());
+}
+
 TEST(SiftMatcher, RatioAndMutualCheckOnlyRemoveMatches) {
   const auto p = testing::RenderRoomPair(2, 240, 180);
   SiftMatcherOptions loose;

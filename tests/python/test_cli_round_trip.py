@@ -50,6 +50,12 @@ def test_matches_from_arrays_equal_the_cli_on_the_same_matches(cli, demo_images,
     img = [uafusion.read_image(p) for p in demo_images]
     m = uafusion.match(img[0], img[1])
     assert m["points0"].shape[0] > 100 and m["num_keypoints0"] >= m["points0"].shape[0]
+    # SuperGlue's layout says the same as the matched pairs.
+    assert m["keypoints0"].shape == (m["num_keypoints0"], 2) and len(m["matches"]) == len(
+        m["keypoints0"])
+    idx = np.array(m["matches"])
+    np.testing.assert_array_equal(m["keypoints0"][idx > -1], m["points0"])
+    np.testing.assert_array_equal(m["keypoints1"][idx[idx > -1]], m["points1"])
     path = tmp_path / "m.txt"
     np.savetxt(path, np.hstack([m["points0"], m["points1"]]), fmt="%.17g")
     want = run_cli_json(cli, "geometric", *demo_images, "--K0", K_FLAG, "--matches", str(path))

@@ -102,6 +102,17 @@ def test_bad_input_raises_one_line(change, error, words):
     assert "\n" not in str(e.value)
 
 
+def test_keyword_options_equal_the_options_dict():
+    s = make_scene(8, outliers=0.2)
+    a = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None,
+                                        {"threshold_px": 2.0, "ba_loss": "huber"})
+    b = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, threshold_px=2.0,
+                                        ba_loss="huber")
+    c = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None)
+    np.testing.assert_array_equal(a["theta"], b["theta"])
+    assert not np.array_equal(a["theta"], c["theta"])  # the options did change the fit
+
+
 def test_bad_options_raise_with_the_checks_message():
     s = make_scene(6)
     with pytest.raises(ValueError, match="unknown key 'treshold_px'.*threshold_px"):

@@ -44,22 +44,34 @@ def _shipped_correction():
     return shipped_file("geometric_sigma.json", "UAFUSION_SIGMA_CORRECTION") or ""
 
 
+def _options(options, keywords):
+    """An options dict and keyword options, merged (a keyword wins)."""
+    if not keywords:
+        return options
+    if options is not None and not isinstance(options, dict):
+        raise TypeError("options must be a dict (or None for the defaults)")
+    return {**(options or {}), **keywords}
+
+
 def estimate_relative_pose_result(points0, points1, camera0, camera1=None, options=None,
-                                  scores=None):
+                                  scores=None, **keywords):
     """Like estimate_relative_pose, but always a dict: on failure ``status`` and ``message``
     say why, and the pose fields are None."""
-    return _uafusion._estimate_relative_pose(points0, points1, camera0, camera1, options, scores,
+    return _uafusion._estimate_relative_pose(points0, points1, camera0, camera1,
+                                             _options(options, keywords), scores,
                                              _shipped_correction())
 
 
-def estimate_relative_pose(points0, points1, camera0, camera1, options=None, scores=None):
+def estimate_relative_pose(points0, points1, camera0, camera1, options=None, scores=None,
+                           **keywords):
     """The geometric relative pose and its uncertainty from N x 2 pixel correspondences.
 
     points0, points1: N x 2 float32 or float64 arrays (any strides; read in place), pixels of
     image 0 and image 1. camera0, camera1: pinhole cameras (see the module's help; camera1 None
     means camera0). options: a dict of the CLI's flags (max_side, max_features, ratio, ransac,
     threshold_px, confidence, ba_loss, ba_max_iterations, reselect, unscaled, sigma_correction,
-    min_inliers). scores: optional length-N match confidences (higher is better).
+    min_inliers), or the same as keyword arguments. scores: optional length-N match
+    confidences (higher is better).
 
     Returns None when there is no pose (estimate_relative_pose_result says why), else a dict:
     cam1_from_cam0 {'R', 't'}, theta, lambda (1/rad^2), covariance (5x5, or None when not
@@ -67,15 +79,18 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     low_parallax), uncertainty (valid, ill_conditioned, points_ill_conditioned, rank_deficient,
     condition_number), sigma_scale, h_ratio, median_parallax_deg, timings_ms.
     """
-    r = estimate_relative_pose_result(points0, points1, camera0, camera1, options, scores)
+    r = estimate_relative_pose_result(points0, points1, camera0, camera1, options, scores,
+                                      **keywords)
     return r if r["status"] == "success" else None
 
 
-def match(image0, image1, options=None):
+def match(image0, image1, options=None, **keywords):
     """SIFT keypoints matched with Lowe's ratio test and a mutual check, on 8-bit images
-    (H x W grey or H x W x 3 BGR, as cv2.imread gives them): a dict points0, points1 (N x 2
-    pixels), scores, num_keypoints0, num_keypoints1, time_ms. options: max_features, ratio."""
-    return _uafusion._match(image0, image1, options)
+    (H x W grey or H x W x 3 BGR, as cv2.imread gives them). A dict: keypoints0, keypoints1
+    (every keypoint, N0 x 2 and N1 x 2 pixels), matches (N0: the index in keypoints1 or -1, as
+    SuperGlue writes it), points0, points1 (the matched pairs, M x 2), scores, num_keypoints0,
+    num_keypoints1, time_ms. options (or keywords): max_features, ratio."""
+    return _uafusion._match(image0, image1, _options(options, keywords))
 
 
 if with_network:
@@ -111,27 +126,30 @@ if with_network:
     _default_model = None
 
     def pose(image0, image1, K0, K1=None, matches=None, model=None, options=None,
-             geometric_only=False):
+             geometric_only=False, **keywords):
         """The main job, as `uafusion pose --json`: the geometric, network and fused estimates.
 
         image0, image1: 8-bit numpy images (grey or BGR). K0, K1: cameras (K1 None: K0).
         matches: None (SIFT), a .txt/.npz path, (points0, points1), or a dict of them.
-        model: a Model or a path (None: the shipped model). Returns the same record as
+        model: a Model or a path (None: the shipped model; without one, the geometric pose
+        alone, with a note, as the CLI gives it). options (or keywords): the
+        pipeline's, as for estimate_relative_pose. Returns the same record as
         `pose --json` (theta_g, lambda_g, theta_d, lambda_d, theta_f, lambda_f, weight_g, R, t,
         covariance_f, pose_source, gate, ...) with cam1_from_cam0 {'R', 't'} as numpy arrays.
         """
         global _default_model
         native = None
         if not geometric_only:
-            if model is None:
-                if _default_model is None:
-                    _default_model = Model.load()
+            if model is None and _default_model is None and shipped_file(
+                    "uafusion_default.pt", "UAFUSION_MODEL") is not None:
+                _default_model = Model.load()
+            if model is None:  # as the CLI: without a shipped model, the geometric pose alone
                 model = _default_model
             elif not isinstance(model, Model):
                 model = Model.load(model)
-            native = model._native
-        r = _uafusion._pose(image0, image1, K0, K1, matches, native, options,
-                            _shipped_correction())
+            native = model._native if model is not None else None
+        r = _uafusion._pose(image0, image1, K0, K1, matches, native,
+                            _options(options, keywords), _shipped_correction())
         if "R" in r:
             import numpy as np
             r["cam1_from_cam0"] = {"R": np.array(r["R"]), "t": np.array(r["t"])}

@@ -50,6 +50,9 @@ SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
   SiftMatchResult result;
   result.num_keypoints0 = static_cast<int>(kp0.size());
   result.num_keypoints1 = static_cast<int>(kp1.size());
+  for (const cv::KeyPoint& k : kp0) result.keypoints0.emplace_back(k.pt.x, k.pt.y);
+  for (const cv::KeyPoint& k : kp1) result.keypoints1.emplace_back(k.pt.x, k.pt.y);
+  result.match_of0.assign(kp0.size(), -1);
   if (kp0.size() < 2 || kp1.size() < 2) return result;
 
   cv::BFMatcher matcher(cv::NORM_L2);
@@ -60,6 +63,7 @@ SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
     const int j = fwd[i];
     if (j < 0) continue;
     if (options.mutual_check && bwd[j] != static_cast<int>(i)) continue;
+    result.match_of0[i] = j;
     result.matches.Add({kp0[i].pt.x, kp0[i].pt.y}, {kp1[j].pt.x, kp1[j].pt.y}, 1.0);
   }
   return result;

@@ -3,6 +3,7 @@
 
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "uafusion/features/correspondences.h"
 
@@ -21,6 +22,9 @@ struct SiftMatchResult {
   Correspondences matches;  // in pixels of the (possibly resized) images given
   int num_keypoints0 = 0;   // keypoints found in image 0
   int num_keypoints1 = 0;   // keypoints found in image 1
+  std::vector<Eigen::Vector2d> keypoints0, keypoints1;  // every keypoint found, pixels
+  std::vector<int> match_of0;  // per keypoint of image 0: its match's index in keypoints1, or -1
+                               // (SuperGlue's `matches`); matches follows this order
 };
 
 // Images may be colour or grey, 8-bit.
