@@ -62,6 +62,9 @@ Correspondences CorrespondencesFromArrays(const py::handle& points0, const py::h
   if (!s || s.ndim() != 1 || static_cast<size_t>(s.shape(0)) != c.x0.size())
     throw py::value_error(fmt::format("scores must be a length-{} array", c.x0.size()));
   c.score.assign(s.data(), s.data() + s.shape(0));
+  for (size_t i = 0; i < c.score.size(); ++i)
+    if (!std::isfinite(c.score[i]))
+      throw py::value_error(fmt::format("scores[{}] is not finite", i));
   return c;
 }
 
@@ -131,10 +134,13 @@ cv::Mat ImageFromArray(const py::handle& obj, const char* what) {
   if (!grey && !bgr)
     throw py::value_error(fmt::format("{} must be H x W (grey) or H x W x 3 (BGR)", what));
   const int channels = grey ? 1 : 3;
-  const bool packed = a.strides(1) == channels && (grey || a.strides(2) == 1);
+  // Rows may be padded (a crop of a bigger image), but not reversed or interleaved (a[::-1],
+  // a[:, ::2]): OpenCV takes a positive row step over packed pixels only.
+  const bool packed = a.strides(1) == channels && (grey || a.strides(2) == 1) &&
+                      a.strides(0) >= a.shape(1) * channels;
   if (a.shape(0) < 1 || a.shape(1) < 1) throw py::value_error(fmt::format("{} is empty", what));
   const int type = grey ? CV_8UC1 : CV_8UC3;
-  if (packed)  // rows may be padded (a crop of a bigger image): OpenCV takes a row step
+  if (packed)
     return cv::Mat(static_cast<int>(a.shape(0)), static_cast<int>(a.shape(1)), type,
                    const_cast<void*>(a.data()), static_cast<size_t>(a.strides(0)));
   const auto c = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(a);

@@ -65,6 +65,19 @@ def test_matches_from_arrays_equal_the_cli_on_the_same_matches(cli, demo_images,
     assert r["num_inliers"] == want["inliers"]
 
 
+def test_images_of_any_layout_match_as_their_packed_copy(demo_images):
+    img = [uafusion.read_image(p) for p in demo_images]
+    want = uafusion.match(img[0], img[1])
+    # A flipped view (negative row stride) and a crop of a bigger image (padded rows).
+    flipped = [np.ascontiguousarray(i[::-1])[::-1] for i in img]
+    padded = [np.pad(i, ((0, 0), (0, 8), (0, 0)))[:, :-8] for i in img]
+    for views in (flipped, padded):
+        got = uafusion.match(views[0], views[1])
+        np.testing.assert_array_equal(got["points0"], want["points0"])
+    grey = [np.ascontiguousarray(i[:, :, 1]) for i in img]
+    assert uafusion.match(grey[0][:, ::-1], grey[1][:, ::-1])["points0"].shape[1] == 2
+
+
 def test_bad_images_raise_the_clis_message(tmp_path):
     bad = tmp_path / "bad.png"
     bad.write_bytes(b"\x89PNG\r\n\x1a\n" + b"\0" * 10)

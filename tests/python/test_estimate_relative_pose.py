@@ -115,6 +115,10 @@ def test_keyword_options_equal_the_options_dict():
 
 def test_bad_options_raise_with_the_checks_message():
     s = make_scene(6)
+    with pytest.raises(ValueError, match=r"scores\[2\] is not finite"):
+        scores = np.ones(len(s["x0"]))
+        scores[2] = np.inf
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, scores=scores)
     with pytest.raises(ValueError, match="unknown key 'treshold_px'.*threshold_px"):
         uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"treshold_px": 2})
     with pytest.raises(ValueError, match="unknown ransac method 'prosac'"):
