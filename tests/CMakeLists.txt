@@ -115,18 +115,22 @@ if(UAFUSION_PYTHON)
 endif()
 
 # The installed package used as a user would (tests/consumer/run.sh): find_package(uafusion) from
-# a C++ project, the installed CLI and Python module finding the installed model.
-set(consumer_python "")
-if(UAFUSION_PYTHON)
-  set(consumer_python ${Python3_EXECUTABLE})
+# a C++ project, the installed CLI and Python module finding the installed model; and the Debian
+# package. Not in sanitized or fuzzing builds: their libraries need the sanitizer runtime, which a
+# user's project does not link.
+if(NOT UAFUSION_SANITIZE AND NOT UAFUSION_FUZZ)
+  set(consumer_python "")
+  if(UAFUSION_PYTHON)
+    set(consumer_python ${Python3_EXECUTABLE})
+  endif()
+  add_test(NAME Install.ConsumerProjectBuildsAndRuns
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
+                   ${consumer_python})
+  set_tests_properties(Install.ConsumerProjectBuildsAndRuns PROPERTIES
+    PASS_REGULAR_EXPRESSION "consumer: ok" RESOURCE_LOCK build_tree)
+  add_test(NAME Install.DebianPackageHasItsContentsAndDependencies
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run.sh ${PROJECT_BINARY_DIR}
+                   $<$<BOOL:${UAFUSION_PYTHON}>:python>)
+  set_tests_properties(Install.DebianPackageHasItsContentsAndDependencies PROPERTIES
+    RESOURCE_LOCK build_tree)
 endif()
-add_test(NAME Install.ConsumerProjectBuildsAndRuns
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR}
-                 ${consumer_python})
-set_tests_properties(Install.ConsumerProjectBuildsAndRuns PROPERTIES
-  PASS_REGULAR_EXPRESSION "consumer: ok" RESOURCE_LOCK build_tree)
-add_test(NAME Install.DebianPackageHasItsContentsAndDependencies
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run.sh ${PROJECT_BINARY_DIR}
-                 $<$<BOOL:${UAFUSION_PYTHON}>:python>)
-set_tests_properties(Install.DebianPackageHasItsContentsAndDependencies PROPERTIES
-  RESOURCE_LOCK build_tree)
