@@ -4,8 +4,10 @@
 #include <pybind11/stl.h>  // params lists
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <map>
+#include <tuple>
 
 #include "uafusion/io/sigma_correction_file.h"
 
@@ -199,6 +201,28 @@ std::string KnownKeys() {
   return keys;
 }
 
+// ResolveSigmaCorrection, with each file read, parsed and checksummed once while it stays
+// unchanged: every call of the module resolves its options (155 us a call otherwise, on the
+// shipped file). Called with the GIL held, which serializes the cache.
+SigmaCorrection CachedSigmaCorrection(const std::string& choice, const std::string& shipped,
+                                      bool unscaled) {
+  struct Entry {
+    std::filesystem::file_time_type mtime;
+    SigmaCorrection correction;
+  };
+  static std::map<std::tuple<std::string, std::string, bool>, Entry> cache;
+  const auto key = std::make_tuple(choice, shipped, unscaled);
+  std::error_code ec;  // "none", or no file: nothing to cache, and nothing to read either
+  const auto mtime = std::filesystem::last_write_time(choice == "auto" ? shipped : choice, ec);
+  if (const auto it = cache.find(key); !ec && it != cache.end() && it->second.mtime == mtime)
+    return it->second.correction;
+  std::string err;
+  const auto c = ResolveSigmaCorrection(choice, shipped, unscaled, &err);
+  if (!c) throw py::value_error("options: sigma_correction: " + err);
+  if (!ec) cache[key] = {mtime, *c};
+  return *c;
+}
+
 }  // namespace
 
 ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& shipped_correction) {
@@ -221,10 +245,7 @@ ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& s
     }
   }
   o.geometric.uncertainty.scale_by_residual_variance = !unscaled;
-  std::string err;
-  const auto c = ResolveSigmaCorrection(correction, shipped_correction, unscaled, &err);
-  if (!c) throw py::value_error("options: sigma_correction: " + err);
-  o.geometric.sigma_correction = *c;
+  o.geometric.sigma_correction = CachedSigmaCorrection(correction, shipped_correction, unscaled);
   o.Check();  // std::invalid_argument: a ValueError with Check()'s message
   return o;
 }

@@ -1,4 +1,5 @@
 """uafusion.estimate_relative_pose: the geometric pose and its uncertainty from numpy arrays."""
+import os
 import tracemalloc
 
 import numpy as np
@@ -127,3 +128,22 @@ def test_bad_options_raise_with_the_checks_message():
         uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"threshold_px": -1})
     with pytest.raises(TypeError, match="'max_side' has the wrong type"):
         uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, {"max_side": "big"})
+
+
+def test_a_sigma_correction_file_is_read_again_once_it_changes(tmp_path):
+    shipped = uafusion.shipped_file("geometric_sigma.json")
+    if shipped is None:
+        pytest.skip("no shipped sigma correction")
+    s = make_scene(9)
+    path = tmp_path / "sigma.json"
+    path.write_bytes(open(shipped, "rb").read())
+    first = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None,
+                                            sigma_correction=str(path))
+    again = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None,
+                                            sigma_correction=str(path))
+    np.testing.assert_array_equal(first["lambda"], again["lambda"])
+    path.write_text("{}")  # damaged, and newer: the cached correction must not be used
+    st = os.stat(path)
+    os.utime(path, (st.st_atime, st.st_mtime + 10))
+    with pytest.raises(ValueError, match="sigma_correction"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, sigma_correction=str(path))
