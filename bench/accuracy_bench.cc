@@ -82,6 +82,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threshold", threshold, "RANSAC threshold px (default: the product's)");
   app.add_option("--reselect", reselect, "Re-selection rounds (default: the product's)");
+  bool planar_model = true;
+  app.add_option(
+         "--planar-model", planar_model,
+         "Fit the plane model where GRIC prefers it (1, the product's default) or never (0)")
+      ->capture_default_str();
   std::string correction;
   app.add_option("--sigma-correction", correction,
                  "A fit-sigma file applied to ours (default: none, the first-order sigma)");
@@ -101,6 +106,7 @@ int main(int argc, char** argv) {
   ours.ransac.method = *RansacMethodFromString(ransac);
   if (threshold > 0) ours.ransac.threshold_px = threshold;
   if (reselect >= 0) ours.reselect_iterations = reselect;
+  ours.planar_model = planar_model;
   if (!correction.empty()) {
     std::string err;
     const auto c = LoadSigmaCorrection(correction, &err);
@@ -116,6 +122,7 @@ int main(int argc, char** argv) {
 
   std::map<std::string, Stats> st;
   Stats unscaled_ours, first_order_ours;
+  int plane_model = 0;  // problems where ours took the plane model
   for (int k = 0; k < problems; ++k) {
     so.seed = seed + k;
     const SyntheticTwoView p = MakeSyntheticTwoView(so);
@@ -163,6 +170,7 @@ int main(int argc, char** argv) {
         st["ours"].failures++;
       } else {
         Add(&st["ours"], r.pose, gt, &r.uncertainty.information, r.num_inliers, ms);
+        plane_model += r.planar_model_taken;
         const auto u = ComputePoseUncertainty(p.matches.Select(r.inlier_mask), p.camera0, p.camera1,
                                               r.theta, r.points, unscaled);
         Add(&unscaled_ours, r.pose, gt, &u.information, r.num_inliers, ms);
@@ -196,6 +204,8 @@ int main(int argc, char** argv) {
   if (!correction.empty())
     std::printf("ours NEES first order (scaled, no correction): mean %.2f, median %.2f\n",
                 Mean(first_order_ours.nees), Median(first_order_ours.nees));
+  std::printf("ours took the plane model on %d of %d problems (GRIC; --planar-model 0: never)\n",
+              plane_model, problems);
   std::printf("ours NEES unscaled (the paper's J^T J):       mean %.2f, median %.2f\n",
               Mean(unscaled_ours.nees), Median(unscaled_ours.nees));
   return 0;

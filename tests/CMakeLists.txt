@@ -18,9 +18,13 @@ set(UAFUSION_TESTS
   estimators/essential_ransac_test
   estimators/homography_test
   refine/two_view_ba_test
+  refine/planar_two_view_ba_test
   uncertainty/reprojection_jacobian_test
   uncertainty/pose_uncertainty_test
+  uncertainty/planar_pose_uncertainty_test
+  uncertainty/mode_mixture_test
   pipeline/geometric_pose_test
+  pipeline/planar_model_test
   pipeline/sigma_correction_test
   eval/pose_metrics_test
   eval/attention_distance_test

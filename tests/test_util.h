@@ -3,7 +3,10 @@
 
 #include <unistd.h>
 
+#include <ceres/ceres.h>
+
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "uafusion/data/synthetic_two_view.h"
@@ -42,6 +45,32 @@ inline SolvedProblem SolveOnTrueInliers(const SyntheticTwoViewOptions& o,
   s.ba = RefineTwoView(s.inliers, s.problem.camera0, s.problem.camera1,
                        ThetaFromPose(s.problem.cam1_from_cam0), pts, bo);
   return s;
+}
+
+// The 5x5 pose covariance of a BA problem by ceres::Covariance (dense SVD, every singular value
+// kept), in theta order (alpha, beta, yaw, pitch, roll), from its rotation (yaw, pitch, roll) and
+// translation (alpha, beta) parameter blocks.
+inline std::optional<PoseMatrix> CeresPoseCovariance(ceres::Problem* problem, const double* rot,
+                                                     const double* tr) {
+  ceres::Covariance::Options opts;
+  opts.algorithm_type = ceres::DENSE_SVD;
+  opts.null_space_rank = -1;  // the problems are full rank; keep every singular value
+  ceres::Covariance cov(opts);
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {rot, rot}, {rot, tr}, {tr, tr}};
+  if (!cov.Compute(blocks, problem)) return std::nullopt;
+  double rr[9], rt[6], tt[4];
+  cov.GetCovarianceBlock(rot, rot, rr);
+  cov.GetCovarianceBlock(rot, tr, rt);
+  cov.GetCovarianceBlock(tr, tr, tt);
+  PoseMatrix S;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) S(kAlpha + i, kAlpha + j) = tt[2 * i + j];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) S(kYaw + i, kYaw + j) = rr[3 * i + j];
+    for (int j = 0; j < 2; ++j) S(kYaw + i, kAlpha + j) = S(kAlpha + j, kYaw + i) = rt[2 * i + j];
+  }
+  return S;
 }
 
 }  // namespace uafusion::testing

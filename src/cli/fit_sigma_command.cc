@@ -84,14 +84,14 @@ SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const FitSigmaArgs&
 
 void Dump(const std::vector<SigmaFitProblem>& problems, const std::string& path) {
   std::ofstream out(path);
-  out << "seed,motion,configuration,param,error";
+  out << "seed,motion,configuration,plane_model,param,error";
   for (const std::string& n : SigmaFeatureNames()) out << "," << n;
   out << "\n";
   for (const SigmaFitProblem& p : problems) {
     if (!p.ok) continue;
     for (int k = 0; k < kNumPoseParams; ++k) {
-      out << p.seed << "," << ToString(p.motion) << "," << ToString(p.configuration) << "," << k
-          << "," << fmt::format("{:.9g}", p.error[k]);
+      out << p.seed << "," << ToString(p.motion) << "," << ToString(p.configuration) << ","
+          << (p.plane_model ? 1 : 0) << "," << k << "," << fmt::format("{:.9g}", p.error[k]);
       for (int f = 0; f < kSigmaFeatures; ++f)
         out << "," << fmt::format("{:.9g}", p.features[k][f]);
       out << "\n";
@@ -122,12 +122,12 @@ int Run(FitSigmaArgs& a) {
   c.source = fmt::format("fit-sigma: gencorr seed {}, problems [0, {}) of {}, nu {}, without {}",
                          a.problems.seed, split - all.begin(), all.size(), a.fit.student_nu,
                          fmt::join(a.exclude, ","));
-  for (const SigmaFitProblem& p : fit) c.fit_samples += p.ok ? 1 : 0;
+  for (const SigmaFitProblem& p : fit) c.fit_samples += p.ok && !p.plane_model ? 1 : 0;
   const nlohmann::json before = SigmaCoverageReport(held, SigmaCorrection());
   const nlohmann::json after = SigmaCoverageReport(held, c);
   std::cout << fmt::format("fitted on {} solved problems; held out: {} problems (seed {})\n",
                            c.fit_samples, held.size(), a.problems.seed);
-  for (const char* g : {"all", "general", "planar", "low_parallax"})
+  for (const char* g : {"all", "general", "planar", "low_parallax", "plane_model"})
     PrintGroup(g, before[g], after[g]);
   const nlohmann::json report = {
       {"fit", fit_report},

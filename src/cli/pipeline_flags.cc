@@ -69,6 +69,8 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
       ->capture_default_str();
   app->add_flag("--no-reselect", f->no_reselect,
                 "Keep RANSAC's inliers (no sigma-based re-selection)");
+  app->add_flag("--no-planar-model", f->no_planar_model,
+                "Free-point BA everywhere (default: the plane model where GRIC prefers it)");
   app->add_flag(
       "--unscaled", f->unscaled,
       "Paper's Lambda = J^T J with unit pixel noise (default: scaled by the residual variance)");
@@ -91,6 +93,7 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   if (!loss) throw CLI::ValidationError("--ba-loss", "unknown loss '" + f.loss + "'");
   o->geometric.ba.loss = *loss;
   if (f.no_reselect) o->geometric.reselect_iterations = 0;
+  if (f.no_planar_model) o->geometric.planar_model = false;
   o->geometric.uncertainty.scale_by_residual_variance = !f.unscaled;
   std::string err;
   const auto correction =

@@ -14,6 +14,7 @@ struct PipelineFlags {
   std::string ransac = "magsac";
   std::string loss = "none";
   bool no_reselect = false;
+  bool no_planar_model = false;
   bool unscaled = false;
   std::string sigma_correction = "auto";  // a file, none, or auto (the shipped one if found)
 };

@@ -58,6 +58,7 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["h_ratio"] = r.h_ratio;
   d["median_parallax_deg"] = r.median_parallax_deg;
   d["planar_alternative_taken"] = r.planar_alternative_taken;
+  d["planar_model_taken"] = r.planar_model_taken;
   d["reselect_rounds"] = r.reselect_rounds;
   d["ba_iterations"] = r.ba_report.iterations;
   d["ba_converged"] = r.ba_report.converged;

@@ -186,6 +186,8 @@ const std::map<std::string, Setter>& OptionSetters() {
        [](auto v, auto o, auto, auto) {
          if (!v.template cast<bool>()) o->geometric.reselect_iterations = 0;
        }},
+      {"planar_model",
+       [](auto v, auto o, auto, auto) { o->geometric.planar_model = v.template cast<bool>(); }},
       {"min_inliers",
        [](auto v, auto o, auto, auto) { o->geometric.min_inliers = v.template cast<int>(); }},
       {"unscaled", [](auto v, auto, auto, bool* unscaled) { *unscaled = v.template cast<bool>(); }},

@@ -38,31 +38,40 @@ TEST(SigmaFitProblems, DeterministicWhateverTheThreads) {
     }
 }
 
-// The report's NEES follows the correction exactly: sigma doubled divides it by 4.
+// The report's NEES follows the correction exactly: sigma doubled divides it by 4, except on
+// the plane model's problems, whose sigma the correction leaves alone.
 TEST(SigmaFitProblems, CoverageReportFollowsTheCorrection) {
   const auto problems = SolveSigmaFitProblems(Small(2));
   SigmaCorrection doubled;
   doubled.weights.col(0).setConstant(std::log(4.0));
   const nlohmann::json before = SigmaCoverageReport(problems, SigmaCorrection());
-  const nlohmann::json after = SigmaCoverageReport(problems, doubled);
-  int ok = 0;
-  for (const auto& p : problems) ok += p.ok;
+  int ok = 0, plane = 0;
+  std::vector<SigmaFitProblem> free_point;
+  for (const auto& p : problems) {
+    ok += p.ok;
+    plane += p.ok && p.plane_model;
+    if (p.ok && !p.plane_model) free_point.push_back(p);
+  }
   EXPECT_EQ(before["all"]["problems"].get<int>(), ok);
+  EXPECT_EQ(before["plane_model"]["problems"].get<int>(), plane);
   EXPECT_EQ(before["general"]["problems"].get<int>() + before["planar"]["problems"].get<int>() +
                 before["low_parallax"]["problems"].get<int>(),
             ok);
-  EXPECT_NEAR(after["all"]["nees_mean"].get<double>(),
-              before["all"]["nees_mean"].get<double>() / 4.0,
-              1e-9 * before["all"]["nees_mean"].get<double>());
+  const nlohmann::json b = SigmaCoverageReport(free_point, SigmaCorrection());
+  const nlohmann::json a = SigmaCoverageReport(free_point, doubled);
+  EXPECT_NEAR(a["all"]["nees_mean"].get<double>(), b["all"]["nees_mean"].get<double>() / 4.0,
+              1e-9 * b["all"]["nees_mean"].get<double>());
   for (int k = 0; k < kNumPoseParams; ++k) {
-    EXPECT_GE(after["all"]["parameters"][k]["within_1"].get<double>(),
-              before["all"]["parameters"][k]["within_1"].get<double>());
-    const double m = before["all"]["parameters"][k]["median_z2"].get<double>();
-    EXPECT_NEAR(after["all"]["parameters"][k]["median_z2"].get<double>(), m / 4.0, 1e-9 * m);
+    EXPECT_GE(a["all"]["parameters"][k]["within_1"].get<double>(),
+              b["all"]["parameters"][k]["within_1"].get<double>());
+    const double m = b["all"]["parameters"][k]["median_z2"].get<double>();
+    EXPECT_NEAR(a["all"]["parameters"][k]["median_z2"].get<double>(), m / 4.0, 1e-9 * m);
   }
-  // The samples' z^2 are the errors over the first-order sigma.
+  const nlohmann::json after = SigmaCoverageReport(problems, doubled);
+  EXPECT_EQ(after["plane_model"]["nees_mean"], before["plane_model"]["nees_mean"]);
+  // The samples' z^2 are the errors over the first-order sigma, of the free-point problems.
   const std::vector<SigmaSample> s = SigmaSamplesOf(problems, 3);
-  EXPECT_EQ(static_cast<int>(s.size()), ok);
+  EXPECT_EQ(static_cast<int>(s.size()), ok - plane);
 }
 
 }  // namespace

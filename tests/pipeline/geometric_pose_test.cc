@@ -135,6 +135,65 @@ TEST(GeometricPose, ConfigurationFlagsPlanarAndLowParallax) {
       0.2 * (rg.uncertainty.inverse_variances[kAlpha] + rg.uncertainty.inverse_variances[kBeta]));
 }
 
+// Mean NEES (first-order sigma, no correction) and the share of problems fitted with the plane
+// model, over seeded scenes whose points all lie on one plane.
+struct PlanarRun {
+  double nees_mean = 0.0;
+  double plane_share = 0.0;
+  double rot_median_deg = 0.0;
+};
+PlanarRun RunPlanar(bool planar_model, int problems) {
+  GeometricPoseOptions opt;
+  opt.planar_model = planar_model;
+  PlanarRun run;
+  std::vector<double> rot;
+  for (int k = 0; k < problems; ++k) {
+    SyntheticTwoViewOptions o = Standard(500 + k);
+    o.planar_fraction = 1.0;
+    const SyntheticTwoView p = MakeSyntheticTwoView(o);
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, opt);
+    if (!r.ok()) continue;
+    const PoseVector e = ThetaDifference(ThetaFromPose(p.cam1_from_cam0), r.theta);
+    run.nees_mean += e.dot(r.uncertainty.information * e) / problems;
+    run.plane_share += (r.planar_model_taken ? 1.0 : 0.0) / problems;
+    rot.push_back(ComputePoseErrors(r.pose, p.cam1_from_cam0).rot_deg);
+  }
+  std::nth_element(rot.begin(), rot.begin() + rot.size() / 2, rot.end());
+  run.rot_median_deg = rot[rot.size() / 2];
+  return run;
+}
+
+TEST(GeometricPose, ThePlaneModelMakesPlanarScenesHonestAndMoreAccurate) {
+  const PlanarRun plane = RunPlanar(true, 24);
+  const PlanarRun free_point = RunPlanar(false, 24);
+  EXPECT_GE(plane.plane_share, 0.8);
+  EXPECT_EQ(free_point.plane_share, 0.0);
+  // The point-noise benchmark's target (< 50), and what the free-point BA gives (thousands).
+  EXPECT_LT(plane.nees_mean, 50.0);
+  EXPECT_GT(free_point.nees_mean, 50.0);
+  EXPECT_LT(plane.rot_median_deg, free_point.rot_median_deg);
+}
+
+TEST(GeometricPose, GeneralScenesAndNearPureRotationsKeepTheFreePointModel) {
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    SyntheticTwoViewOptions o = Standard(seed);
+    o.planar_fraction = 0.5;  // a dominant plane, and half the points off it
+    const SyntheticTwoView p = MakeSyntheticTwoView(o);
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+    ASSERT_TRUE(r.ok());
+    EXPECT_FALSE(r.planar_model_taken) << "seed " << seed;
+    // A near-pure rotation also fits one homography, but it is not a plane.
+    o = Standard(seed);
+    o.motion = SyntheticMotion::kRotationOnly;
+    const SyntheticTwoView rot = MakeSyntheticTwoView(o);
+    const auto rr =
+        EstimateGeometricPose(rot.matches, rot.camera0, rot.camera1, GeometricPoseOptions{});
+    if (rr.ok()) {
+      EXPECT_FALSE(rr.planar_model_taken) << "rotation, seed " << seed;
+    }
+  }
+}
+
 TEST(GeometricPose, InvalidOptionsThrow) {
   GeometricPoseOptions o;
   o.min_inliers = 3;

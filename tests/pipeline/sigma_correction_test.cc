@@ -133,6 +133,28 @@ TEST(SigmaCorrection, BiasScalesEverySigmaAndKeepsThePose) {
                   .isApprox(PoseMatrix::Identity(), 1e-6));
 }
 
+TEST(SigmaCorrection, LeavesThePlaneModelsSigmaAlone) {
+  SyntheticTwoViewOptions so;
+  so.num_points = 300;
+  so.outlier_ratio = 0.2;
+  so.planar_fraction = 1.0;
+  so.seed = 8;
+  const SyntheticTwoView p = MakeSyntheticTwoView(so);
+  GeometricPoseOptions plain, scaled;
+  scaled.sigma_correction.weights.col(0).setConstant(std::log(4.0));
+  const GeometricPoseResult a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, plain);
+  const GeometricPoseResult b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, scaled);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE(b.planar_model_taken);
+  EXPECT_EQ(b.sigma_scale, PoseVector::Ones());
+  EXPECT_EQ(a.uncertainty.information, b.uncertainty.information);
+  // ... but not that of the free-point model on the same scene.
+  scaled.planar_model = false;
+  const GeometricPoseResult c = EstimateGeometricPose(p.matches, p.camera0, p.camera1, scaled);
+  ASSERT_TRUE(c.ok());
+  EXPECT_NEAR(c.sigma_scale[0], 2.0, 1e-12);
+}
+
 // A weight far outside the fitted range cannot scale sigma beyond the clamp.
 TEST(SigmaCorrection, ScaleIsClamped) {
   const GeometricPoseResult r = Solve(3, GeometricPoseOptions{});

@@ -25,15 +25,18 @@ def rotation(yaw, pitch, roll):
     return ry @ rx @ rz
 
 
-def make_scene(seed, n=300, noise_px=0.5, outliers=0.0, K=None):
-    """n points 4-8 m in front of camera 0, seen by camera 1 = [R | t], in pixels with Gaussian
-    noise, and a share of outliers replaced by random pixels. Returns a dict."""
+def make_scene(seed, n=300, noise_px=0.5, outliers=0.0, K=None, planar=False):
+    """n points 4-8 m in front of camera 0 (planar: on one tilted plane about 6 m away), seen by
+    camera 1 = [R | t], in pixels with Gaussian noise, and a share of outliers replaced by random
+    pixels. Returns a dict."""
     rng = np.random.default_rng(seed)
     K = np.array([[500.0, 0, 320], [0, 500.0, 240], [0, 0, 1]]) if K is None else K
     R = rotation(*rng.uniform(-0.2, 0.2, 3))
     t = rng.normal(size=3)
     t /= np.linalg.norm(t)
     X = np.column_stack([rng.uniform(-3, 3, n), rng.uniform(-2, 2, n), rng.uniform(4, 8, n)])
+    if planar:
+        X[:, 2] = 6.0 + 0.3 * X[:, 0] + 0.2 * X[:, 1]
     X1 = X @ R.T + t
 
     def project(P):

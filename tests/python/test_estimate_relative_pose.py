@@ -75,6 +75,17 @@ def test_the_input_arrays_are_not_copied():
     assert peak < 0.25 * s["x0"].nbytes, peak
 
 
+def test_a_planar_scene_takes_the_plane_model_unless_told_not_to():
+    s = make_scene(6, n=300, noise_px=1.0, planar=True)
+    r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+    assert r["configuration"] == "planar" and r["planar_model_taken"]
+    off = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"], planar_model=False)
+    assert off["configuration"] == "planar" and not off["planar_model_taken"]
+    general = make_scene(6, n=300, noise_px=1.0)
+    assert not uafusion.estimate_relative_pose(general["x0"], general["x1"], general["K"],
+                                               general["K"])["planar_model_taken"]
+
+
 def test_no_pose_is_none_and_the_result_says_why():
     s = make_scene(4, n=4)
     assert uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"]) is None

@@ -20,25 +20,7 @@ std::optional<PoseMatrix> CeresPoseCovariance(const Correspondences& m, const Ca
   for (size_t i = 0; i < m.size(); ++i)
     problem.AddResidualBlock(TwoViewReprojectionCost::Create(c0, c1, m.x0[i], m.x1[i]), nullptr,
                              rot, tr, pts[i].data());
-  ceres::Covariance::Options opts;
-  opts.algorithm_type = ceres::DENSE_SVD;
-  opts.null_space_rank = -1;  // the problem is full rank; keep every singular value
-  ceres::Covariance cov(opts);
-  const std::vector<std::pair<const double*, const double*>> blocks = {
-      {rot, rot}, {rot, tr}, {tr, tr}};
-  if (!cov.Compute(blocks, &problem)) return std::nullopt;
-  double rr[9], rt[6], tt[4];
-  cov.GetCovarianceBlock(rot, rot, rr);
-  cov.GetCovarianceBlock(rot, tr, rt);
-  cov.GetCovarianceBlock(tr, tr, tt);
-  PoseMatrix S;
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) S(kAlpha + i, kAlpha + j) = tt[2 * i + j];
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) S(kYaw + i, kYaw + j) = rr[3 * i + j];
-    for (int j = 0; j < 2; ++j) S(kYaw + i, kAlpha + j) = S(kAlpha + j, kYaw + i) = rt[2 * i + j];
-  }
-  return S;
+  return testing::CeresPoseCovariance(&problem, rot, tr);
 }
 
 SyntheticTwoViewOptions Clean(uint64_t seed, int n = 60) {

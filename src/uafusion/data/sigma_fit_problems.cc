@@ -29,6 +29,7 @@ SigmaFitProblem SolveOne(const SigmaFitProblemOptions& o, const GeometricPoseOpt
   p.ok = r.ok() && r.uncertainty.valid;
   if (!p.ok) return p;
   p.configuration = r.configuration;
+  p.plane_model = r.planar_model_taken;
   p.error = ThetaDifference(ThetaFromPose(s.cam1_from_cam0), r.theta);
   p.information = r.uncertainty.information;
   for (int k = 0; k < kNumPoseParams; ++k) p.features[k] = GeometricSigmaFeatures(r, k);
@@ -64,7 +65,7 @@ std::vector<SigmaFitProblem> SolveSigmaFitProblems(
 std::vector<SigmaSample> SigmaSamplesOf(const std::vector<SigmaFitProblem>& problems, int k) {
   std::vector<SigmaSample> samples;
   for (const SigmaFitProblem& p : problems) {
-    if (!p.ok) continue;
+    if (!p.ok || p.plane_model) continue;
     const double e = p.error[k];
     // z^2 with the first-order sigma: sigma_k^2 = 1 / lambda_k (the feature's own log sigma).
     const double log_sigma = p.features[k][kSigmaFeatures - 1];
@@ -74,7 +75,7 @@ std::vector<SigmaSample> SigmaSamplesOf(const std::vector<SigmaFitProblem>& prob
 }
 
 PoseVector SigmaScaleOf(const SigmaCorrection& c, const SigmaFitProblem& p) {
-  return c.SigmaScale(p.features);
+  return p.plane_model ? PoseVector::Ones() : c.SigmaScale(p.features);
 }
 
 namespace {
@@ -111,10 +112,11 @@ nlohmann::json GroupReport(const std::vector<const SigmaFitProblem*>& group,
 nlohmann::json SigmaCoverageReport(const std::vector<SigmaFitProblem>& problems,
                                    const SigmaCorrection& c) {
   nlohmann::json out = nlohmann::json::object();
-  for (const char* name : {"all", "general", "planar", "low_parallax"}) {
+  for (const std::string name : {"all", "general", "planar", "low_parallax", "plane_model"}) {
     std::vector<const SigmaFitProblem*> group;
     for (const SigmaFitProblem& p : problems)
-      if (p.ok && (std::string(name) == "all" || ToString(p.configuration) == name))
+      if (p.ok && (name == "all" || ToString(p.configuration) == name ||
+                   (name == "plane_model" && p.plane_model)))
         group.push_back(&p);
     out[name] = GroupReport(group, c);
   }

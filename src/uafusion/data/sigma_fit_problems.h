@@ -20,6 +20,7 @@ struct SigmaFitProblem {
   CorrespondenceMotion motion = CorrespondenceMotion::kHandheld;
   bool ok = false;  // the solver gave a pose; nothing below is set otherwise
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
+  bool plane_model = false;  // the plane model was taken: its sigma is not corrected (below)
   PoseVector error = PoseVector::Zero();               // ThetaDifference(truth, estimate), radians
   PoseMatrix information = PoseMatrix::Zero();         // first-order S
   std::array<SigmaFeatures, kNumPoseParams> features;  // GeometricSigmaFeatures per parameter
@@ -40,7 +41,8 @@ std::vector<SigmaFitProblem> SolveSigmaFitProblems(
     const SigmaFitProblemOptions& options,
     const std::function<void(int64_t, int64_t)>& progress = {});
 
-// The fitting samples of parameter k over the problems that succeeded.
+// The fitting samples of parameter k over the problems that succeeded with the free-point model
+// (the correction leaves the plane model's sigma alone: see SigmaCorrection::SigmaScale).
 std::vector<SigmaSample> SigmaSamplesOf(const std::vector<SigmaFitProblem>& problems, int k);
 
 // The correction's sigma factors for one problem.
@@ -51,7 +53,8 @@ PoseVector SigmaScaleOf(const SigmaCorrection& c, const SigmaFitProblem& p);
 namespace uafusion {
 
 // How honest sigma is on problems that succeeded, with the correction applied (an empty one: the
-// first-order sigma), per configuration ("all", "general", "planar", "low_parallax"): problems,
+// first-order sigma), per configuration ("all", "general", "planar", "low_parallax", and
+// "plane_model": those the plane model was taken on): problems,
 // per parameter the share within 1 and 2 sigma and the median z^2, and the NEES e^T S' e (mean,
 // median; 5 for an honest sigma) with S' = D^-1 S D^-1.
 nlohmann::json SigmaCoverageReport(const std::vector<SigmaFitProblem>& problems,

@@ -1,5 +1,6 @@
 #include "uafusion/estimators/homography.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
@@ -19,7 +20,15 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
   const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold_px, hmask, 500, 0.99);
   if (H.empty()) return 0.0;
   cv::cv2eigen(H, *H_px);
-  return static_cast<double>(cv::countNonZero(hmask)) / a.size();
+  // OpenCV's mask is that of the best minimal sample's homography, which it then refines on
+  // those inliers: count with the refined one (on a plane at 1 px the sample's own count is
+  // 70-96%; the refined one's ~99%).
+  int inliers = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const Eigen::Vector3d y = *H_px * Eigen::Vector3d(a[i].x, a[i].y, 1.0);
+    inliers += (y.hnormalized() - Eigen::Vector2d(b[i].x, b[i].y)).norm() < threshold_px;
+  }
+  return static_cast<double>(std::max(inliers, cv::countNonZero(hmask))) / a.size();
 }
 
 std::vector<RelativePose> HomographyDecompositions(const Eigen::Matrix3d& H_px,

@@ -92,6 +92,12 @@ void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   j["inlier_sigma_px"] = JsonNumber(r.inlier_sigma_px);
   j["reselect_rounds"] = r.reselect_rounds;
   j["planar_alternative_taken"] = r.planar_alternative_taken;
+  // Which two-view model the pose, points and sigma are of: "plane" (2 degrees of freedom a
+  // point, where GRIC preferred it) or "free_point" (the paper's BA); GRIC of both where compared.
+  j["model"] = r.planar_model_taken ? "plane" : "free_point";
+  if (r.gric_planar != 0.0) {
+    j["gric"] = {{"free_point", JsonNumber(r.gric_general)}, {"plane", JsonNumber(r.gric_planar)}};
+  }
   j["ba"] = BundleAdjustmentToJson(r.ba_report);
 }
 

@@ -7,6 +7,8 @@
 
 #include "uafusion/estimators/homography.h"
 #include "uafusion/geometry/triangulation.h"
+#include "uafusion/pipeline/planar_model.h"
+#include "uafusion/uncertainty/planar_pose_uncertainty.h"
 #include "uafusion/util/enum_strings.h"
 #include "uafusion/util/statistics.h"
 #include "uafusion/util/timer.h"
@@ -193,16 +195,23 @@ bool TakeRefinement(const Refinement& s, const GeometricPoseOptions& o, Geometri
 
 // A plane (or a pure rotation: every point on the plane at infinity) fits one homography. Measures
 // the H inlier ratio on the final inliers and, on a plane, refines the homography's other
-// decompositions too, since RANSAC's E may be the wrong twin.
-void CheckPlanarAtTheEnd(const Correspondences& matches, const Camera& c0, const Camera& c1,
-                         const GeometricPoseOptions& o, const TwoViewBAResult& ba,
-                         GeometricPoseResult* res) {
+// decompositions too, since RANSAC's E may be the wrong twin. Returns the homography and its
+// threshold.
+struct PlaneCheck {
+  Eigen::Matrix3d H_px = Eigen::Matrix3d::Identity();  // image 0 to image 1, pixels
+  double threshold_px = 0.0;                           // of transfer error
+};
+PlaneCheck CheckPlanarAtTheEnd(const Correspondences& matches, const Camera& c0, const Camera& c1,
+                               const GeometricPoseOptions& o, const TwoViewBAResult& ba,
+                               GeometricPoseResult* res) {
   // Transfer error x1 - H x0 carries the noise of both images: sqrt(2) sigma per coordinate.
   const double h_threshold = std::max(o.min_reselect_threshold_px,
                                       o.reselect_sigmas * std::sqrt(2.0) * res->inlier_sigma_px);
-  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  PlaneCheck check;
+  check.threshold_px = h_threshold;
+  Eigen::Matrix3d& H = check.H_px;
   res->h_ratio = HomographyInlierRatio(matches, res->inlier_mask, h_threshold, &H);
-  if (res->h_ratio < o.planar_h_ratio || !o.resolve_planar_ambiguity) return;
+  if (res->h_ratio < o.planar_h_ratio || !o.resolve_planar_ambiguity) return check;
   const Timer timer;
   const double noise_parallax_deg =
       NoiseParallaxDeg(o, o.reselect_sigmas * res->inlier_sigma_px, MeanFocal(c0, c1));
@@ -217,6 +226,7 @@ void CheckPlanarAtTheEnd(const Correspondences& matches, const Camera& c0, const
     res->median_parallax_deg = MedianHigh(ParallaxDeg(res->pose, res->points));
   }
   res->timings.refine_ms += timer.ElapsedMs();
+  return check;
 }
 
 // COLMAP-style: low parallax first (a pure rotation also fits a homography), then planar.
@@ -273,12 +283,28 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
                        std::to_string(s.ba.report.iterations) + " iterations)");
 
   res.median_parallax_deg = MedianHigh(s.parallax);
-  CheckPlanarAtTheEnd(matches, camera0, camera1, options, s.ba, &res);
+  const PlaneCheck plane = CheckPlanarAtTheEnd(matches, camera0, camera1, options, s.ba, &res);
   res.configuration = ClassifyConfiguration(res, options);
+  timer.Restart();
+  const std::optional<PlanarSelection> planar =
+      SelectPlanarModel(matches, camera0, camera1, plane.H_px, plane.threshold_px, options, &res);
+  if (planar) {  // the free-point fit's parallax may have been the wrong one's
+    res.median_parallax_deg = MedianHigh(ParallaxDeg(res.pose, res.points));
+    res.configuration = ClassifyConfiguration(res, options);
+  }
+  res.timings.refine_ms += timer.ElapsedMs();
 
   timer.Restart();
-  res.uncertainty = ComputePoseUncertainty(matches.Select(res.inlier_mask), camera0, camera1,
-                                           res.theta, res.points, options.uncertainty);
+  const Correspondences inliers = matches.Select(res.inlier_mask);
+  res.uncertainty = res.planar_model_taken
+                        ? ComputePlanarPoseUncertainty(inliers, camera0, camera1, res.theta,
+                                                       res.plane, res.points, options.uncertainty)
+                        : ComputePoseUncertainty(inliers, camera0, camera1, res.theta, res.points,
+                                                 options.uncertainty);
+  if (planar)
+    res.uncertainty =
+        WidenByOtherMinima(res.uncertainty, res.theta, planar->best_cost, planar->other_minima,
+                           res.inlier_sigma_px * res.inlier_sigma_px);
   res.timings.uncertainty_ms = timer.ElapsedMs();
   ApplySigmaCorrection(options.sigma_correction, &res);
   // Never a silent NaN: a pose that is not finite is a failure, whatever made it.

@@ -68,6 +68,10 @@ struct GeometricPoseOptions {
                                            // near-rotation fits with lower cost than the truth
   bool resolve_planar_ambiguity = true;    // planar: also refine the homography's other
                                            // decompositions and keep the best fit
+  bool planar_model = true;  // planar configuration: also fit the plane model (2 degrees of
+                             // freedom a point, refine/planar_two_view_ba.h) and keep it where
+                             // Torr's GRIC prefers it to the free-point model. Off: the paper's
+                             // free-point BA everywhere
   SigmaCorrection sigma_correction;  // scales the first-order sigma by what the solver's
                                      // statistics predict (empty: the first-order sigma, the
                                      // paper's; `uafusion fit-sigma` makes one)
@@ -100,6 +104,11 @@ struct GeometricPoseResult {
   double median_parallax_deg = 0.0;       // median triangulation angle of the inliers
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
+  bool planar_model_taken = false;  // pose, points and sigma are the plane model's (GRIC chose it)
+  Eigen::Vector3d plane = Eigen::Vector3d::Zero();  // m (m . X = 1 in camera 0) of that model
+  double gric_general = 0.0;  // GRIC of the free-point model on the final inliers (planar
+                              // configuration only; lower is better)
+  double gric_planar = 0.0;   // ... of the plane model (0: not fitted)
   TwoViewBAReport ba_report;              // of the final BA
   RelativePose ransac_pose;               // RANSAC + recoverPose alone, before any refinement
   GeometricPoseTimings timings;

@@ -63,6 +63,10 @@ PoseVector SigmaCorrection::SigmaScale(
 }
 
 PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
+  // The plane model's sigma (with its twin) is honest on its own (point-noise benchmark: NEES
+  // mean 7.5 on planar scenes); a Student-t scale fitted over both modes' errors shrinks the
+  // sigma of the twin that was not picked.
+  if (r.planar_model_taken) return PoseVector::Ones();
   std::array<SigmaFeatures, kNumPoseParams> features;
   for (int k = 0; k < kNumPoseParams; ++k) features[k] = GeometricSigmaFeatures(r, k);
   return SigmaScale(features);

@@ -53,7 +53,7 @@ struct SigmaCorrection {
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
 
   bool empty() const { return weights.isZero(0.0); }
-  // s_k per parameter for a successful result (ones when empty).
+  // s_k per parameter for a successful result (ones when empty, and for the plane model's).
   PoseVector SigmaScale(const GeometricPoseResult& result) const;
   // ... from the features of each parameter.
   PoseVector SigmaScale(const std::array<SigmaFeatures, kNumPoseParams>& features) const;

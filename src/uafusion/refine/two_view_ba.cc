@@ -5,6 +5,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "uafusion/refine/ba_solve.h"
 #include "uafusion/refine/reprojection_cost.h"
 
 namespace uafusion {
@@ -24,7 +25,11 @@ void TwoViewBAOptions::Check() const {
   if (num_threads < 1) throw std::invalid_argument("TwoViewBAOptions: num_threads < 1");
 }
 
-namespace {
+double ResidualRms(const std::vector<Eigen::Vector4d>& r) {
+  double s = 0.0;
+  for (const auto& v : r) s += v.squaredNorm();
+  return r.empty() ? 0.0 : std::sqrt(s / (4.0 * r.size()));
+}
 
 ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
   switch (loss) {
@@ -40,13 +45,58 @@ ceres::LossFunction* MakeLoss(RobustLoss loss, double scale) {
   return nullptr;
 }
 
-double RmsOf(const std::vector<Eigen::Vector4d>& r) {
-  double s = 0.0;
-  for (const auto& v : r) s += v.squaredNorm();
-  return r.empty() ? 0.0 : std::sqrt(s / (4.0 * r.size()));
+namespace {
+
+ceres::Solver::Options MakeSolverOptions(const TwoViewBAOptions& options) {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_SCHUR;  // points eliminated first: small reduced system
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.num_threads = options.num_threads;
+  solver.logging_type = ceres::SILENT;
+  return solver;
+}
+
+PoseVector CanonicalTheta(const double rot[3], const double tr[2]) {
+  const TranslationAngles ta = CanonicalTranslationAngles(tr[0], tr[1]);
+  PoseVector theta;
+  theta << ta.alpha, ta.beta, WrapAngle(rot[0]), rot[1], WrapAngle(rot[2]);
+  // Pitch past +-pi/2 is the same rotation in another chart: re-extract to stay canonical.
+  if (std::abs(rot[1]) > M_PI_2) {
+    const EulerAngles e = EulerFromRotation(RotationFromEuler<double>(rot[0], rot[1], rot[2]));
+    theta.tail<3>() << e.yaw, e.pitch, e.roll;
+  }
+  return theta;
+}
+
+void FillReport(const ceres::Solver::Summary& summary, const PoseVector& theta, double time_ms,
+                TwoViewBAReport* rep) {
+  rep->time_ms = time_ms;
+  rep->termination = ceres::TerminationTypeToString(summary.termination_type);
+  rep->message = summary.message;
+  rep->iterations = static_cast<int>(summary.iterations.size()) - 1;
+  rep->initial_cost = summary.initial_cost;
+  rep->final_cost = summary.final_cost;
+  rep->converged = summary.termination_type == ceres::CONVERGENCE &&
+                   std::isfinite(summary.final_cost) && theta.allFinite();
 }
 
 }  // namespace
+
+PoseVector SolveTwoViewProblem(const TwoViewBAOptions& options, const double rot[3],
+                               const double tr[2], ceres::Problem* problem,
+                               TwoViewBAReport* report) {
+  ceres::Solver::Summary summary;
+  const auto t0 = std::chrono::steady_clock::now();
+  ceres::Solve(MakeSolverOptions(options), problem, &summary);
+  const double time_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const PoseVector theta = CanonicalTheta(rot, tr);
+  FillReport(summary, theta, time_ms, report);
+  return theta;
+}
 
 std::vector<Eigen::Vector4d> ReprojectionResiduals(const Correspondences& matches,
                                                    const Camera& camera0, const Camera& camera1,
@@ -81,39 +131,12 @@ TwoViewBAResult RefineTwoView(const Correspondences& matches, const Camera& came
         MakeLoss(options.loss, options.loss_scale_px), rot, tr, result.points[i].data());
   }
   result.report.initial_rms_px =
-      RmsOf(ReprojectionResiduals(matches, camera0, camera1, theta_init, points_init));
+      ResidualRms(ReprojectionResiduals(matches, camera0, camera1, theta_init, points_init));
 
-  ceres::Solver::Options solver;
-  solver.linear_solver_type = ceres::DENSE_SCHUR;  // points eliminated first: 5 x 5 reduced system
-  solver.max_num_iterations = options.max_iterations;
-  solver.function_tolerance = options.function_tolerance;
-  solver.gradient_tolerance = options.gradient_tolerance;
-  solver.parameter_tolerance = options.parameter_tolerance;
-  solver.num_threads = options.num_threads;
-  solver.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  const auto t0 = std::chrono::steady_clock::now();
-  ceres::Solve(solver, &problem, &summary);
-  result.report.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-
-  const TranslationAngles ta = CanonicalTranslationAngles(tr[0], tr[1]);
-  result.theta << ta.alpha, ta.beta, WrapAngle(rot[0]), rot[1], WrapAngle(rot[2]);
-  // Pitch past +-pi/2 is the same rotation in another chart: re-extract to stay canonical.
-  if (std::abs(rot[1]) > M_PI_2) {
-    const EulerAngles e = EulerFromRotation(RotationFromEuler<double>(rot[0], rot[1], rot[2]));
-    result.theta.tail<3>() << e.yaw, e.pitch, e.roll;
-  }
   auto& rep = result.report;
-  rep.termination = ceres::TerminationTypeToString(summary.termination_type);
-  rep.message = summary.message;
-  rep.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  rep.initial_cost = summary.initial_cost;
-  rep.final_cost = summary.final_cost;
-  rep.converged = summary.termination_type == ceres::CONVERGENCE &&
-                  std::isfinite(summary.final_cost) && result.theta.allFinite();
+  result.theta = SolveTwoViewProblem(options, rot, tr, &problem, &rep);
   rep.final_rms_px =
-      RmsOf(ReprojectionResiduals(matches, camera0, camera1, result.theta, result.points));
+      ResidualRms(ReprojectionResiduals(matches, camera0, camera1, result.theta, result.points));
   return result;
 }
 

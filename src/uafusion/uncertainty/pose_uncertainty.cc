@@ -5,6 +5,7 @@
 #include <Eigen/QR>
 #include <stdexcept>
 
+#include "uafusion/uncertainty/information_inverse.h"
 #include "uafusion/uncertainty/reprojection_jacobian.h"
 
 namespace uafusion {
@@ -72,51 +73,6 @@ SchurSum SumPointSchurComplements(const Correspondences& matches, const Camera& 
   return sum;
 }
 
-// cond(S), and an estimate of cond(Lambda): its spectrum spans at least that of S and of every
-// point block (scaled like S).
-void SetConditioning(const PoseMatrix& S, const SchurSum& sum, double scale,
-                     const PoseUncertaintyOptions& options, PoseUncertainty* out) {
-  const Eigen::SelfAdjointEigenSolver<PoseMatrix> raw(S, Eigen::EigenvaluesOnly);
-  const double smin = raw.eigenvalues()[0], smax = raw.eigenvalues()[kNumPoseParams - 1];
-  constexpr double kHuge = std::numeric_limits<double>::max();
-  out->condition_number = smin > 0.0 ? smax / smin : kHuge;
-  out->ill_conditioned = out->condition_number > options.ill_conditioned;
-  const double full_max = std::max(smax, scale * sum.point_max);
-  const double full_min = std::min(smin, scale * sum.point_min);
-  out->full_condition_estimate = full_min > 0.0 ? full_max / full_min : kHuge;
-  out->points_ill_conditioned = out->full_condition_estimate > options.points_ill_conditioned;
-}
-
-// The covariance as the pseudo-inverse of S over its observable eigen-directions (S scaled to
-// unit diagonal first, so that the rank test does not depend on units), and the inverse
-// variances, 0 for a parameter that moves along an unobservable direction.
-void InvertOnObservableDirections(const PoseMatrix& S, const PoseUncertaintyOptions& options,
-                                  PoseUncertainty* out) {
-  const PoseVector d = S.diagonal();
-  if ((d.array() <= 0.0).any()) out->rank_deficient = true;
-  const PoseVector dinv = d.array().max(1e-300).sqrt().inverse();
-  const PoseMatrix N = dinv.asDiagonal() * S * dinv.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<PoseMatrix> eig(N);
-  const PoseVector ev = eig.eigenvalues();
-  const double emax = ev.maxCoeff();
-  PoseMatrix Ninv = PoseMatrix::Zero();
-  PoseMatrix null_proj = PoseMatrix::Zero();
-  for (int k = 0; k < kNumPoseParams; ++k) {
-    const auto v = eig.eigenvectors().col(k);
-    if (ev[k] > options.rank_tolerance * emax) {
-      Ninv.noalias() += v * v.transpose() / ev[k];
-    } else {
-      out->rank_deficient = true;
-      null_proj.noalias() += v * v.transpose();
-    }
-  }
-  out->covariance = dinv.asDiagonal() * Ninv * dinv.asDiagonal();
-  for (int i = 0; i < kNumPoseParams; ++i) {
-    const bool unobservable = null_proj(i, i) > 1e-6 || d[i] <= 0.0;
-    out->inverse_variances[i] = unobservable ? 0.0 : 1.0 / out->covariance(i, i);
-  }
-}
-
 }  // namespace
 
 PoseUncertainty ComputePoseUncertainty(const Correspondences& matches, const Camera& camera0,
@@ -135,19 +91,7 @@ PoseUncertainty ComputePoseUncertainty(const Correspondences& matches, const Cam
   if (n <= kNumPoseParams || !theta.allFinite()) return out;
 
   const SchurSum sum = SumPointSchurComplements(matches, camera0, camera1, theta, points, options);
-  PoseMatrix S = sum.S;
-  if (!S.allFinite()) return out;
-  S = 0.5 * (S + S.transpose());
-  if (options.scale_by_residual_variance) {
-    out.residual_variance = sum.rss / out.dof;
-    if (!(out.residual_variance > 0.0)) return out;  // an exact fit carries no noise estimate
-    S /= out.residual_variance;
-  }
-  out.information = S;
-  const double scale = options.scale_by_residual_variance ? 1.0 / out.residual_variance : 1.0;
-  SetConditioning(S, sum, scale, options, &out);
-  InvertOnObservableDirections(S, options, &out);
-  out.valid = out.covariance.allFinite() && out.inverse_variances.allFinite();
+  FinishPoseUncertainty(sum.S, sum.rss, sum.point_min, sum.point_max, options, &out);
   return out;
 }
 
