@@ -41,6 +41,22 @@ TEST(Homography, TooFewMaskedMatchesGiveZeroAndLeaveH) {
   EXPECT_TRUE(H.isApproxToConstant(7.0));
 }
 
+TEST(Homography, InlierMaskIsTheTransferTestOnTheMaskedMatches) {
+  // A homography that shifts image 0 by (1.5, 0) px: matches displaced by that shift plus d.
+  Correspondences m;
+  const std::vector<double> extra = {0.0, 0.9, 1.1, 0.0, -0.99, 5.0};
+  for (size_t i = 0; i < extra.size(); ++i) {
+    const Eigen::Vector2d x0(10.0 * i, 20.0);
+    m.Add(x0, x0 + Eigen::Vector2d(1.5 + extra[i], 0.0));
+  }
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H(0, 2) = 1.5;
+  H *= 3.0;  // a homography's scale must not matter
+  const std::vector<bool> mask = {true, true, true, false, true, true};
+  const std::vector<bool> expected = {true, true, false, false, true, false};
+  EXPECT_EQ(HomographyInlierMask(m, mask, H, 1.0), expected);
+}
+
 TEST(Homography, OneDecompositionIsTheTruePose) {
   for (uint64_t seed = 0; seed < 5; ++seed) {
     const SyntheticTwoView p = Problem(1.0, seed);

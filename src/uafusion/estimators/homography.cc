@@ -2,10 +2,23 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
 namespace uafusion {
+
+std::vector<bool> HomographyInlierMask(const Correspondences& matches,
+                                       const std::vector<bool>& mask, const Eigen::Matrix3d& H_px,
+                                       double threshold_px) {
+  std::vector<bool> out(matches.size(), false);
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (!mask[i]) continue;
+    const Eigen::Vector3d y = H_px * matches.x0[i].homogeneous();
+    out[i] = (y.hnormalized() - matches.x1[i]).norm() < threshold_px;
+  }
+  return out;
+}
 
 double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& mask,
                              double threshold_px, Eigen::Matrix3d* H_px) {
@@ -23,11 +36,8 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
   // OpenCV's mask is that of the best minimal sample's homography, which it then refines on
   // those inliers: count with the refined one (on a plane at 1 px the sample's own count is
   // 70-96%; the refined one's ~99%).
-  int inliers = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const Eigen::Vector3d y = *H_px * Eigen::Vector3d(a[i].x, a[i].y, 1.0);
-    inliers += (y.hnormalized() - Eigen::Vector2d(b[i].x, b[i].y)).norm() < threshold_px;
-  }
+  const std::vector<bool> refined = HomographyInlierMask(m, mask, *H_px, threshold_px);
+  const int inliers = static_cast<int>(std::count(refined.begin(), refined.end(), true));
   return static_cast<double>(std::max(inliers, cv::countNonZero(hmask))) / a.size();
 }
 

@@ -13,6 +13,12 @@
 
 namespace uafusion {
 
+// Which of the masked matches the pixel homography H_px (image 0 to image 1) transfers within
+// threshold_px: ||H x0 - x1|| < threshold_px. Unmasked matches are false.
+std::vector<bool> HomographyInlierMask(const Correspondences& matches,
+                                       const std::vector<bool>& mask, const Eigen::Matrix3d& H_px,
+                                       double threshold_px);
+
 // The share of the masked matches that one homography (OpenCV RANSAC, 500 iterations, confidence
 // 0.99) fits within threshold_px of transfer error, with that homography in pixels in *H_px.
 // 0 (and *H_px untouched) with fewer than 4 masked matches or no fit.

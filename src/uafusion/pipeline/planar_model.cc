@@ -97,18 +97,6 @@ bool AnyLikelyMinimumHasParallax(const std::vector<PlaneMinimum>& minima, double
   return false;
 }
 
-// The final inliers that the homography transfers within threshold_px: the plane's points.
-std::vector<bool> PlaneMask(const Correspondences& matches, const std::vector<bool>& inliers,
-                            const Eigen::Matrix3d& H_px, double threshold_px) {
-  std::vector<bool> mask(matches.size(), false);
-  for (size_t i = 0; i < matches.size(); ++i) {
-    if (!inliers[i]) continue;
-    const Eigen::Vector3d y = H_px * matches.x0[i].homogeneous();
-    mask[i] = (y.hnormalized() - matches.x1[i]).norm() < threshold_px;
-  }
-  return mask;
-}
-
 }  // namespace
 
 double Gric(const std::vector<Eigen::Vector4d>& residuals, double sigma2, int dimension,
@@ -131,7 +119,8 @@ std::optional<PlanarSelection> SelectPlanarModel(const Correspondences& matches,
   const bool one_homography = res->configuration == TwoViewConfiguration::kPlanar || low_parallax;
   if (!options.planar_model || !one_homography) return std::nullopt;
   const double sigma2 = res->inlier_sigma_px * res->inlier_sigma_px;
-  const std::vector<bool> plane_mask = PlaneMask(matches, res->inlier_mask, H_px, h_threshold_px);
+  const std::vector<bool> plane_mask =
+      HomographyInlierMask(matches, res->inlier_mask, H_px, h_threshold_px);
   std::vector<bool> off_mask = res->inlier_mask;
   for (size_t i = 0; i < off_mask.size(); ++i) off_mask[i] = off_mask[i] && !plane_mask[i];
   const Correspondences on_plane = matches.Select(plane_mask);
