@@ -49,6 +49,8 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5)
 pkg_check_modules(LIBWEBP REQUIRED IMPORTED_TARGET libwebp)
 pkg_check_modules(LIBLZ4 REQUIRED IMPORTED_TARGET liblz4)
+# libturbojpeg0-dev: the JPEG entropy-data check before decoding (features/image_file_check)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 
 if(UAFUSION_WITH_TORCH)
   find_package(Torch QUIET)
@@ -71,7 +73,7 @@ uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
                    PRIVATE_LIBS OpenSSL::Crypto)
 uafusion_add_layer(geometry DEPS util)
 uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS}
-                   PRIVATE_LIBS PkgConfig::LIBZIP ZLIB::ZLIB)
+                   PRIVATE_LIBS PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::TURBOJPEG)
 uafusion_add_layer(estimators DEPS features)
 uafusion_add_layer(refine DEPS features PUBLIC_LIBS Ceres::ceres)
 uafusion_add_layer(uncertainty DEPS features)

@@ -34,7 +34,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 # The headers and static libraries are for find_package(uafusion): a C++ user also needs the -dev
 # packages their targets link (scripts/install-deps.sh has them all).
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libopencv-dev, libceres-dev, libeigen3-dev, nlohmann-json3-dev, \
-libfmt-dev, libzip-dev, zlib1g-dev, libhdf5-dev, libwebp-dev, liblz4-dev, libssl-dev, libtorch-dev")
+libfmt-dev, libzip-dev, zlib1g-dev, libturbojpeg0-dev, libhdf5-dev, libwebp-dev, liblz4-dev, libssl-dev, libtorch-dev")
 if(UAFUSION_PYTHON)
   set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3-numpy")  # the module imports it; no shared library
 endif()

@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(build-essential cmake pkg-config git
       libopencv-dev libceres-dev libeigen3-dev
-      libcli11-dev nlohmann-json3-dev libfmt-dev libzip-dev zlib1g-dev
+      libcli11-dev nlohmann-json3-dev libfmt-dev libzip-dev zlib1g-dev libturbojpeg0-dev
       libhdf5-dev libwebp-dev liblz4-dev libtorch-dev libgloo-dev
       libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libssl-dev
       python3-dev python3-numpy pybind11-dev python3-pytest)

@@ -233,6 +233,19 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   const fs::path cut = Tmp("bad") / "cut.png";
   std::ofstream(cut, std::ios::binary) << png.substr(0, png.size() / 3);
   ExpectOneLineError(Cli("pose '" + cut.string() + "' " + img1 + " " + kK), "truncated PNG");
+  // A JPEG whose entropy data lost its middle half: our line alone (libjpeg printed "Corrupt JPEG
+  // data: premature end of data segment" and the pose came from a damaged image).
+  {
+    std::vector<uchar> buf;
+    ASSERT_TRUE(cv::imencode(".jpg", cv::imread((d / "images/pair00000_0.png").string()), buf));
+    const std::string jpg(buf.begin(), buf.end());
+    const size_t scan = jpg.find("\xFF\xDA"), eoi = jpg.rfind("\xFF\xD9");
+    const fs::path damaged = Tmp("bad") / "damaged.jpg";
+    std::ofstream(damaged, std::ios::binary)
+        << jpg.substr(0, scan + (eoi - scan) / 4) << jpg.substr(scan + 3 * (eoi - scan) / 4);
+    ExpectOneLineError(Cli("pose '" + damaged.string() + "' " + img1 + " " + kK),
+                       "damaged JPEG (Corrupt JPEG data");
+  }
   ExpectOneLineError(Cli("geometric " + img0 + " " + img1 + " --K0 0,277,159.5,119.5"),
                      "focal lengths in");
   // Finite but absurd intrinsics or coordinates: an error, never a NaN pose with exit 0.

@@ -82,6 +82,14 @@ TEST(ImageFileCheck, TruncatedAndDamagedFilesAreNamed) {
   EXPECT_NE(ImageBytesProblem(jpg.substr(0, jpg.size() / 2)).find("truncated JPEG"),
             std::string::npos);
   EXPECT_NE(ImageBytesProblem(jpg.substr(0, 40)).find("truncated JPEG"), std::string::npos);
+  // Whole segments, damaged entropy data: half the scan cut out of its middle, the end-of-image
+  // marker kept (libjpeg printed "Corrupt JPEG data: premature end of data segment" and decoded).
+  const size_t scan = jpg.find("\xFF\xDA"), eoi = jpg.rfind("\xFF\xD9");
+  ASSERT_LT(scan + 64, eoi);
+  const size_t cut_from = scan + (eoi - scan) / 4, cut_to = scan + 3 * (eoi - scan) / 4;
+  const std::string damaged = jpg.substr(0, cut_from) + jpg.substr(cut_to);
+  EXPECT_NE(ImageBytesProblem(damaged).find("damaged JPEG (Corrupt JPEG data"), std::string::npos)
+      << ImageBytesProblem(damaged);
   // The CLI's one-line error for these is in Cli.BadInputGetsOneLineAndNonZeroExit.
   const auto path = std::filesystem::temp_directory_path() / "uafusion_truncated.png";
   std::ofstream(path, std::ios::binary) << png.substr(0, png.size() / 2);

@@ -1,8 +1,11 @@
 #include "uafusion/features/image_file_check.h"
 
+#include <turbojpeg.h>
 #include <zlib.h>
 
 #include <cstdint>
+#include <memory>
+#include <vector>
 
 namespace uafusion {
 
@@ -49,11 +52,42 @@ std::string JpegProblem(const std::string& b) {
   return "";
 }
 
+// The entropy-coded data, which the marker walk cannot judge: libjpeg-turbo decodes it at 1/8
+// scale (every Huffman code is read; the inverse DCT is cut to the DC term) and stops at the first
+// warning, which it keeps instead of printing ("Corrupt JPEG data: ..." on stderr from OpenCV's
+// decoder, which then returns an image with damaged blocks).
+std::string JpegDataProblem(const std::string& b) {
+  const std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
+  if (!tj) return "";  // out of memory: the decoder will say so
+  auto* data = reinterpret_cast<unsigned char*>(const_cast<char*>(b.data()));
+  const auto size = static_cast<unsigned long>(b.size());
+  const auto message = [&] {
+    return "damaged JPEG (" + std::string(tjGetErrorStr2(tj.get())) + ")";
+  };
+  int width = 0, height = 0, subsampling = 0, colorspace = 0;
+  if (tjDecompressHeader3(tj.get(), data, size, &width, &height, &subsampling, &colorspace) != 0)
+    return message();
+  const tjscalingfactor eighth = {1, 8};
+  const int w = TJSCALED(width, eighth), h = TJSCALED(height, eighth);
+  // Grey output keeps the buffer at 1 byte a pixel; CMYK and RGB JPEGs have no grey conversion.
+  const int format = colorspace == TJCS_CMYK || colorspace == TJCS_YCCK ? TJPF_CMYK
+                     : colorspace == TJCS_RGB                           ? TJPF_RGB
+                                                                        : TJPF_GRAY;
+  std::vector<unsigned char> pixels(size_t(w) * h * tjPixelSize[format]);
+  if (tjDecompress2(tj.get(), data, size, pixels.data(), w, 0, h, format,
+                    TJFLAG_STOPONWARNING | TJFLAG_FASTDCT | TJFLAG_FASTUPSAMPLE) != 0)
+    return message();
+  return "";
+}
+
 }  // namespace
 
 std::string ImageBytesProblem(const std::string& bytes) {
   if (bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) return PngProblem(bytes);
-  if (bytes.size() >= 3 && bytes.compare(0, 3, "\xFF\xD8\xFF") == 0) return JpegProblem(bytes);
+  if (bytes.size() >= 3 && bytes.compare(0, 3, "\xFF\xD8\xFF") == 0) {
+    const std::string problem = JpegProblem(bytes);
+    return problem.empty() ? JpegDataProblem(bytes) : problem;
+  }
   return "";
 }
 

@@ -2,7 +2,9 @@
 // complaints to stderr (a second line before ours) and libjpeg decodes a truncated file into a
 // partly grey image without an error; walking the container first turns both into one clean
 // error. PNG: the signature, then every chunk's length and CRC-32 up to IEND. JPEG: the marker
-// segments up to the first scan, then an end-of-image marker after it. Other formats pass.
+// segments up to the first scan, then an end-of-image marker after it, then the entropy-coded data
+// (libjpeg-turbo at 1/8 scale, stopping at its first warning, e.g. "Corrupt JPEG data: premature
+// end of data segment", which OpenCV's decoder prints and decodes through). Other formats pass.
 #pragma once
 
 #include <string>
