@@ -1,5 +1,5 @@
 // uafusion calibrate (--pairs FILE | --dataset SPEC) [--model M.pt] --out M_calibrated.pt
-//                    [--fit-share 0.5] [--seed S] [--max-pairs N]
+//                    [--fit-share 0.5] [--seed S] [--max-pairs N] [--branches LIST]
 // Honest sigma for a new camera or domain without retraining: runs the geometric solver and the
 // network on a user's labelled pairs, fits per-parameter scales of sigma for the geometric, the
 // network and the fused estimate on one split (train/sigma_calibration_fit.h), reports coverage
@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <sstream>
 
 #include "commands.h"
 #include "labelled_pairs.h"
@@ -31,6 +32,7 @@ struct CalibrateArgs {
   CalibrationOptions calibration;
   GateFlags gate;
   int max_pairs = 0;
+  std::string branches = "geometric,dnn,fused";
   bool quiet = false;
   ImagePairOptions options;
   PipelineFlags flags;
@@ -84,7 +86,26 @@ void PrintReport(const SigmaCalibration& c) {
   }
 }
 
+// --branches: a comma list of geometric, dnn and fused, the scales to fit (the others stay 1).
+void ParseBranches(const std::string& list, CalibrationOptions* o) {
+  o->fit_geometric = o->fit_network = o->fit_fused = false;
+  std::stringstream in(list);
+  for (std::string b; std::getline(in, b, ',');) {
+    if (b == "geometric")
+      o->fit_geometric = true;
+    else if (b == "dnn")
+      o->fit_network = true;
+    else if (b == "fused")
+      o->fit_fused = true;
+    else
+      throw CommandError("calibrate: --branches takes geometric, dnn and fused, not '" + b + "'");
+  }
+  if (!o->fit_geometric && !o->fit_network && !o->fit_fused)
+    throw CommandError("calibrate: --branches names no branch");
+}
+
 int Run(CalibrateArgs& a) {
+  ParseBranches(a.branches, &a.calibration);
   ResolvePipelineFlags(a.flags, &a.options);
   const std::vector<PairRecord> pairs =
       ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "calibrate");
@@ -136,6 +157,9 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--seed", args->calibration.seed, "Which pairs are held out")
       ->capture_default_str();
   sub->add_option("--max-pairs", args->max_pairs, "Use at most this many pairs (0: all)");
+  sub->add_option("--branches", args->branches,
+                  "The scales to fit, a comma list of geometric, dnn and fused (the others stay 1)")
+      ->capture_default_str();
   sub->add_flag("--reweight", args->calibration.reweight,
                 "Let the geometric and network scales change the fusion weights too (default: "
                 "only the reported sigma change; reweight only on data like your own)");

@@ -4,6 +4,9 @@
 
 #include <random>
 
+#include "torch_util.h"
+#include "uafusion/train/inference.h"
+
 namespace uafusion {
 namespace {
 
@@ -43,11 +46,10 @@ TEST(SigmaCalibrationFit, RecoversASigmaShrunkThreeTimes) {
   for (int p = 0; p < 5; ++p) {
     EXPECT_NEAR(c->geometric_scale[p], 3.0, 0.3) << kPoseParamNames[p];  // within 10%
     EXPECT_NEAR(c->network_scale[p], 1.0, 0.1) << kPoseParamNames[p];
-    // The weights stay: geometry dominates the fusion where it succeeds (sigma 3x too small there),
-    // and the network passes through with an honest sigma on the tenth where it fails, so the
-    // median lands between the two.
-    EXPECT_GT(c->fused_scale[p], 2.2) << kPoseParamNames[p];
-    EXPECT_LT(c->fused_scale[p], 3.0) << kPoseParamNames[p];
+    // The weights stay, and geometry dominates the fusion where it succeeds, with a sigma 3x too
+    // small; the fused scale is fitted there only (the tenth where geometry fails is the
+    // network's, honest as it is).
+    EXPECT_NEAR(c->fused_scale[p], 3.0, 0.3) << kPoseParamNames[p];
     EXPECT_EQ(r->geometric_scale[p], c->geometric_scale[p]);
     EXPECT_NEAR(r->fused_scale[p], 1.0, 0.1) << kPoseParamNames[p];  // honest inputs fuse honestly
   }
@@ -62,6 +64,51 @@ TEST(SigmaCalibrationFit, RecoversASigmaShrunkThreeTimes) {
   EXPECT_NEAR(after["within_1_sigma"].get<double>(), 0.683, 0.05);
   EXPECT_NEAR(after["within_2_sigma"].get<double>(), 0.954, 0.03);
   EXPECT_NEAR(c->report["after"]["fused"]["beta"]["within_1_sigma"].get<double>(), 0.683, 0.05);
+}
+
+// Where geometry fails the fused estimate is the network's, so its sigma takes the network's
+// scale: a network 3x over-confident (geometry honest) gives honest fused sigma on those pairs,
+// which the fused scale alone (fitted where geometry dominates) could not.
+TEST(SigmaCalibrationFit, WhereGeometryFailedTheFusedSigmaIsTheNetworksCalibratedOne) {
+  const auto samples = Samples(3000, 1.0, 3.0, 9);
+  std::string error;
+  const auto c = FitSigmaCalibration(samples, CalibrationOptions{}, "synthetic", &error);
+  ASSERT_TRUE(c.has_value()) << error;
+  std::vector<CalibrationSample> failed;
+  for (const CalibrationSample& s : samples)
+    if (!s.geometry_ok) failed.push_back(s);
+  ASSERT_EQ(failed.size(), 300u);
+  const ParameterZScores before = ZScores(failed, "fused", SigmaCalibration{}, FusionGateOptions{});
+  const ParameterZScores after = ZScores(failed, "fused", *c, FusionGateOptions{});
+  for (int p = 0; p < 5; ++p) {
+    EXPECT_NEAR(c->network_scale[p], 3.0, 0.3) << kPoseParamNames[p];
+    EXPECT_NEAR(c->fused_scale[p], 1.0, 0.1) << kPoseParamNames[p];
+    EXPECT_LT(ShareWithin(before[p], 1.0), 0.35) << kPoseParamNames[p];
+    EXPECT_NEAR(ShareWithin(after[p], 1.0), 0.683, 0.06) << kPoseParamNames[p];
+    EXPECT_NEAR(ShareWithin(after[p], 2.0), 0.954, 0.04) << kPoseParamNames[p];
+  }
+  // The same rule with reweighting: the network's scale applies once, before the fusion.
+  CalibrationOptions reweight;
+  reweight.reweight = true;
+  const auto r = FitSigmaCalibration(samples, reweight, "synthetic", &error);
+  ASSERT_TRUE(r.has_value()) << error;
+  const ParameterZScores after_r = ZScores(failed, "fused", *r, FusionGateOptions{});
+  for (int p = 0; p < 5; ++p)
+    EXPECT_NEAR(ShareWithin(after_r[p], 1.0), 0.683, 0.06) << kPoseParamNames[p];
+}
+
+TEST(SigmaCalibrationFit, BranchesLeftOutKeepScaleOne) {
+  const auto samples = Samples(1000, 3.0, 3.0, 4);
+  CalibrationOptions o;
+  o.fit_geometric = o.fit_fused = false;
+  std::string error;
+  const auto c = FitSigmaCalibration(samples, o, "synthetic", &error);
+  ASSERT_TRUE(c.has_value()) << error;
+  EXPECT_EQ(c->geometric_scale, PoseVector::Ones());
+  EXPECT_EQ(c->fused_scale, PoseVector::Ones());
+  for (int p = 0; p < 5; ++p) EXPECT_NEAR(c->network_scale[p], 3.0, 0.3) << kPoseParamNames[p];
+  o.fit_network = false;
+  EXPECT_THROW(FitSigmaCalibration(samples, o, "synthetic", &error), std::invalid_argument);
 }
 
 TEST(SigmaCalibrationFit, FusionOfCalibratedBranchesFollowsBayes) {
@@ -97,6 +144,30 @@ TEST(SigmaCalibrationFit, FusionOfCalibratedBranchesFollowsBayes) {
   FusionGateOptions none;
   none.mode = FusionGate::kNone;
   EXPECT_FALSE(FuseCalibrated(s, c, none).gate_rejected[2]);
+}
+
+// What `pose` and `eval` report (EstimateWithNetwork) follows the same rule as the fit: the fused
+// scale where geometry gave a pose, the network's where it did not; the pose does not move.
+TEST(SigmaCalibrationFit, InferenceScalesTheFusedSigmaByTheBranchThatGaveIt) {
+  torch::manual_seed(3);
+  PoseNet net(testing::TinyNet());
+  SigmaCalibration c;
+  c.network_scale = PoseVector::Constant(4.0);
+  c.fused_scale = PoseVector::Constant(0.5);
+  for (int i : {0, 1}) {  // pair 0: geometry failed; pair 1: it succeeded
+    const CachedPair pair = testing::SyntheticCachedPair(i);
+    ASSERT_EQ(pair.geometry_ok(), i == 1);
+    net->set_calibration(std::nullopt);
+    const NetworkEstimate raw = EstimateWithNetwork(net, pair);
+    net->set_calibration(c);
+    const NetworkEstimate cal = EstimateWithNetwork(net, pair);
+    const double f = pair.geometry_ok() ? 0.5 : 4.0;
+    for (int p = 0; p < 5; ++p) {
+      EXPECT_NEAR(cal.lambda_f[p], raw.lambda_f[p] / (f * f), 1e-9 * raw.lambda_f[p]) << i << p;
+      EXPECT_NEAR(cal.lambda_d[p], raw.lambda_d[p] / 16.0, 1e-9 * raw.lambda_d[p]) << i << p;
+      EXPECT_EQ(cal.theta_f[p], raw.theta_f[p]) << i << p;
+    }
+  }
 }
 
 TEST(SigmaCalibrationFit, TooFewPairsIsAnErrorNotAFit) {

@@ -49,7 +49,8 @@ double FitSigmaScale(const std::vector<double>& z);
 struct SigmaCalibration {
   PoseVector geometric_scale = PoseVector::Ones();  // of sigma_g, per parameter
   PoseVector network_scale = PoseVector::Ones();    // of sigma_d
-  PoseVector fused_scale = PoseVector::Ones();      // of sigma_f, after the fusion
+  PoseVector fused_scale = PoseVector::Ones();      // of sigma_f where geometry gave a pose; where
+                                                    // it gave none sigma_f is sigma_d, scaled so
   bool reweight = false;  // the branch scales also change the fusion weights (see above)
   std::string source;     // the pairs or dataset it was fitted on
   int fit_pairs = 0;      // pairs in the fitting split

@@ -39,8 +39,9 @@ void ApplyCalibration(const SigmaCalibration& c, const FusionGateOptions& gate,
                       const NetworkInput& input, NetworkEstimate* e) {
   if (c.reweight)
     Refuse(c, gate, input, e);
-  else
-    e->lambda_f = ScaleInverseVariances(e->lambda_f, c.fused_scale);
+  else  // where geometry gave no pose the fused estimate is the network's, and so is its scale
+    e->lambda_f =
+        ScaleInverseVariances(e->lambda_f, input.geometry_ok() ? c.fused_scale : c.network_scale);
   e->lambda_g = ScaleInverseVariances(e->lambda_g, c.geometric_scale);
   e->lambda_d = ScaleInverseVariances(e->lambda_d, c.network_scale);
   e->calibrated = true;

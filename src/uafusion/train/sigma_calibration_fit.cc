@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -16,6 +17,8 @@ void CalibrationOptions::Check() const {
   if (!(fit_share > 0.0 && fit_share < 1.0))
     throw std::invalid_argument("CalibrationOptions: fit_share must be in (0, 1)");
   if (min_fit_samples < 1) throw std::invalid_argument("CalibrationOptions: min_fit_samples < 1");
+  if (!fit_geometric && !fit_network && !fit_fused)
+    throw std::invalid_argument("CalibrationOptions: no branch to fit");
 }
 
 namespace {
@@ -50,7 +53,9 @@ CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibrati
   // As inference reports it: the weights of the first-order fusion, geometry's corrected sigma.
   const PoseVector corrected = CorrectedFusedInverseVariance(
       lambda_g, s.sigma_scale, lambda_d, out.weight_g, FromRow(torch::exp(g.fused.log_lambda)));
-  out.lambda_f = ScaleInverseVariances(corrected, c.fused_scale);
+  // Without a pose from geometry the fused estimate is the network's: its scale, applied once.
+  const PoseVector& scale_f = s.geometry_ok ? c.fused_scale : c.reweight ? ones : c.network_scale;
+  out.lambda_f = ScaleInverseVariances(corrected, scale_f);
   out.gate_chi2 = FromRow(g.chi2);
   for (int p = 0; p < kNumPoseParams; ++p) out.gate_rejected[p] = g.rejected[0][p].item<bool>();
   return out;
@@ -146,9 +151,15 @@ std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<Calibratio
   c.reweight = options.reweight;
   c.source = source;
   c.fit_pairs = static_cast<int>(fit.size());
-  if (!FitBranch(fit, "geometric", c, options, &c.geometric_scale, error) ||
-      !FitBranch(fit, "dnn", c, options, &c.network_scale, error) ||
-      !FitBranch(fit, "fused", c, options, &c.fused_scale, error))
+  // The fused scale belongs to the pairs where geometry gave a pose (FuseCalibrated).
+  std::vector<CalibrationSample> fit_with_geometry;
+  std::copy_if(fit.begin(), fit.end(), std::back_inserter(fit_with_geometry),
+               [](const CalibrationSample& s) { return s.geometry_ok; });
+  if ((options.fit_geometric &&
+       !FitBranch(fit, "geometric", c, options, &c.geometric_scale, error)) ||
+      (options.fit_network && !FitBranch(fit, "dnn", c, options, &c.network_scale, error)) ||
+      (options.fit_fused &&
+       !FitBranch(fit_with_geometry, "fused", c, options, &c.fused_scale, error)))
     return std::nullopt;
   SigmaCalibration identity;
   identity.reweight = c.reweight;

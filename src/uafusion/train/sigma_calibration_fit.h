@@ -3,8 +3,10 @@
 //
 // The geometric and network scales are fitted on each branch's own z-scores; the branches are
 // then fused with the scaled inverse variances (Bayes' rule wants honest inputs) and the fused
-// scale is fitted on what remains. Each fit matches the median z^2 to a Gaussian's, so gross
-// failures (a wrong pose with a small sigma) do not decide it. Coverage before and after is
+// scale is fitted on what remains, on the pairs where geometry gave a pose: where it gave none,
+// the fused estimate is the network's (lambda_g = 0), and so is the scale of its sigma. Each fit
+// matches the median z^2 to a Gaussian's, so gross failures (a wrong pose with a small sigma) do
+// not decide it. A branch left out of the fit keeps scale 1. Coverage before and after is
 // reported on pairs that were not fitted on.
 #pragma once
 
@@ -33,15 +35,20 @@ struct CalibrationOptions {
   uint64_t seed = 0;        // which pairs are held out (a seeded shuffle)
   int min_fit_samples = 8;  // per branch and parameter in the fitting split; fewer is an error
   bool reweight = false;    // let the branch scales change the fusion weights (SigmaCalibration)
-  FusionGateOptions gate;   // the model's consistency gate: the fused scale is fitted on the
-                            // fusion as the model reports it
+  // Which scales are fitted; the others stay 1. The shipped model fits the network's alone on
+  // rendered pairs: geometry's sigma is corrected already, and rendered data would tune it away
+  // from real images'.
+  bool fit_geometric = true, fit_network = true, fit_fused = true;
+  FusionGateOptions gate;  // the model's consistency gate: the fused scale is fitted on the
+                           // fusion as the model reports it
 
   void Check() const;
 };
 
 // The fusion under a calibration: with c.reweight, lambda_g and lambda_d scaled, then fused per
 // parameter by FuseWithGate (circular for the angles, under the model's gate); without, fused as
-// they are. Then lambda_f scaled by the fused scale.
+// they are. Then lambda_f scaled by the fused scale where geometry gave a pose, and by the
+// network's where it did not (the fused estimate is the network's there).
 struct CalibratedFusion {
   PoseVector theta_f, lambda_f, weight_g;
   PoseVector gate_chi2;  // the innovation statistic per parameter (fusion/fusion_gate.h)
