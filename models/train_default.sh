@@ -17,6 +17,10 @@ mkdir -p "$WORK" && cd "$WORK"
 "$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 --quiet
 "$BIN" prepare --pairs test/pairs_with_gt.txt --out test.h5 --width 128 --height 96 --quiet  # for ablate
 "$BIN" train --train train.h5 --val val.h5 --out run --config "$CONFIG"
-"$BIN" eval --pairs test/pairs_with_gt.txt --method geometric,dnn,fused --model run/model.pt \
+# The network's sigma, calibrated on the validation pairs (half fitted, half reported): its scale
+# alone; geometry's sigma has its own correction (models/geometric_sigma.json).
+"$BIN" calibrate --pairs val/pairs_with_gt.txt --branches dnn --model run/model.pt \
+  --out run/model_calibrated.pt --quiet
+"$BIN" eval --pairs test/pairs_with_gt.txt --method geometric,dnn,fused --model run/model_calibrated.pt \
   --group-by preset --out test.jsonl --report-md test.md --report-csv test.csv --quiet
-echo "model: $WORK/run/model.pt (copy it to models/uafusion_default.pt to ship it)"
+echo "model: $WORK/run/model_calibrated.pt (copy it to models/uafusion_default.pt to ship it)"

@@ -686,12 +686,15 @@ TEST(Cli, CalibrateStoresScalesThatPoseAndEvalUse) {
     EXPECT_EQ(p.rc, 0) << p.err;
     return nlohmann::json::parse(p.out);
   };
+  // The shipped model carries the calibration of its recipe (models/train_default.sh): the
+  // network's scale alone, fitted on the recipe's validation set. calibrate replaces it.
   const nlohmann::json raw = pose(UAFUSION_SHIPPED_MODEL), cal = pose(out.string());
-  EXPECT_TRUE(raw["sigma_calibration"].is_null());
+  ASSERT_TRUE(raw["sigma_calibration"].is_object());
+  EXPECT_EQ(raw["sigma_calibration"]["source"], "val/pairs_with_gt.txt");
   ASSERT_TRUE(cal["sigma_calibration"].is_object());
   EXPECT_EQ(cal["sigma_calibration"]["source"], pairs);
-  // The geometric and network inverse variances are the raw ones divided by the fitted scale^2:
-  // some parameter must have moved (rendered sigma is over-confident), none may turn negative.
+  // The inverse variances are divided by other fitted scales^2: some parameter must have moved,
+  // none may turn negative.
   bool moved = false;
   for (const char* k : {"lambda_g", "lambda_d", "lambda_f"})
     for (int p = 0; p < 5; ++p) {
