@@ -9,6 +9,7 @@ set(UAFUSION_TESTS
   util/hash_test
   util/sha256_test
   util/json_number_test
+  util/child_process_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test
@@ -53,6 +54,7 @@ endforeach()
 target_link_libraries(match_import_test PRIVATE PkgConfig::LIBZIP)
 # The DeMoN test writes its own WebP and LZ4 payloads.
 target_link_libraries(demon_h5_test PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBLZ4)
+target_compile_definitions(demon_h5_test PRIVATE UAFUSION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/io/data")
 
 # The CLI tests run the real binary.
 add_dependencies(cli_test uafusion)

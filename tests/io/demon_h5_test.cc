@@ -130,6 +130,29 @@ TEST(DemonH5, BadFilesNameTheSample) {
   EXPECT_FALSE(ReadDemonDepth(missing, "a/frames/t0/v1", &err));
 }
 
+// A damaged DeMoN file that crashes libhdf5 1.10.8 itself (SIGSEGV in H5Literate on the root
+// group; found by the fuzz target, and a 20-line C program on libhdf5 alone crashes the same way):
+// one error naming the file, not a crash. The file is the fuzzer's: the sample file with 153 bytes
+// inserted, which moves every object off the addresses the superblock gives.
+TEST(DemonH5, AFileThatCrashesLibhdf5IsAnErrorNotACrash) {
+  const std::string path = std::string(UAFUSION_TEST_DATA) + "/libhdf5_segv_demon.h5";
+  const std::string why = DemonH5CrashProblem(path);
+  EXPECT_NE(why.find(path + ": damaged HDF5 file (libhdf5 ended reading it: "), std::string::npos)
+      << why;
+  std::string err;
+  EXPECT_FALSE(ReadDataset("demon-h5:" + path, &err).has_value());
+  EXPECT_EQ(err, why);
+  // A whole file reads in the child as in the parent.
+  const fs::path good = TempFile("good.h5");
+  {
+    const h5::Handle f = h5::CreateFile(good);
+    WriteView(f.get(), "a/frames/t0/v0", 0);
+    WriteView(f.get(), "a/frames/t0/v1", 1);
+  }
+  EXPECT_EQ(DemonH5CrashProblem(good), "");
+  ASSERT_TRUE(ReadDataset("demon-h5:" + good.string(), &err).has_value()) << err;
+}
+
 // A dataset's shape and an extents attribute are the file's word. Found by the fuzz target: a
 // claimed 2^40-element image threw std::length_error out of the reader, and [2^20, 2^20] depth
 // extents asked for 2 TiB.

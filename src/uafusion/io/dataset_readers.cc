@@ -491,7 +491,14 @@ std::optional<std::vector<PairRecord>> ReadAnyDataset(const std::string& spec, s
     ColmapOptions o;
     return run(ColmapOptionsFrom(&*d, &o), [&] { return ReadColmap(path, o, error); });
   }
-  if (d->kind == "demon-h5") return run("", [&] { return ReadDemonH5(path, error); });
+  if (d->kind == "demon-h5")
+    return run("", [&]() -> std::optional<std::vector<PairRecord>> {
+      if (const std::string crash = DemonH5CrashProblem(path); !crash.empty()) {
+        if (error) *error = crash;
+        return std::nullopt;
+      }
+      return ReadDemonH5(path, error);
+    });
   if (d->kind == "scannet-banet") {
     ScannetBanetOptions o;
     return run(ScannetBanetOptionsFrom(&*d, &o), [&] { return ReadScannetBanet(path, o, error); });

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "uafusion/io/hdf5_file.h"
+#include "uafusion/util/child_process.h"
 
 namespace uafusion {
 
@@ -107,6 +108,21 @@ std::optional<std::vector<PairRecord>> ReadDemonH5(const std::string& path, std:
     out.push_back(rec);
   }
   return out;
+}
+
+std::string DemonH5CrashProblem(const std::string& path) {
+  constexpr int kTimeoutSeconds = 600;  // reading DeMoN's largest test file takes seconds
+  const auto crash = CrashInChildProcess(
+      [&] {
+        std::string error;
+        const auto pairs = ReadDemonH5(path, &error);
+        if (!pairs) return;
+        for (const PairRecord& r : *pairs)
+          for (const std::string& view : {r.image0, r.image1})
+            if (ReadDemonImage(path, view, &error)) ReadDemonDepth(path, view, &error);
+      },
+      kTimeoutSeconds);
+  return crash ? path + ": damaged HDF5 file (libhdf5 ended reading it: " + *crash + ")" : "";
 }
 
 std::optional<cv::Mat> ReadDemonImage(const std::string& path, const std::string& view,

@@ -21,6 +21,11 @@ namespace uafusion {
 // naming the file and the group on bad input.
 std::optional<std::vector<PairRecord>> ReadDemonH5(const std::string& path, std::string* error);
 
+// Empty when libhdf5 reads the whole file (ReadDemonH5, then every view's image and depth)
+// without crashing, else why not: a damaged file can crash libhdf5 1.10 (SIGSEGV in H5Literate),
+// so the reading runs first in a child process (util/child_process.h). Before any thread starts.
+std::string DemonH5CrashProblem(const std::string& path);
+
 // The view's WebP image as 8-bit BGR.
 std::optional<cv::Mat> ReadDemonImage(const std::string& path, const std::string& view_group,
                                       std::string* error);
