@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Per-method errors of an `uafusion eval --method geometric,dnn,fused` JSONL, over all pairs and
 over the pairs where geometry succeeded, with the share of each parameter's error within 1 and 2
-sigma. Standard library only (runs on Debian's /usr/bin/python3).
+sigma (also over the pairs where geometry failed, where the fused estimate is the network's).
+Standard library only (runs on Debian's /usr/bin/python3).
 
   scripts/method_table.py EVAL.jsonl [EVAL2.jsonl ...]
 
@@ -71,6 +72,7 @@ def main(paths):
             print(path + ": no fused records (run eval with --method geometric,dnn,fused)")
             continue
         ok = [r for r in records if r.get("geometric_status") == "success"]
+        failed = [r for r in records if r.get("geometric_status") != "success"]
         print("\n" + path)
         print("| method | pairs | R mean / median | t mean / median | AUC@5 / 10 / 20 |")
         print("|---|---|---|---|---|")
@@ -81,11 +83,15 @@ def main(paths):
                 print(row("{} ({})".format(name, subset), rs, suffix))
         print("| sigma | pairs | " + " | ".join(NAMES) + " |  (within 1 sigma / 2 sigma, %)")
         print("|---|---|" + "---|" * 5)
-        for subset, rs in (("all", records), ("geometry ok", ok)):
-            for key in ("d", "f"):
+        # Where geometry failed the fused estimate is the network's (lambda_g = 0).
+        for subset, rs, keys in (("all", records, "df"), ("geometry ok", ok, "gdf"),
+                                 ("geometry failed", failed, "df")):
+            if not rs:
+                continue
+            for key in keys:
                 cov = coverage(rs, key)
                 print("| {} ({}) | {} | {} |".format(
-                    {"d": "dnn", "f": "fused"}[key], subset, len(rs),
+                    {"g": "geometric", "d": "dnn", "f": "fused"}[key], subset, len(rs),
                     " | ".join("{:.0f} / {:.0f}".format(a, b) for a, b in cov)))
 
 
