@@ -46,10 +46,9 @@ TEST(SigmaCalibrationFit, RecoversASigmaShrunkThreeTimes) {
   for (int p = 0; p < 5; ++p) {
     EXPECT_NEAR(c->geometric_scale[p], 3.0, 0.3) << kPoseParamNames[p];  // within 10%
     EXPECT_NEAR(c->network_scale[p], 1.0, 0.1) << kPoseParamNames[p];
-    // The weights stay, and geometry dominates the fusion where it succeeds, with a sigma 3x too
-    // small; the fused scale is fitted there only (the tenth where geometry fails is the
-    // network's, honest as it is).
-    EXPECT_NEAR(c->fused_scale[p], 3.0, 0.3) << kPoseParamNames[p];
+    // The weights stay; the fused variance is that of the weighted mean under both branches'
+    // calibrated sigma, so nothing is left for the fused scale, with or without reweighting.
+    EXPECT_NEAR(c->fused_scale[p], 1.0, 0.1) << kPoseParamNames[p];
     EXPECT_EQ(r->geometric_scale[p], c->geometric_scale[p]);
     EXPECT_NEAR(r->fused_scale[p], 1.0, 0.1) << kPoseParamNames[p];  // honest inputs fuse honestly
   }
@@ -129,13 +128,15 @@ TEST(SigmaCalibrationFit, FusionOfCalibratedBranchesFollowsBayes) {
   const CalibratedFusion d = FuseCalibrated(s, c, FusionGateOptions{});
   EXPECT_NEAR(d.theta_f[0], 1.2, 1e-9);
   EXPECT_LT(d.weight_g[0], 1e-30);
-  // Without reweighting the scales leave the weights alone and only the fused scale applies.
+  // Without reweighting the scales leave the weights alone (Bayes' 0.5 of the raw lambdas); the
+  // fused variance is the weighted mean's under the calibrated sigma (geometry's 3x wider), and
+  // the fused scale (sigma doubled) applies on top.
   s.geometry_ok = true;
   c.reweight = false;
   c.fused_scale = PoseVector::Constant(2.0);
   const CalibratedFusion n = FuseCalibrated(s, c, FusionGateOptions{});
   EXPECT_NEAR(n.weight_g[0], 0.5, 1e-12);
-  EXPECT_NEAR(n.lambda_f[0], 200.0 / 4, 1e-9);
+  EXPECT_NEAR(n.lambda_f[0], 1.0 / (0.25 * 9.0 / 100 + 0.25 / 100) / 4, 1e-9);
   // The model's gate applies: a network 0.9 rad off in yaw (chi2 40 > 15.1) is rejected.
   s.theta_d[2] = 1.0;
   const CalibratedFusion gated = FuseCalibrated(s, c, FusionGateOptions{});
@@ -146,8 +147,9 @@ TEST(SigmaCalibrationFit, FusionOfCalibratedBranchesFollowsBayes) {
   EXPECT_FALSE(FuseCalibrated(s, c, none).gate_rejected[2]);
 }
 
-// What `pose` and `eval` report (EstimateWithNetwork) follows the same rule as the fit: the fused
-// scale where geometry gave a pose, the network's where it did not; the pose does not move.
+// What `pose` and `eval` report (EstimateWithNetwork) follows the same rule as the fit: the
+// network's scale in the variance of the fused mean, the fused scale on top where geometry gave a
+// pose; the pose does not move.
 TEST(SigmaCalibrationFit, InferenceScalesTheFusedSigmaByTheBranchThatGaveIt) {
   torch::manual_seed(3);
   PoseNet net(testing::TinyNet());
@@ -161,9 +163,15 @@ TEST(SigmaCalibrationFit, InferenceScalesTheFusedSigmaByTheBranchThatGaveIt) {
     const NetworkEstimate raw = EstimateWithNetwork(net, pair);
     net->set_calibration(c);
     const NetworkEstimate cal = EstimateWithNetwork(net, pair);
-    const double f = pair.geometry_ok() ? 0.5 : 4.0;
     for (int p = 0; p < 5; ++p) {
-      EXPECT_NEAR(cal.lambda_f[p], raw.lambda_f[p] / (f * f), 1e-9 * raw.lambda_f[p]) << i << p;
+      // The variance of the fusion's weighted mean with the network's sigma 4x wider; where
+      // geometry gave a pose, the fused scale on top (sigma halved).
+      const double w = raw.weight_g[p];
+      const double variance =
+          pair.geometry_ok()
+              ? 0.25 * (w * w / raw.lambda_g[p] + (1 - w) * (1 - w) * 16.0 / raw.lambda_d[p])
+              : 16.0 / raw.lambda_d[p];
+      EXPECT_NEAR(cal.lambda_f[p], 1.0 / variance, 1e-6 / variance) << i << p;
       EXPECT_NEAR(cal.lambda_d[p], raw.lambda_d[p] / 16.0, 1e-9 * raw.lambda_d[p]) << i << p;
       EXPECT_EQ(cal.theta_f[p], raw.theta_f[p]) << i << p;
     }

@@ -10,10 +10,17 @@
 
 namespace uafusion {
 
-// lambda_g: first order; sigma_scale: the correction's factor on sigma_g; weight_g: geometry's
-// share of each fused parameter. Parameters with sigma_scale 1 keep lambda_f as given.
-PoseVector CorrectedFusedInverseVariance(const PoseVector& lambda_g, const PoseVector& sigma_scale,
-                                         const PoseVector& lambda_d, const PoseVector& weight_g,
-                                         const PoseVector& lambda_f);
+// The same holds for a calibration of the network's sigma (`uafusion calibrate`, scale c on
+// sigma_d, weights kept): (1 - w)^2 c^2 / lambda_d. Where geometry failed (w = 0) that is the
+// network's calibrated variance.
+//
+// lambda_g, lambda_d: as the fusion weighted them; sigma_scale_g, sigma_scale_d: the factors on
+// sigma_g and sigma_d; weight_g: geometry's share of each fused parameter. Parameters with both
+// factors 1 keep lambda_f as given.
+PoseVector CorrectedFusedInverseVariance(const PoseVector& lambda_g,
+                                         const PoseVector& sigma_scale_g,
+                                         const PoseVector& lambda_d,
+                                         const PoseVector& sigma_scale_d,
+                                         const PoseVector& weight_g, const PoseVector& lambda_f);
 
 }  // namespace uafusion

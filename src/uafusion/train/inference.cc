@@ -33,15 +33,25 @@ void Refuse(const SigmaCalibration& c, const FusionGateOptions& gate, const Netw
   e->gate_rejected = f.gate_rejected;
 }
 
+// Without reweighting: the variance of the fusion's weighted mean under both branches'
+// calibrated sigma (fusion/corrected_fusion.h; where geometry gave no pose, the network's
+// calibrated variance), then the fused scale on what remains where geometry gave a pose.
+void FuseReportedSigma(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
+  const PoseVector lambda_g = input.geometry_ok() ? input.lambda_g : PoseVector::Zero();
+  e->lambda_f =
+      CorrectedFusedInverseVariance(lambda_g, input.sigma_scale.cwiseProduct(c.geometric_scale),
+                                    e->lambda_d, c.network_scale, e->weight_g, e->lambda_f);
+  if (input.geometry_ok()) e->lambda_f = ScaleInverseVariances(e->lambda_f, c.fused_scale);
+}
+
 // Scales the reported inverse variances. Without c.reweight the pose and the weights stay exactly
 // as the network and the fusion gave them.
 void ApplyCalibration(const SigmaCalibration& c, const FusionGateOptions& gate,
                       const NetworkInput& input, NetworkEstimate* e) {
   if (c.reweight)
     Refuse(c, gate, input, e);
-  else  // where geometry gave no pose the fused estimate is the network's, and so is its scale
-    e->lambda_f =
-        ScaleInverseVariances(e->lambda_f, input.geometry_ok() ? c.fused_scale : c.network_scale);
+  else
+    FuseReportedSigma(c, input, e);
   e->lambda_g = ScaleInverseVariances(e->lambda_g, c.geometric_scale);
   e->lambda_d = ScaleInverseVariances(e->lambda_d, c.network_scale);
   e->calibrated = true;
@@ -76,7 +86,7 @@ NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input) {
   e.lambda_g = input.lambda_g.cwiseQuotient(input.sigma_scale.cwiseAbs2());
   if (c.uncertainty != UncertaintyMode::kNone)
     e.lambda_f = CorrectedFusedInverseVariance(input.lambda_g, input.sigma_scale, e.lambda_d,
-                                               e.weight_g, e.lambda_f);
+                                               PoseVector::Ones(), e.weight_g, e.lambda_f);
   if (net->calibration() && c.uncertainty != UncertaintyMode::kNone)
     ApplyCalibration(*net->calibration(), c.gate, input, &e);
   e.ms = timer.ElapsedMs();

@@ -50,12 +50,15 @@ CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibrati
   CalibratedFusion out;
   out.theta_f = FromRow(g.fused.theta);
   out.weight_g = FromRow(g.fused.weight_g);
-  // As inference reports it: the weights of the first-order fusion, geometry's corrected sigma.
+  // As inference reports it: the fusion's weights and, in the variance of its weighted mean,
+  // geometry's corrected sigma and (without reweighting, where lambda_g and lambda_d are not
+  // calibrated yet) both branches' scales. Where geometry gave no pose that is the network's
+  // calibrated variance; the fused scale, fitted where geometry gave one, applies there only.
   const PoseVector corrected = CorrectedFusedInverseVariance(
-      lambda_g, s.sigma_scale, lambda_d, out.weight_g, FromRow(torch::exp(g.fused.log_lambda)));
-  // Without a pose from geometry the fused estimate is the network's: its scale, applied once.
-  const PoseVector& scale_f = s.geometry_ok ? c.fused_scale : c.reweight ? ones : c.network_scale;
-  out.lambda_f = ScaleInverseVariances(corrected, scale_f);
+      lambda_g, c.reweight ? s.sigma_scale : s.sigma_scale.cwiseProduct(c.geometric_scale),
+      lambda_d, c.reweight ? ones : c.network_scale, out.weight_g,
+      FromRow(torch::exp(g.fused.log_lambda)));
+  out.lambda_f = s.geometry_ok ? ScaleInverseVariances(corrected, c.fused_scale) : corrected;
   out.gate_chi2 = FromRow(g.chi2);
   for (int p = 0; p < kNumPoseParams; ++p) out.gate_rejected[p] = g.rejected[0][p].item<bool>();
   return out;
