@@ -40,8 +40,9 @@ double FitSigmaScale(const std::vector<double>& z);
 
 // Per-parameter scales of sigma fitted on a user's labelled pairs (`uafusion calibrate`), stored
 // in the model file with the data they came from. A calibrated inverse variance is
-// lambda / scale^2. By default only the reported sigma change: the fusion keeps its weights (and
-// the pose its value), and the fused scale is fitted on the fusion as it is. With `reweight`, the
+// lambda / scale^2. By default only the reported sigma change: the fusion keeps its weights w
+// (and the pose its value), its sigma is that of the weighted mean under the calibrated branches
+// (fusion/corrected_fusion.h), and the fused scale corrects what remains. With `reweight`, the
 // geometric and network scales apply before the fusion (Bayes' rule wants honest inputs, so the
 // weights change) and the fused scale corrects what remains. Reweighting is only as good as the
 // data it was fitted on: fitted on one domain and used on another it can move the weight to the
@@ -49,8 +50,8 @@ double FitSigmaScale(const std::vector<double>& z);
 struct SigmaCalibration {
   PoseVector geometric_scale = PoseVector::Ones();  // of sigma_g, per parameter
   PoseVector network_scale = PoseVector::Ones();    // of sigma_d
-  PoseVector fused_scale = PoseVector::Ones();      // of sigma_f where geometry gave a pose; where
-                                                    // it gave none sigma_f is sigma_d, scaled so
+  PoseVector fused_scale = PoseVector::Ones();      // of sigma_f where geometry gave a pose (where
+                                                    // it gave none sigma_f is the network's)
   bool reweight = false;  // the branch scales also change the fusion weights (see above)
   std::string source;     // the pairs or dataset it was fitted on
   int fit_pairs = 0;      // pairs in the fitting split
