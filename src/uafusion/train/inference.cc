@@ -37,11 +37,9 @@ void Refuse(const SigmaCalibration& c, const FusionGateOptions& gate, const Netw
 // calibrated sigma (fusion/corrected_fusion.h; where geometry gave no pose, the network's
 // calibrated variance), then the fused scale on what remains where geometry gave a pose.
 void FuseReportedSigma(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
-  const PoseVector lambda_g = input.geometry_ok() ? input.lambda_g : PoseVector::Zero();
-  e->lambda_f =
-      CorrectedFusedInverseVariance(lambda_g, input.sigma_scale.cwiseProduct(c.geometric_scale),
-                                    e->lambda_d, c.network_scale, e->weight_g, e->lambda_f);
-  if (input.geometry_ok()) e->lambda_f = ScaleInverseVariances(e->lambda_f, c.fused_scale);
+  e->lambda_f = ReportedFusedInverseVariance(
+      input.geometry_ok(), input.lambda_g, input.sigma_scale.cwiseProduct(c.geometric_scale),
+      e->lambda_d, c.network_scale, e->weight_g, e->lambda_f, c.fused_scale);
 }
 
 // Scales the reported inverse variances. Without c.reweight the pose and the weights stay exactly

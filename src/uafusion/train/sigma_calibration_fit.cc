@@ -37,28 +37,39 @@ const std::vector<std::string> kBranches = {"geometric", "dnn", "fused"};
 
 }  // namespace
 
+PoseVector ReportedFusedInverseVariance(bool geometry_ok, const PoseVector& lambda_g,
+                                        const PoseVector& variance_scale_g,
+                                        const PoseVector& lambda_d,
+                                        const PoseVector& variance_scale_d,
+                                        const PoseVector& weight_g, const PoseVector& lambda_f,
+                                        const PoseVector& fused_scale) {
+  const PoseVector corrected =
+      CorrectedFusedInverseVariance(geometry_ok ? lambda_g : PoseVector::Zero(), variance_scale_g,
+                                    lambda_d, variance_scale_d, weight_g, lambda_f);
+  return geometry_ok ? ScaleInverseVariances(corrected, fused_scale) : corrected;
+}
+
 CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c,
                                 const FusionGateOptions& gate) {
   const PoseVector ones = PoseVector::Ones();
-  const PoseVector& scale_g = c.reweight ? c.geometric_scale : ones;
-  const PoseVector& scale_d = c.reweight ? c.network_scale : ones;
+  // With reweighting the branch scales enter the fusion's inputs; without, only its reported
+  // variance (the fusion weighed lambda_g and lambda_d as the model gave them).
+  const PoseVector& fusion_scale_g = c.reweight ? c.geometric_scale : ones;
+  const PoseVector& fusion_scale_d = c.reweight ? c.network_scale : ones;
+  const PoseVector variance_scale_g =
+      c.reweight ? s.sigma_scale : s.sigma_scale.cwiseProduct(c.geometric_scale);
+  const PoseVector& variance_scale_d = c.reweight ? ones : c.network_scale;
   const PoseVector lambda_g =
-      s.geometry_ok ? ScaleInverseVariances(s.lambda_g, scale_g) : PoseVector::Zero();
-  const PoseVector lambda_d = ScaleInverseVariances(s.lambda_d, scale_d);
+      s.geometry_ok ? ScaleInverseVariances(s.lambda_g, fusion_scale_g) : PoseVector::Zero();
+  const PoseVector lambda_d = ScaleInverseVariances(s.lambda_d, fusion_scale_d);
   const GatedFusion g = FuseWithGate(Row(s.theta_g), LogInverseVariance(Row(lambda_g)),
                                      Row(s.theta_d), LogInverseVariance(Row(lambda_d)), gate);
   CalibratedFusion out;
   out.theta_f = FromRow(g.fused.theta);
   out.weight_g = FromRow(g.fused.weight_g);
-  // As inference reports it: the fusion's weights and, in the variance of its weighted mean,
-  // geometry's corrected sigma and (without reweighting, where lambda_g and lambda_d are not
-  // calibrated yet) both branches' scales. Where geometry gave no pose that is the network's
-  // calibrated variance; the fused scale, fitted where geometry gave one, applies there only.
-  const PoseVector corrected = CorrectedFusedInverseVariance(
-      lambda_g, c.reweight ? s.sigma_scale : s.sigma_scale.cwiseProduct(c.geometric_scale),
-      lambda_d, c.reweight ? ones : c.network_scale, out.weight_g,
-      FromRow(torch::exp(g.fused.log_lambda)));
-  out.lambda_f = s.geometry_ok ? ScaleInverseVariances(corrected, c.fused_scale) : corrected;
+  out.lambda_f = ReportedFusedInverseVariance(
+      s.geometry_ok, lambda_g, variance_scale_g, lambda_d, variance_scale_d, out.weight_g,
+      FromRow(torch::exp(g.fused.log_lambda)), c.fused_scale);
   out.gate_chi2 = FromRow(g.chi2);
   for (int p = 0; p < kNumPoseParams; ++p) out.gate_rejected[p] = g.rejected[0][p].item<bool>();
   return out;

@@ -57,6 +57,18 @@ struct CalibratedFusion {
 CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibration& c,
                                 const FusionGateOptions& gate);
 
+// The fused inverse variance as reported under a calibration, with the fusion's weights kept: the
+// variance of its weighted mean with sigma_g and sigma_d multiplied by variance_scale_g and
+// variance_scale_d (fusion/corrected_fusion.h), then the fused scale where geometry gave a pose.
+// Where it gave none (lambda_g taken as 0) that is the network's calibrated variance. Inference
+// and FuseCalibrated report lambda_f through this one rule.
+PoseVector ReportedFusedInverseVariance(bool geometry_ok, const PoseVector& lambda_g,
+                                        const PoseVector& variance_scale_g,
+                                        const PoseVector& lambda_d,
+                                        const PoseVector& variance_scale_d,
+                                        const PoseVector& weight_g, const PoseVector& lambda_f,
+                                        const PoseVector& fused_scale);
+
 // z-scores of one branch ("geometric", "dnn" or "fused") under the calibration c (identity
 // scales: the raw sigma), one list per parameter; each sample's estimate is formed once.
 // Geometry counts only where it gave a pose, and a parameter only where its lambda is positive.
