@@ -67,14 +67,15 @@ include(cmake/UafusionLayers.cmake)
 
 # The geometric core, bottom to top. Each layer links only the layers below it (see
 # cmake/UafusionLayers.cmake: an upward #include does not compile):
-#   util -> geometry -> features -> estimators, refine, uncertainty -> pipeline
+#   util -> geometry -> features, solvers -> estimators, refine, uncertainty -> pipeline
 #        -> eval -> io -> data
 uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
                    PRIVATE_LIBS OpenSSL::Crypto)
 uafusion_add_layer(geometry DEPS util)
 uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS}
                    PRIVATE_LIBS PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::TURBOJPEG)
-uafusion_add_layer(estimators DEPS features)
+uafusion_add_layer(solvers DEPS geometry)
+uafusion_add_layer(estimators DEPS features solvers)
 uafusion_add_layer(refine DEPS features PUBLIC_LIBS Ceres::ceres)
 uafusion_add_layer(uncertainty DEPS features)
 uafusion_add_layer(pipeline DEPS estimators refine uncertainty)
@@ -82,7 +83,7 @@ uafusion_add_layer(eval DEPS geometry PUBLIC_LIBS nlohmann_json::nlohmann_json P
 uafusion_add_layer(io DEPS pipeline eval PUBLIC_LIBS nlohmann_json::nlohmann_json PkgConfig::HDF5
                    PRIVATE_LIBS fmt::fmt PkgConfig::LIBWEBP PkgConfig::LIBLZ4)
 uafusion_add_layer(data DEPS io PRIVATE_LIBS fmt::fmt)
-uafusion_add_group(core util geometry features estimators refine uncertainty pipeline eval io data)
+uafusion_add_group(core util geometry features solvers estimators refine uncertainty pipeline eval io data)
 
 add_executable(uafusion
   src/cli/main.cc

@@ -2,6 +2,10 @@ add_executable(accuracy_bench accuracy_bench.cc)
 target_compile_options(accuracy_bench PRIVATE ${UAFUSION_WARNINGS})
 target_link_libraries(accuracy_bench PRIVATE uafusion::core CLI11::CLI11)
 
+add_executable(anchor_bench anchor_bench.cc)
+target_compile_options(anchor_bench PRIVATE ${UAFUSION_WARNINGS})
+target_link_libraries(anchor_bench PRIVATE uafusion::core CLI11::CLI11)
+
 find_package(benchmark REQUIRED)
 add_executable(speed_bench speed_bench.cc)
 target_compile_options(speed_bench PRIVATE ${UAFUSION_WARNINGS})

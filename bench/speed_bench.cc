@@ -2,7 +2,9 @@
 // top), with the baselines measured in the same run:
 //   uncertainty (per-point QR Schur complement) vs the normal-equation Schur complement and
 //   ceres::Covariance (SPARSE_QR) on the same problem at the same optimum;
-//   the whole pipeline vs OpenCV findEssentialMat + recoverPose alone.
+//   the whole pipeline vs OpenCV findEssentialMat + recoverPose alone;
+//   our LO-RANSAC (estimators/lo_ransac.h) + recoverPose vs OpenCV's RANSAC and MAGSAC++, and the
+//   pipeline with it.
 // Ratios to the baselines are printed after the table.
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
@@ -102,6 +104,24 @@ void BM_Pipeline(benchmark::State& state) {
         EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
+void BM_LoRansac(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  EssentialRansacOptions o;
+  o.method = RansacMethod::kLoRansac;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+}
+
+void BM_PipelineLoRansac(benchmark::State& state) {
+  const Fixture& f = Get(state.range(0));
+  GeometricPoseOptions o;
+  o.ransac.method = RansacMethod::kLoRansac;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+}
+
 void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
   const EssentialRansacOptions o = OpenCvDefaultRansacOptions();
@@ -118,6 +138,8 @@ BENCHMARK(BM_UncertaintyNormalEquations) UAF_SIZES;
 BENCHMARK(BM_CeresCovariance) UAF_SIZES;
 BENCHMARK(BM_Pipeline) UAF_SIZES;
 BENCHMARK(BM_OpenCvFindEssentialRecoverPose) UAF_SIZES;
+BENCHMARK(BM_LoRansac) UAF_SIZES;
+BENCHMARK(BM_PipelineLoRansac) UAF_SIZES;
 
 // Keeps each run's time per iteration so that ratios can be printed at the end.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -144,6 +166,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
           n, qr, at("BM_CeresCovariance") / qr, at("BM_UncertaintyNormalEquations") / qr,
           at("BM_Pipeline"), at("BM_Pipeline") / at("BM_OpenCvFindEssentialRecoverPose"),
           at("BM_OpenCvFindEssentialRecoverPose"));
+      const double cv = at("BM_OpenCvFindEssentialRecoverPose");
+      std::printf(
+          "n=%4d  lo-ransac (ours) + recoverPose %.2f ms: OpenCV RANSAC / ours %.1fx, MAGSAC++ / "
+          "ours "
+          "%.1fx | pipeline with lo-ransac %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose\n",
+          n, at("BM_LoRansac"), cv / at("BM_LoRansac"), at("BM_Ransac") / at("BM_LoRansac"),
+          at("BM_PipelineLoRansac"), at("BM_PipelineLoRansac") / cv);
     }
   }
 

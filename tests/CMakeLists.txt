@@ -16,7 +16,9 @@ set(UAFUSION_TESTS
   features/match_import_test
   features/sift_matcher_test
   features/image_loading_test
+  solvers/essential_five_point_test
   estimators/essential_ransac_test
+  estimators/lo_ransac_test
   estimators/homography_test
   refine/two_view_ba_test
   refine/planar_two_view_ba_test

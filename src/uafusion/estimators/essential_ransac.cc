@@ -6,6 +6,8 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
+#include "uafusion/estimators/lo_ransac.h"
+#include "uafusion/geometry/skew.h"
 #include "uafusion/geometry/triangulation.h"
 
 namespace uafusion {
@@ -22,6 +24,9 @@ void EssentialRansacOptions::Check() const {
   if (!(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("EssentialRansacOptions: confidence must be in (0, 1)");
   if (max_iterations < 1) throw std::invalid_argument("EssentialRansacOptions: max_iterations < 1");
+  if (min_iterations < 1 || min_iterations > max_iterations)
+    throw std::invalid_argument(
+        "EssentialRansacOptions: need 1 <= min_iterations <= max_iterations");
 }
 
 EssentialRansacOptions OpenCvDefaultRansacOptions() {
@@ -47,6 +52,8 @@ int OpenCvMethod(RansacMethod m) {
       return cv::USAC_MAGSAC;
     case RansacMethod::kUsacAccurate:
       return cv::USAC_ACCURATE;
+    case RansacMethod::kLoRansac:
+      break;  // not OpenCV's
   }
   return cv::RANSAC;
 }
@@ -121,6 +128,47 @@ void RecoverPose(const cv::Mat& E, const std::vector<cv::Point2d>& p0,
   }
 }
 
+// OpenCV's findEssentialMat on normalized points; false with result->message on failure.
+bool OpenCvRansac(const std::vector<cv::Point2d>& p0, const std::vector<cv::Point2d>& p1,
+                  double threshold, const EssentialRansacOptions& options, cv::Mat* E,
+                  cv::Mat* mask, EssentialRansacResult* result) {
+  try {
+    *E = cv::findEssentialMat(p0, p1, cv::Mat::eye(3, 3, CV_64F), OpenCvMethod(options.method),
+                              options.confidence, threshold, options.max_iterations, *mask);
+  } catch (const cv::Exception& e) {
+    result->message = std::string("findEssentialMat failed: ") + e.what();
+    return false;
+  }
+  if (E->empty() || E->rows < 3 || mask->empty()) {
+    result->message = "RANSAC found no essential matrix (every hypothesis was rejected)";
+    return false;
+  }
+  return true;
+}
+
+// The project's LO-RANSAC, its model and mask in OpenCV's form for recoverPose.
+bool OwnRansac(const Correspondences& matches, const Camera& camera0, const Camera& camera1,
+               const EssentialRansacOptions& options, cv::Mat* E, cv::Mat* mask,
+               EssentialRansacResult* result) {
+  LoRansacOptions o;
+  o.threshold_px = options.threshold_px;
+  o.confidence = options.confidence;
+  o.min_iterations = options.min_iterations;
+  o.max_iterations = options.max_iterations;
+  o.seed = options.seed;
+  const LoRansacResult lo = EstimateEssentialLoRansac(matches, camera0, camera1, o);
+  result->iterations = lo.report.iterations;
+  if (!lo.success) {
+    result->message = "RANSAC found no essential matrix (no sample gave a model)";
+    return false;
+  }
+  cv::eigen2cv(lo.E, *E);
+  *mask = cv::Mat(static_cast<int>(matches.size()), 1, CV_8U);
+  for (size_t i = 0; i < matches.size(); ++i)
+    mask->at<uchar>(static_cast<int>(i)) = lo.inlier_mask[i] ? 1 : 0;
+  return true;
+}
+
 }  // namespace
 
 EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, const Camera& camera0,
@@ -140,15 +188,9 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
   const double threshold = options.threshold_px / focal;
   cv::Mat mask;
   cv::Mat E;
-  try {
-    E = cv::findEssentialMat(p0, p1, cv::Mat::eye(3, 3, CV_64F), OpenCvMethod(options.method),
-                             options.confidence, threshold, options.max_iterations, mask);
-  } catch (const cv::Exception& e) {
-    result.message = std::string("findEssentialMat failed: ") + e.what();
-    return result;
-  }
-  if (E.empty() || E.rows < 3 || mask.empty()) {
-    result.message = "RANSAC found no essential matrix (every hypothesis was rejected)";
+  if (options.method == RansacMethod::kLoRansac) {
+    if (!OwnRansac(matches, camera0, camera1, options, &E, &mask, &result)) return result;
+  } else if (!OpenCvRansac(p0, p1, threshold, options, &E, &mask, &result)) {
     return result;
   }
   // findEssentialMat may stack several solutions; recoverPose takes the first 3x3.
@@ -166,9 +208,7 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
 
 std::vector<double> SampsonDistancesPx(const Correspondences& matches, const Camera& camera0,
                                        const Camera& camera1, const RelativePose& pose) {
-  Eigen::Matrix3d tx;
-  tx << 0, -pose.t.z(), pose.t.y(), pose.t.z(), 0, -pose.t.x(), -pose.t.y(), pose.t.x(), 0;
-  const Eigen::Matrix3d E = tx * pose.R;
+  const Eigen::Matrix3d E = Skew(pose.t) * pose.R;
   const Eigen::Matrix3d F = camera1.K().inverse().transpose() * E * camera0.K().inverse();
   std::vector<double> d(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) {

@@ -1,8 +1,10 @@
-// 5-point RANSAC for the essential matrix (OpenCV findEssentialMat, Nister's solver) followed by
-// recoverPose's cheirality test. Pixels are normalized with each camera's own K first, so the two
-// images may have different intrinsics; the threshold stays in pixels.
+// 5-point RANSAC for the essential matrix followed by recoverPose's cheirality test: OpenCV's
+// findEssentialMat (Nister's solver; RANSAC, LMedS, USAC, MAGSAC++) or the project's own
+// LO-RANSAC (estimators/lo_ransac.h). Pixels are normalized with each camera's own K first, so the
+// two images may have different intrinsics; the threshold stays in pixels.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -14,13 +16,21 @@
 
 namespace uafusion {
 
-enum class RansacMethod { kRansac, kLmeds, kUsacDefault, kUsacMagsac, kUsacAccurate };
-inline constexpr EnumTable<RansacMethod, 5> kRansacMethodNames = {
+enum class RansacMethod {
+  kRansac,
+  kLmeds,
+  kUsacDefault,
+  kUsacMagsac,
+  kUsacAccurate,
+  kLoRansac,  // ours: estimators/lo_ransac.h
+};
+inline constexpr EnumTable<RansacMethod, 6> kRansacMethodNames = {
     {{RansacMethod::kRansac, "ransac"},
      {RansacMethod::kLmeds, "lmeds"},
      {RansacMethod::kUsacDefault, "usac"},
      {RansacMethod::kUsacMagsac, "magsac"},
-     {RansacMethod::kUsacAccurate, "usac-accurate"}}};
+     {RansacMethod::kUsacAccurate, "usac-accurate"},
+     {RansacMethod::kLoRansac, "lo-ransac"}}};
 std::optional<RansacMethod> RansacMethodFromString(const std::string& name);
 std::string ToString(RansacMethod method);
 
@@ -31,6 +41,8 @@ struct EssentialRansacOptions {
                                // 5x faster but picks the wrong planar twin more often
   double confidence = 0.9999;  // RANSAC confidence
   int max_iterations = 10000;  // RANSAC iteration cap
+  int min_iterations = 100;    // lo-ransac: samples drawn at least (OpenCV's have no such floor)
+  uint64_t seed = 0;           // lo-ransac's draws (OpenCV's methods use cv::theRNG)
 
   void Check() const;
 };
@@ -46,6 +58,7 @@ struct EssentialRansacResult {
   std::vector<bool> inlier_mask;  // RANSAC inliers that also pass recoverPose's cheirality test
   int num_ransac_inliers = 0;     // inliers of findEssentialMat
   int num_inliers = 0;            // of those, in front of both cameras
+  int iterations = 0;             // samples drawn (lo-ransac; OpenCV does not report it)
 };
 
 EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, const Camera& camera0,

@@ -2,18 +2,13 @@
 
 #include <Eigen/Cholesky>
 
+#include "uafusion/geometry/skew.h"
 #include "uafusion/refine/ba_solve.h"
 #include "uafusion/refine/planar_reprojection_cost.h"
 
 namespace uafusion {
 
 namespace {
-
-Eigen::Matrix3d Hat(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d S;
-  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return S;
-}
 
 Eigen::Vector3d Ray(const Eigen::Vector2d& u) { return Eigen::Vector3d(u.x(), u.y(), 1.0); }
 
@@ -27,7 +22,7 @@ std::optional<Eigen::Vector3d> PlaneFromPose(const Correspondences& matches, con
   Eigen::Vector3d Atb = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < matches.size(); ++i) {
     const Eigen::Vector3d a = Ray(camera0.Normalize(matches.x0[i]));
-    const Eigen::Matrix3d B = Hat(Ray(camera1.Normalize(matches.x1[i])));
+    const Eigen::Matrix3d B = Skew(Ray(camera1.Normalize(matches.x1[i])));
     const Eigen::Matrix3d A = (B * pose.t) * a.transpose();
     AtA += A.transpose() * A;
     Atb -= A.transpose() * (B * pose.R * a);

@@ -1,0 +1,302 @@
+#include "uafusion/estimators/lo_ransac.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#include "uafusion/estimators/sampson_error.h"
+#include "uafusion/geometry/skew.h"
+#include "uafusion/solvers/essential_five_point.h"
+#include "uafusion/util/timer.h"
+
+namespace uafusion {
+
+void LoRansacOptions::Check() const {
+  if (!(threshold_px > 0.0)) throw std::invalid_argument("LoRansacOptions: threshold_px <= 0");
+  if (!(confidence > 0.0 && confidence < 1.0))
+    throw std::invalid_argument("LoRansacOptions: confidence must be in (0, 1)");
+  if (min_iterations < 1 || max_iterations < min_iterations)
+    throw std::invalid_argument("LoRansacOptions: need 1 <= min_iterations <= max_iterations");
+  if (lo_rounds < 0 || lo_steps < 0)
+    throw std::invalid_argument("LoRansacOptions: lo_rounds and lo_steps must be >= 0");
+  if (!(lo_threshold_factor >= 1.0))
+    throw std::invalid_argument("LoRansacOptions: lo_threshold_factor < 1");
+}
+
+int RansacIterationsNeeded(double inlier_ratio, int sample_size, double confidence,
+                           int max_iterations) {
+  const double all_inliers = std::pow(std::clamp(inlier_ratio, 0.0, 1.0), sample_size);
+  if (all_inliers >= 1.0) return 1;
+  const double denom = std::log1p(-all_inliers);
+  if (!(denom < 0.0)) return max_iterations;
+  const double k = std::ceil(std::log1p(-confidence) / denom);
+  return k >= max_iterations ? max_iterations : std::max(1, static_cast<int>(k));
+}
+
+ProsacSampler::ProsacSampler(int n, int sample_size, int growth_limit, uint64_t seed,
+                             bool progressive)
+    : n_(n),
+      m_(sample_size),
+      prefix_(progressive ? sample_size : n),
+      progressive_(progressive),
+      state_(seed) {
+  if (n < sample_size || sample_size < 1 || growth_limit < 1)
+    throw std::invalid_argument("ProsacSampler: need n >= sample_size >= 1, growth_limit >= 1");
+  // T_m: the expected number of the growth_limit samples drawn from the best m alone.
+  T_n_ = growth_limit;
+  for (int i = 0; i < m_; ++i) T_n_ *= static_cast<double>(m_ - i) / (n_ - i);
+}
+
+void ProsacSampler::DrawDistinct(int count, int from, std::vector<int>* sample) {
+  // splitmix64: small, fast, and the same on every platform.
+  auto next = [this]() {
+    uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  while (static_cast<int>(sample->size()) < count) {
+    const int k = static_cast<int>(next() % static_cast<uint64_t>(from));
+    if (std::find(sample->begin(), sample->end(), k) == sample->end()) sample->push_back(k);
+  }
+}
+
+void ProsacSampler::Draw(std::vector<int>* sample) {
+  sample->clear();
+  ++t_;
+  if (progressive_ && t_ >= T_prime_ && prefix_ < n_) {  // grow the prefix by one match
+    const double T_next = T_n_ * (prefix_ + 1.0) / (prefix_ + 1.0 - m_);
+    T_prime_ += std::ceil(T_next - T_n_);
+    T_n_ = T_next;
+    ++prefix_;
+  }
+  if (!progressive_ || T_prime_ < t_ ||
+      prefix_ == m_) {  // the prefix is used up: uniform within it
+    DrawDistinct(m_, prefix_, sample);
+  } else {  // the newest match of the prefix and m - 1 from the ones before it
+    sample->push_back(prefix_ - 1);
+    DrawDistinct(m_, prefix_ - 1, sample);
+  }
+}
+
+namespace {
+
+struct NormalizedMatches {
+  std::vector<Eigen::Vector3d> x0, x1;
+  SampsonScale scale;
+};
+
+NormalizedMatches Normalize(const Correspondences& m, const std::vector<int>& order,
+                            const Camera& camera0, const Camera& camera1) {
+  NormalizedMatches n;
+  n.scale = SampsonScale::Of(camera0, camera1);
+  for (int i : order) {
+    n.x0.push_back(camera0.Normalize(m.x0[i]).homogeneous());
+    n.x1.push_back(camera1.Normalize(m.x1[i]).homogeneous());
+  }
+  return n;
+}
+
+// MSAC: the sum of min(d^2, threshold^2). Stops once the sum passes `bound` (exact: every term
+// is non-negative, so such a model cannot beat the best).
+double MsacCost(const Eigen::Matrix3d& E, const NormalizedMatches& p, double threshold,
+                double bound) {
+  const double t2 = threshold * threshold;
+  double cost = 0.0;
+  for (size_t i = 0; i < p.x0.size(); ++i) {
+    const double d = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale);
+    cost += std::min(d * d, t2);
+    if (cost > bound) return cost;
+  }
+  return cost;
+}
+
+std::vector<int> InlierIndices(const Eigen::Matrix3d& E, const NormalizedMatches& p,
+                               double threshold) {
+  std::vector<int> in;
+  for (size_t i = 0; i < p.x0.size(); ++i)
+    if (std::abs(SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale)) < threshold)
+      in.push_back(static_cast<int>(i));
+  return in;
+}
+
+// One factorization E = [t]x R (any of the four: the Sampson error depends on E alone).
+void DecomposeAny(const Eigen::Matrix3d& E, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) U = -U;
+  if (V.determinant() < 0) V = -V;
+  Eigen::Matrix3d W;
+  W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  *R = U * W * V.transpose();
+  *t = U.col(2);
+}
+
+// The nine entries of M row by row, as d/dE of the Sampson error orders them.
+Eigen::Matrix<double, 9, 1> RowMajorVec(const Eigen::Matrix3d& M) {
+  const Eigen::Matrix3d Mt = M.transpose();  // column-major storage of M^T is M row by row
+  return Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Mt.data());
+}
+
+// The 2 directions orthogonal to t, on which a unit translation moves.
+Eigen::Matrix<double, 3, 2> TangentBasis(const Eigen::Vector3d& t) {
+  const Eigen::Vector3d a =
+      std::abs(t.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = t.cross(a).normalized();
+  B.col(1) = t.cross(B.col(0)).normalized();
+  return B;
+}
+
+// The Cauchy cost of the Sampson errors over `set` at E: sum of log(1 + (d / scale)^2).
+double CauchyCost(const Eigen::Matrix3d& E, const NormalizedMatches& p, const std::vector<int>& set,
+                  double scale) {
+  double s = 0.0;
+  for (int i : set) {
+    const double d = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale) / scale;
+    s += std::log1p(d * d);
+  }
+  return s;
+}
+
+// Iteratively reweighted Gauss-Newton on the Cauchy cost of the Sampson errors of `set` (scale:
+// the threshold), over rotation (3) and unit translation (2). The Cauchy weights keep the
+// matches near the threshold from pulling as hard as a truncated least squares lets them.
+void GaussNewton(const NormalizedMatches& p, const std::vector<int>& set, int steps, double scale,
+                 Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+  double cost = CauchyCost(Skew(*t) * *R, p, set, scale);
+  const double inv_scale2 = 1.0 / (scale * scale);
+  for (int step = 0; step < steps; ++step) {
+    const Eigen::Matrix<double, 3, 2> B = TangentBasis(*t);
+    Eigen::Matrix<double, 9, 5> dE_dp;  // row-major vec(E) by (omega, delta)
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Matrix3d d = Skew(*t) * Skew(Eigen::Vector3d::Unit(j)) * *R;
+      dE_dp.col(j) = RowMajorVec(d);
+    }
+    for (int j = 0; j < 2; ++j) {
+      const Eigen::Matrix3d d = Skew(B.col(j)) * *R;
+      dE_dp.col(3 + j) = RowMajorVec(d);
+    }
+    const Eigen::Matrix3d E = Skew(*t) * *R;
+    Eigen::Matrix<double, 5, 5> JtJ = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> Jtr = Eigen::Matrix<double, 5, 1>::Zero();
+    Eigen::Matrix<double, 1, 9> dr_dE;
+    for (int i : set) {
+      const double r = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale, &dr_dE);
+      const Eigen::Matrix<double, 1, 5> J = dr_dE * dE_dp;
+      const double w = 1.0 / (1.0 + r * r * inv_scale2);
+      JtJ.noalias() += w * J.transpose() * J;
+      Jtr.noalias() += (w * r) * J.transpose();
+    }
+    JtJ.diagonal() *= 1.0 + 1e-9;  // keeps a rank-deficient set from producing NaN
+    const Eigen::Matrix<double, 5, 1> delta = JtJ.ldlt().solve(-Jtr);
+    if (!delta.allFinite()) return;
+    const Eigen::Vector3d omega = delta.head<3>();
+    const Eigen::Matrix3d R_new =
+        Eigen::AngleAxisd(omega.norm(),
+                          omega.norm() > 0 ? omega.normalized() : Eigen::Vector3d::UnitX())
+            .toRotationMatrix() *
+        *R;
+    const Eigen::Vector3d t_new = (*t + B * delta.tail<2>()).normalized();
+    const double new_cost = CauchyCost(Skew(t_new) * R_new, p, set, scale);
+    if (!(new_cost < cost)) return;
+    const bool converged = cost - new_cost < 1e-10 * cost;
+    *R = R_new;
+    *t = t_new;
+    cost = new_cost;
+    if (converged) return;
+  }
+}
+
+// Local optimization of a new best model: Gauss-Newton on its inliers, re-selected each round
+// with a threshold that shrinks from lo_threshold_factor x threshold to the threshold. Returns the
+// refined model where its MSAC cost is lower, else E as given.
+Eigen::Matrix3d LocalOptimize(const Eigen::Matrix3d& E, double cost, const NormalizedMatches& p,
+                              const LoRansacOptions& o, double* cost_out) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  DecomposeAny(E, &R, &t);
+  Eigen::Matrix3d best = E;
+  *cost_out = cost;
+  for (int round = 0; round < o.lo_rounds; ++round) {
+    const double f = o.lo_rounds > 1 ? static_cast<double>(round) / (o.lo_rounds - 1) : 1.0;
+    const double threshold =
+        o.threshold_px * (o.lo_threshold_factor + f * (1.0 - o.lo_threshold_factor));
+    const std::vector<int> set = InlierIndices(Skew(t) * R, p, threshold);
+    if (set.size() < 6) break;  // 5 degrees of freedom: leave a residual to minimize
+    GaussNewton(p, set, o.lo_steps, o.threshold_px, &R, &t);
+    const Eigen::Matrix3d E_new = Skew(t) * R;
+    const double c = MsacCost(E_new, p, o.threshold_px, std::numeric_limits<double>::infinity());
+    if (c < *cost_out) {
+      *cost_out = c;
+      best = E_new;
+    }
+  }
+  return best;
+}
+
+// The order the sampler draws from: by score, best first, where the scores differ.
+std::vector<int> DrawOrder(const Correspondences& m, bool prosac, bool* ordered) {
+  std::vector<int> order(m.size());
+  std::iota(order.begin(), order.end(), 0);
+  *ordered = false;
+  if (!prosac || m.score.size() != m.size()) return order;
+  const auto [lo, hi] = std::minmax_element(m.score.begin(), m.score.end());
+  if (!(*hi > *lo)) return order;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return m.score[a] > m.score[b]; });
+  *ordered = true;
+  return order;
+}
+
+}  // namespace
+
+LoRansacResult EstimateEssentialLoRansac(const Correspondences& matches, const Camera& camera0,
+                                         const Camera& camera1, const LoRansacOptions& o) {
+  o.Check();
+  const Timer timer;
+  LoRansacResult res;
+  const int n = static_cast<int>(matches.size());
+  if (n < 5) return res;
+  const std::vector<int> order = DrawOrder(matches, o.prosac, &res.report.prosac);
+  const NormalizedMatches p = Normalize(matches, order, camera0, camera1);
+  // Without an ordering: uniform sampling.
+  ProsacSampler sampler(n, 5, o.max_iterations, o.seed, res.report.prosac);
+  double best_cost = std::numeric_limits<double>::infinity();
+  int needed = o.max_iterations;
+  std::vector<int> sample;
+  std::array<Eigen::Vector3d, 5> s0, s1;
+  EssentialMatrices models;
+  while (res.report.iterations < std::max(o.min_iterations, needed)) {
+    sampler.Draw(&sample);
+    ++res.report.iterations;
+    for (int k = 0; k < 5; ++k) s0[k] = p.x0[sample[k]], s1[k] = p.x1[sample[k]];
+    SolveEssentialFivePoint(s0, s1, &models);
+    for (const Eigen::Matrix3d& E : models) {
+      ++res.report.models;
+      const double cost = MsacCost(E, p, o.threshold_px, best_cost);
+      if (!(cost < best_cost)) continue;
+      ++res.report.local_optimizations;
+      res.E = LocalOptimize(E, cost, p, o, &best_cost);
+      const double w = static_cast<double>(InlierIndices(res.E, p, o.threshold_px).size()) / n;
+      needed = RansacIterationsNeeded(w, 5, o.confidence, o.max_iterations);
+      res.success = true;
+    }
+  }
+  if (res.success) {
+    res.inlier_mask.assign(n, false);
+    for (int i : InlierIndices(res.E, p, o.threshold_px)) res.inlier_mask[order[i]] = true;
+    res.report.num_inliers =
+        static_cast<int>(std::count(res.inlier_mask.begin(), res.inlier_mask.end(), true));
+    res.report.cost = best_cost;
+  }
+  res.report.ms = timer.ElapsedMs();
+  return res;
+}
+
+}  // namespace uafusion
