@@ -1,10 +1,9 @@
-add_executable(accuracy_bench accuracy_bench.cc)
-target_compile_options(accuracy_bench PRIVATE ${UAFUSION_WARNINGS})
-target_link_libraries(accuracy_bench PRIVATE uafusion::core CLI11::CLI11)
-
-add_executable(anchor_bench anchor_bench.cc)
-target_compile_options(anchor_bench PRIVATE ${UAFUSION_WARNINGS})
-target_link_libraries(anchor_bench PRIVATE uafusion::core CLI11::CLI11)
+# The core's benchmarks with a command line.
+foreach(b accuracy_bench anchor_bench few_inlier_bench)
+  add_executable(${b} ${b}.cc)
+  target_compile_options(${b} PRIVATE ${UAFUSION_WARNINGS})
+  target_link_libraries(${b} PRIVATE uafusion::core CLI11::CLI11)
+endforeach()
 
 find_package(benchmark REQUIRED)
 add_executable(speed_bench speed_bench.cc)

@@ -105,11 +105,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   std::string methods = "magsac,lo-ransac";
   double threshold = GeometricPoseOptions{}.ransac.threshold_px;
+  int min_iterations = GeometricPoseOptions{}.ransac.min_iterations;
   app.add_option("--set", sets, "A sequence folder with pairs_with_gt.txt and anchors/")
       ->required();
   app.add_option("--ransac", methods, "Comma-separated RANSAC methods to run")
       ->capture_default_str();
   app.add_option("--threshold", threshold, "RANSAC threshold, original-image pixels")
+      ->capture_default_str();
+  app.add_option("--min-iterations", min_iterations, "lo-ransac: samples drawn at least")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   std::printf(
@@ -139,6 +142,7 @@ int main(int argc, char** argv) {
       }
       o.ransac.method = *m;
       o.ransac.threshold_px = threshold;
+      o.ransac.min_iterations = min_iterations;
       std::vector<PairOutcome> ours;
       for (size_t k = 0; k < pairs->size(); ++k) {
         char file[32];

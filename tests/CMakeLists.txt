@@ -17,6 +17,7 @@ set(UAFUSION_TESTS
   features/sift_matcher_test
   features/image_loading_test
   solvers/essential_five_point_test
+  solvers/essential_decomposition_test
   estimators/essential_ransac_test
   estimators/lo_ransac_test
   estimators/homography_test

@@ -70,6 +70,9 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
       ->capture_default_str();
   app->add_flag("--no-reselect", f->no_reselect,
                 "Keep RANSAC's inliers (no sigma-based re-selection)");
+  app->add_flag("--keep-last-valid-round", o->geometric.keep_last_valid_round,
+                "Where re-selection ends with too few inliers or an unconverged BA, keep the last "
+                "round that had neither (default: such a pair fails)");
   app->add_flag("--no-planar-model", f->no_planar_model,
                 "Free-point BA everywhere (default: the plane model where GRIC prefers it)");
   app->add_flag(

@@ -194,6 +194,64 @@ TEST(GeometricPose, GeneralScenesAndNearPureRotationsKeepTheFreePointModel) {
   }
 }
 
+// Few inliers (12 to 20 of 40 matches, 1 px noise): RANSAC's 1 px keeps about 60% of them.
+SyntheticTwoViewOptions FewInliers(uint64_t seed) {
+  SyntheticTwoViewOptions o = Standard(seed);
+  o.num_points = 30 + static_cast<int>(seed % 11);
+  o.outlier_ratio = 0.5;
+  return o;
+}
+
+// Runs the few-inlier problems with and without one of the options that only act where the pair
+// would otherwise fail: fewer failures with it, and the very same pose wherever both succeed.
+void ExpectFewerFailuresAndNoOtherChange(bool GeometricPoseOptions::*flag) {
+  int fail_on = 0, fail_off = 0, same = 0, both = 0;
+  for (uint64_t seed = 0; seed < 60; ++seed) {
+    const SyntheticTwoView p = MakeSyntheticTwoView(FewInliers(seed));
+    GeometricPoseOptions on, off;
+    on.*flag = true;
+    off.*flag = false;
+    const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, on);
+    const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
+    fail_on += !a.ok();
+    fail_off += !b.ok();
+    if (a.ok() && b.ok()) {
+      ++both;
+      same += a.theta == b.theta;
+    }
+  }
+  EXPECT_LT(fail_on, fail_off);
+  EXPECT_EQ(same, both);
+  EXPECT_GT(both, 20);
+}
+
+TEST(GeometricPose, ASmallRansacSetIsWidenedInsteadOfFailing) {
+  ExpectFewerFailuresAndNoOtherChange(&GeometricPoseOptions::widen_small_inlier_set);
+}
+
+TEST(GeometricPose, ReselectionNeverTurnsASucceededRoundIntoAFailure) {
+  // Few inliers in general, planar and far (low-parallax) scenes: a later round may end with too
+  // few inliers or a BA at its iteration cap (seeds 53, 130, 164, 194 and 197 here).
+  int lost_on = 0, lost_off = 0;
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    SyntheticTwoViewOptions o = FewInliers(seed);
+    if (seed % 3 == 1) o.planar_fraction = 1.0;
+    if (seed % 3 == 2) o.min_depth = 40.0, o.max_depth = 120.0;
+    const SyntheticTwoView p = MakeSyntheticTwoView(o);
+    GeometricPoseOptions on, off;
+    on.keep_last_valid_round = true;
+    off.keep_last_valid_round = false;
+    const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, on);
+    const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
+    lost_on += !a.ok() && a.status != GeometricStatus::kRansacFailed;
+    lost_off += !b.ok() && b.status != GeometricStatus::kRansacFailed;
+    if (a.ok() && b.ok()) {
+      EXPECT_EQ(a.theta, b.theta) << "seed " << seed;
+    }
+  }
+  EXPECT_LE(lost_on + 4, lost_off);
+}
+
 TEST(GeometricPose, InvalidOptionsThrow) {
   GeometricPoseOptions o;
   o.min_inliers = 3;

@@ -2,7 +2,6 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,6 +10,7 @@
 
 #include "uafusion/estimators/sampson_error.h"
 #include "uafusion/geometry/skew.h"
+#include "uafusion/solvers/essential_decomposition.h"
 #include "uafusion/solvers/essential_five_point.h"
 #include "uafusion/util/timer.h"
 
@@ -125,18 +125,6 @@ std::vector<int> InlierIndices(const Eigen::Matrix3d& E, const NormalizedMatches
   return in;
 }
 
-// One factorization E = [t]x R (any of the four: the Sampson error depends on E alone).
-void DecomposeAny(const Eigen::Matrix3d& E, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
-  if (U.determinant() < 0) U = -U;
-  if (V.determinant() < 0) V = -V;
-  Eigen::Matrix3d W;
-  W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  *R = U * W * V.transpose();
-  *t = U.col(2);
-}
-
 // The nine entries of M row by row, as d/dE of the Sampson error orders them.
 Eigen::Matrix<double, 9, 1> RowMajorVec(const Eigen::Matrix3d& M) {
   const Eigen::Matrix3d Mt = M.transpose();  // column-major storage of M^T is M row by row
@@ -218,9 +206,10 @@ void GaussNewton(const NormalizedMatches& p, const std::vector<int>& set, int st
 // refined model where its MSAC cost is lower, else E as given.
 Eigen::Matrix3d LocalOptimize(const Eigen::Matrix3d& E, double cost, const NormalizedMatches& p,
                               const LoRansacOptions& o, double* cost_out) {
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-  DecomposeAny(E, &R, &t);
+  // Any factorization: the Sampson error depends on E alone.
+  const RelativePose start = DecomposeEssential(E)[0];
+  Eigen::Matrix3d R = start.R;
+  Eigen::Vector3d t = start.t;
   Eigen::Matrix3d best = E;
   *cost_out = cost;
   for (int round = 0; round < o.lo_rounds; ++round) {
@@ -271,13 +260,18 @@ LoRansacResult EstimateEssentialLoRansac(const Correspondences& matches, const C
   int needed = o.max_iterations;
   std::vector<int> sample;
   std::array<Eigen::Vector3d, 5> s0, s1;
+  std::vector<Eigen::Vector3d> v0(5), v1(5);
   EssentialMatrices models;
   while (res.report.iterations < std::max(o.min_iterations, needed)) {
     sampler.Draw(&sample);
     ++res.report.iterations;
     for (int k = 0; k < 5; ++k) s0[k] = p.x0[sample[k]], s1[k] = p.x1[sample[k]];
     SolveEssentialFivePoint(s0, s1, &models);
+    std::copy(s0.begin(), s0.end(), v0.begin());
+    std::copy(s1.begin(), s1.end(), v1.begin());
     for (const Eigen::Matrix3d& E : models) {
+      // A model whose own sample cannot lie in front of both cameras is no possible motion.
+      if (o.sample_cheirality && !PoseWithPointsInFront(E, v0, v1)) continue;
       ++res.report.models;
       const double cost = MsacCost(E, p, o.threshold_px, best_cost);
       if (!(cost < best_cost)) continue;

@@ -24,14 +24,17 @@ struct LoRansacOptions {
   double lo_threshold_factor = 2.0;  // the first round selects within this x threshold (the
                                      // model is still rough), the last within the threshold
   bool prosac = true;  // draw the best-scored matches first (PROSAC) where the scores differ
-  uint64_t seed = 0;   // every random draw comes from this
+  bool sample_cheirality = true;  // drop a model unless its 5 points can lie in front of both
+                                  // cameras (else a non-physical E may win on few inliers)
+  uint64_t seed = 0;              // every random draw comes from this
 
   void Check() const;
 };
 
 struct LoRansacReport {
   int iterations = 0;           // samples drawn
-  int models = 0;               // essential matrices scored (up to 10 a sample)
+  int models = 0;               // essential matrices scored (up to 10 a sample, those that
+                                // pass the sample's cheirality test)
   int local_optimizations = 0;  // runs of the local optimization
   int num_inliers = 0;          // of the final model, within threshold_px
   double cost = 0.0;            // its MSAC cost, pixels^2 (sum of min(d^2, threshold^2))

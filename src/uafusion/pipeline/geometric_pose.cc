@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "uafusion/estimators/homography.h"
@@ -145,18 +146,25 @@ void SettlePlanarTwin(const Correspondences& matches, const Camera& c0, const Ca
 // RANSAC's fixed threshold both drops true inliers and keeps outliers: alternate BA with
 // re-selection of every match within reselect_sigmas of the noise the BA residuals show, until the
 // set is stable. On return s->ba ran on exactly the points of s->mask (the loop stops before
-// changing the mask after a BA).
+// changing the mask after a BA). With keep_last_valid_round, a re-selection that ends with too
+// few inliers or a BA that did not converge gives back the last round that had neither: once a
+// round succeeded, re-selection cannot turn the pair into a failure.
 void ReselectAndRefine(const Correspondences& matches, const Camera& c0, const Camera& c1,
                        const GeometricPoseOptions& o, Refinement* s) {
   const double focal = MeanFocal(c0, c1);
+  std::optional<Refinement> last_valid;
+  bool valid = false;
   for (int round = 0; round <= o.reselect_iterations; ++round) {
     const std::vector<Eigen::Vector3d> pts =
         TriangulateMasked(matches, c0, c1, s->pose, s->noise_parallax_deg, &s->mask, &s->parallax);
+    valid = false;
     if (Count(s->mask) < o.min_inliers) break;
     s->ba = RefineTwoView(matches.Select(s->mask), c0, c1, s->theta, pts, o.ba);
     s->theta = s->ba.theta;
     s->pose = PoseFromTheta(s->theta);
     s->rounds = round;
+    valid = s->ba.report.converged;
+    if (o.keep_last_valid_round && valid) last_valid = *s;
     if (round == o.reselect_iterations) break;
     const int n = Count(s->mask);
     const double thr = std::clamp(o.reselect_sigmas * ResidualSigmaPx(s->ba, n),
@@ -170,6 +178,23 @@ void ReselectAndRefine(const Correspondences& matches, const Camera& c0, const C
     if (changed <= o.reselect_stable_fraction * n) break;
     s->mask = next;
   }
+  if (!valid && last_valid) {
+    const int rounds = s->rounds;
+    *s = std::move(*last_valid);
+    s->rounds = rounds;
+  }
+}
+
+// RANSAC's threshold is a sampling threshold, about 1 sigma of the noise: with few true inliers it
+// keeps fewer than min_inliers of them. Such a set starts from every match within reselect_sigmas
+// of that threshold instead (the width re-selection uses), so that the first BA has the matches
+// the noise allows rather than failing.
+void WidenSmallInlierSet(const Correspondences& matches, const Camera& c0, const Camera& c1,
+                         const GeometricPoseOptions& o, Refinement* s) {
+  if (!o.widen_small_inlier_set || Count(s->mask) >= o.min_inliers) return;
+  const double thr = o.reselect_sigmas * o.ransac.threshold_px;
+  const std::vector<double> d = SampsonDistancesPx(matches, c0, c1, s->pose);
+  for (size_t i = 0; i < matches.size(); ++i) s->mask[i] = s->mask[i] || d[i] < thr;
 }
 
 // Copies the refinement into the result; false (with the status) when too few inliers remain.
@@ -272,6 +297,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   s.theta = ThetaFromPose(s.pose);
   s.noise_parallax_deg =
       NoiseParallaxDeg(options, options.ransac.threshold_px, MeanFocal(camera0, camera1));
+  WidenSmallInlierSet(matches, camera0, camera1, options, &s);
   if (options.resolve_planar_ambiguity) SettlePlanarTwin(matches, camera0, camera1, options, &s);
   ReselectAndRefine(matches, camera0, camera1, options, &s);
   const bool enough = TakeRefinement(s, options, &res);

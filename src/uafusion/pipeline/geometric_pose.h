@@ -57,6 +57,13 @@ struct GeometricPoseOptions {
                                            // inliers would change
   double reselect_sigmas = 3.0;            // keep matches within this many sigma (sigma from the
                                  // BA residuals); the paper's pipeline has no re-selection
+  bool keep_last_valid_round = false;   // where re-selection ends with too few inliers or an
+                                        // unconverged BA, give back the last round that had
+                                        // neither. Off: on rendered pairs the poses it gives have
+                                        // t 2-77 deg off (low parallax; docs/results.md)
+  bool widen_small_inlier_set = false;  // RANSAC kept fewer than min_inliers: start from every
+                                        // match within reselect_sigmas x its threshold. Off: on
+                                        // real pairs the poses it rescued were wrong (32-149 deg)
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
   double max_reselect_threshold_px = 8.0;  // ... and never grows above this
   int min_inliers = 8;                     // fewer final inliers is a failure
@@ -88,20 +95,20 @@ struct GeometricPoseTimings {
 
 struct GeometricPoseResult {
   GeometricStatus status = GeometricStatus::kRansacFailed;
-  std::string message;                    // for a failure: why, in one line
-  RelativePose pose;                      // cam1_from_cam0, unit t
-  PoseVector theta = PoseVector::Zero();  // (alpha, beta, yaw, pitch, roll)
-  PoseUncertainty uncertainty;            // at the final BA optimum, with sigma_scale applied
+  std::string message;                          // for a failure: why, in one line
+  RelativePose pose;                            // cam1_from_cam0, unit t
+  PoseVector theta = PoseVector::Zero();        // (alpha, beta, yaw, pitch, roll)
+  PoseUncertainty uncertainty;                  // at the final BA optimum, with sigma_scale applied
   PoseVector sigma_scale = PoseVector::Ones();  // the SigmaCorrection's factor on each sigma
-  std::vector<bool> inlier_mask;          // over the input correspondences
-  std::vector<Eigen::Vector3d> points;    // triangulated and refined inliers, camera 0 frame
-  int num_matches = 0;                    // correspondences in
-  int num_ransac_inliers = 0;             // after RANSAC + cheirality
-  int num_inliers = 0;                    // final, after re-selection
-  int reselect_rounds = 0;                // re-selection rounds run
-  double inlier_sigma_px = 0.0;           // per-coordinate noise estimated from the final residuals
-  double h_ratio = 0.0;                   // homography inliers / final inliers
-  double median_parallax_deg = 0.0;       // median triangulation angle of the inliers
+  std::vector<bool> inlier_mask;                // over the input correspondences
+  std::vector<Eigen::Vector3d> points;          // triangulated and refined inliers, camera 0 frame
+  int num_matches = 0;                          // correspondences in
+  int num_ransac_inliers = 0;                   // after RANSAC + cheirality
+  int num_inliers = 0;                          // final, after re-selection
+  int reselect_rounds = 0;                      // re-selection rounds run
+  double inlier_sigma_px = 0.0;      // per-coordinate noise estimated from the final residuals
+  double h_ratio = 0.0;              // homography inliers / final inliers
+  double median_parallax_deg = 0.0;  // median triangulation angle of the inliers
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
   bool planar_model_taken = false;  // pose, points and sigma are the plane model's (GRIC chose it)
@@ -109,8 +116,8 @@ struct GeometricPoseResult {
   double gric_general = 0.0;  // GRIC of the free-point model on the final inliers (planar
                               // configuration only; lower is better)
   double gric_planar = 0.0;   // ... of the plane model (0: not fitted)
-  TwoViewBAReport ba_report;              // of the final BA
-  RelativePose ransac_pose;               // RANSAC + recoverPose alone, before any refinement
+  TwoViewBAReport ba_report;  // of the final BA
+  RelativePose ransac_pose;   // RANSAC + recoverPose alone, before any refinement
   GeometricPoseTimings timings;
 
   bool ok() const { return status == GeometricStatus::kSuccess; }

@@ -5,6 +5,7 @@
 #include <Eigen/QR>
 #include <cmath>
 #include <complex>
+#include <optional>
 
 namespace uafusion {
 
@@ -125,6 +126,31 @@ Eigen::Matrix<double, 10, 10> ActionMatrixOfX(const Eigen::Matrix<double, 10, 10
   return A;
 }
 
+// The eigenvector of x = lambda is v = [x^2, xy, xz, y^2, yz, z^2, x, y, z, 1]: rows 0..5 of
+// (A - lambda I) v = 0 are six linear equations in u = (y, z, y^2, yz, z^2). Solved in the
+// least-squares sense; nullopt where they do not determine u.
+std::optional<Eigen::Vector2d> YzForX(const Eigen::Matrix<double, 10, 10>& A, double x) {
+  Eigen::Matrix<double, 6, 5> M;
+  Eigen::Matrix<double, 6, 1> rhs;
+  for (int i = 0; i < 6; ++i) {
+    const auto a = A.row(i);
+    auto c = [&](int j) { return a[j] - (i == j ? x : 0.0); };
+    // v0 = x^2, v1 = x y, v2 = x z, v3 = y^2, v4 = yz, v5 = z^2, v6 = x, v7 = y, v8 = z, v9 = 1
+    M(i, 0) = c(1) * x + c(7);  // y
+    M(i, 1) = c(2) * x + c(8);  // z
+    M(i, 2) = c(3);             // y^2
+    M(i, 3) = c(4);             // yz
+    M(i, 4) = c(5);             // z^2
+    rhs[i] = -(c(0) * x * x + c(6) * x + c(9));
+  }
+  const Eigen::HouseholderQR<Eigen::Matrix<double, 6, 5>> qr(M);
+  const auto R = qr.matrixQR().diagonal().cwiseAbs();
+  if (!(R.minCoeff() > 1e-12 * R.maxCoeff())) return std::nullopt;
+  const Eigen::Matrix<double, 5, 1> u = qr.solve(rhs);
+  if (!u.allFinite()) return std::nullopt;
+  return Eigen::Vector2d(u[0], u[1]);
+}
+
 }  // namespace
 
 int SolveEssentialFivePoint(const std::array<Eigen::Vector3d, 5>& x0,
@@ -138,15 +164,17 @@ int SolveEssentialFivePoint(const std::array<Eigen::Vector3d, 5>& x0,
   if (!(std::abs(lu.determinant()) > 0.0)) return 0;
   const Eigen::Matrix<double, 10, 10> reduced = lu.solve(M.rightCols<10>());
   if (!reduced.allFinite()) return 0;
-  const Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> eig(ActionMatrixOfX(reduced));
+  const Eigen::Matrix<double, 10, 10> action = ActionMatrixOfX(reduced);
+  // Eigenvalues only (half the cost of the vectors): each real one is an x, and y, z follow
+  // from the first six rows of the action matrix, linear in (y, z, y^2, yz, z^2) once x is known.
+  const Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> eig(action, false);
   if (eig.info() != Eigen::Success) return 0;
-  const Eigen::Matrix<std::complex<double>, 10, 10> vectors = eig.eigenvectors();  // by value
   for (int k = 0; k < 10; ++k) {
     const std::complex<double> lambda = eig.eigenvalues()[k];
     if (std::abs(lambda.imag()) > 1e-8 * std::max(1.0, std::abs(lambda.real()))) continue;
-    const Eigen::Matrix<std::complex<double>, 10, 1> v = vectors.col(k);
-    if (std::abs(v[9]) < 1e-12 * v.norm()) continue;  // a solution at infinity
-    const double x = (v[6] / v[9]).real(), y = (v[7] / v[9]).real(), z = (v[8] / v[9]).real();
+    const std::optional<Eigen::Vector2d> yz = YzForX(action, lambda.real());
+    if (!yz) continue;
+    const double x = lambda.real(), y = (*yz)[0], z = (*yz)[1];
     const Eigen::Matrix<double, 9, 1> e = x * basis.row(0).transpose() +
                                           y * basis.row(1).transpose() +
                                           z * basis.row(2).transpose() + basis.row(3).transpose();

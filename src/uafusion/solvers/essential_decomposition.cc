@@ -1,0 +1,72 @@
+#include "uafusion/solvers/essential_decomposition.h"
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <limits>
+
+namespace uafusion {
+
+std::array<RelativePose, 4> DecomposeEssential(const Eigen::Matrix3d& E) {
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
+  if (U.determinant() < 0) U = -U;
+  if (V.determinant() < 0) V = -V;
+  Eigen::Matrix3d W;
+  W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  const Eigen::Matrix3d Ra = U * W * V.transpose(), Rb = U * W.transpose() * V.transpose();
+  const Eigen::Vector3d t = U.col(2).normalized();
+  return {RelativePose{Ra, t}, RelativePose{Ra, -t}, RelativePose{Rb, t}, RelativePose{Rb, -t}};
+}
+
+namespace {
+
+// Depths (d0, d1) with d1 x1 = d0 R x0 + t in the least-squares sense; both in (0, max_depth)
+// in front.
+bool InFront(const RelativePose& p, const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+             double max_depth = std::numeric_limits<double>::infinity()) {
+  Eigen::Matrix<double, 3, 2> A;
+  A.col(0) = p.R * x0;
+  A.col(1) = -x1;
+  const Eigen::Matrix2d AtA = A.transpose() * A;
+  const double det = AtA.determinant();
+  if (!(std::abs(det) > 1e-12 * AtA.squaredNorm())) return false;  // parallel rays
+  const Eigen::Vector2d d = AtA.inverse() * (A.transpose() * -p.t);
+  return d[0] > 0.0 && d[1] > 0.0 && d[0] < max_depth && d[1] < max_depth;
+}
+
+}  // namespace
+
+std::optional<RelativePose> PoseWithPointsInFront(const Eigen::Matrix3d& E,
+                                                  const std::vector<Eigen::Vector3d>& x0,
+                                                  const std::vector<Eigen::Vector3d>& x1) {
+  for (const RelativePose& p : DecomposeEssential(E)) {
+    bool all = true;
+    for (size_t i = 0; i < x0.size() && all; ++i) all = InFront(p, x0[i], x1[i]);
+    if (all) return p;
+  }
+  return std::nullopt;
+}
+
+RelativePose MostPointsInFront(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector3d>& x0,
+                               const std::vector<Eigen::Vector3d>& x1,
+                               const std::vector<bool>& mask, double max_depth,
+                               std::vector<bool>* in_front) {
+  RelativePose best;
+  int best_count = -1;
+  std::vector<bool> m(x0.size());
+  for (const RelativePose& p : DecomposeEssential(E)) {
+    int count = 0;
+    for (size_t i = 0; i < x0.size(); ++i) {
+      m[i] = mask[i] && InFront(p, x0[i], x1[i], max_depth);
+      count += m[i];
+    }
+    if (count > best_count) {
+      best_count = count;
+      best = p;
+      *in_front = m;
+    }
+  }
+  return best;
+}
+
+}  // namespace uafusion
