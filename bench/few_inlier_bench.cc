@@ -4,7 +4,7 @@
 // OpenCV (findEssentialMat RANSAC 1 px + recoverPose, its defaults).
 //
 //   few_inlier_bench [--problems 500] [--seed 0] [--ransac magsac|lo-ransac]
-//                    [--keep-last-valid-round] [--widen]
+//                    [--keep-last-valid-round]
 //
 // Prints the share of problems whose final pose is worse than its own RANSAC pose by more than
 // 1 deg (rotation or translation direction), and the mean errors of ours against OpenCV's, with a
@@ -68,8 +68,6 @@ int main(int argc, char** argv) {
   GeometricPoseOptions ours;
   app.add_flag("--keep-last-valid-round", ours.keep_last_valid_round,
                "A re-selection that fails gives back its last valid round");
-  app.add_flag("--widen", ours.widen_small_inlier_set,
-               "A RANSAC set under min_inliers is widened to 3x the threshold");
   CLI11_PARSE(app, argc, argv);
   const auto method = RansacMethodFromString(ransac);
   if (!method) {
@@ -102,11 +100,10 @@ int main(int argc, char** argv) {
     R_ransac.push_back(r.R), t_ransac.push_back(r.t);
     R_cv.push_back(o.R), t_cv.push_back(o.t);
   }
-  std::printf("%d problems (seeds %lu..%lu), 8-40 inliers, 30-70%% outliers; ours: %s%s%s\n",
+  std::printf("%d problems (seeds %lu..%lu), 8-40 inliers, 30-70%% outliers; ours: %s%s\n",
               problems, static_cast<unsigned long>(seed),
               static_cast<unsigned long>(seed + problems - 1), ransac.c_str(),
-              ours.keep_last_valid_round ? ", keep last valid round" : "",
-              ours.widen_small_inlier_set ? ", widen small sets" : "");
+              ours.keep_last_valid_round ? ", keep last valid round" : "");
   std::printf("method              fail   R_mean   t_mean   R_median   t_median\n");
   const auto row = [](const char* name, int fail, const std::vector<double>& R,
                       const std::vector<double>& t) {

@@ -202,33 +202,6 @@ SyntheticTwoViewOptions FewInliers(uint64_t seed) {
   return o;
 }
 
-// Runs the few-inlier problems with and without one of the options that only act where the pair
-// would otherwise fail: fewer failures with it, and the very same pose wherever both succeed.
-void ExpectFewerFailuresAndNoOtherChange(bool GeometricPoseOptions::*flag) {
-  int fail_on = 0, fail_off = 0, same = 0, both = 0;
-  for (uint64_t seed = 0; seed < 60; ++seed) {
-    const SyntheticTwoView p = MakeSyntheticTwoView(FewInliers(seed));
-    GeometricPoseOptions on, off;
-    on.*flag = true;
-    off.*flag = false;
-    const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, on);
-    const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
-    fail_on += !a.ok();
-    fail_off += !b.ok();
-    if (a.ok() && b.ok()) {
-      ++both;
-      same += a.theta == b.theta;
-    }
-  }
-  EXPECT_LT(fail_on, fail_off);
-  EXPECT_EQ(same, both);
-  EXPECT_GT(both, 20);
-}
-
-TEST(GeometricPose, ASmallRansacSetIsWidenedInsteadOfFailing) {
-  ExpectFewerFailuresAndNoOtherChange(&GeometricPoseOptions::widen_small_inlier_set);
-}
-
 TEST(GeometricPose, ReselectionNeverTurnsASucceededRoundIntoAFailure) {
   // Few inliers in general, planar and far (low-parallax) scenes: a later round may end with too
   // few inliers or a BA at its iteration cap (seeds 53, 130, 164, 194 and 197 here).

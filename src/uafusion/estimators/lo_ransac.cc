@@ -86,37 +86,43 @@ void ProsacSampler::Draw(std::vector<int>* sample) {
 
 namespace {
 
-struct NormalizedMatches {
-  std::vector<Eigen::Vector3d> x0, x1;
-  SampsonScale scale;
+// The matches in the order the sampler draws from.
+NormalizedCorrespondences InDrawOrder(const NormalizedCorrespondences& m,
+                                      const std::vector<int>& order) {
+  NormalizedCorrespondences p;
+  p.scale = m.scale;
+  p.x0.reserve(order.size());
+  p.x1.reserve(order.size());
+  for (int i : order) {
+    p.x0.push_back(m.x0[i]);
+    p.x1.push_back(m.x1[i]);
+  }
+  return p;
+}
+
+// A model's MSAC cost (the sum of min(d^2, threshold^2)) and its inliers (d within threshold).
+struct MsacScore {
+  double cost = 0.0;
+  int inliers = 0;  // counted only where the sum was not cut short
 };
 
-NormalizedMatches Normalize(const Correspondences& m, const std::vector<int>& order,
-                            const Camera& camera0, const Camera& camera1) {
-  NormalizedMatches n;
-  n.scale = SampsonScale::Of(camera0, camera1);
-  for (int i : order) {
-    n.x0.push_back(camera0.Normalize(m.x0[i]).homogeneous());
-    n.x1.push_back(camera1.Normalize(m.x1[i]).homogeneous());
-  }
-  return n;
-}
-
-// MSAC: the sum of min(d^2, threshold^2). Stops once the sum passes `bound` (exact: every term
-// is non-negative, so such a model cannot beat the best).
-double MsacCost(const Eigen::Matrix3d& E, const NormalizedMatches& p, double threshold,
-                double bound) {
+// Stops once the sum passes `bound` (exact: every term is non-negative, so such a model cannot
+// beat the best).
+MsacScore Msac(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p, double threshold,
+               double bound = std::numeric_limits<double>::infinity()) {
   const double t2 = threshold * threshold;
-  double cost = 0.0;
+  MsacScore s;
   for (size_t i = 0; i < p.x0.size(); ++i) {
     const double d = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale);
-    cost += std::min(d * d, t2);
-    if (cost > bound) return cost;
+    const double d2 = d * d;
+    s.inliers += d2 < t2;
+    s.cost += std::min(d2, t2);
+    if (s.cost > bound) return s;
   }
-  return cost;
+  return s;
 }
 
-std::vector<int> InlierIndices(const Eigen::Matrix3d& E, const NormalizedMatches& p,
+std::vector<int> InlierIndices(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p,
                                double threshold) {
   std::vector<int> in;
   for (size_t i = 0; i < p.x0.size(); ++i)
@@ -142,8 +148,8 @@ Eigen::Matrix<double, 3, 2> TangentBasis(const Eigen::Vector3d& t) {
 }
 
 // The Cauchy cost of the Sampson errors over `set` at E: sum of log(1 + (d / scale)^2).
-double CauchyCost(const Eigen::Matrix3d& E, const NormalizedMatches& p, const std::vector<int>& set,
-                  double scale) {
+double CauchyCost(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p,
+                  const std::vector<int>& set, double scale) {
   double s = 0.0;
   for (int i : set) {
     const double d = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale) / scale;
@@ -155,8 +161,8 @@ double CauchyCost(const Eigen::Matrix3d& E, const NormalizedMatches& p, const st
 // Iteratively reweighted Gauss-Newton on the Cauchy cost of the Sampson errors of `set` (scale:
 // the threshold), over rotation (3) and unit translation (2). The Cauchy weights keep the
 // matches near the threshold from pulling as hard as a truncated least squares lets them.
-void GaussNewton(const NormalizedMatches& p, const std::vector<int>& set, int steps, double scale,
-                 Eigen::Matrix3d* R, Eigen::Vector3d* t) {
+void GaussNewton(const NormalizedCorrespondences& p, const std::vector<int>& set, int steps,
+                 double scale, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
   double cost = CauchyCost(Skew(*t) * *R, p, set, scale);
   const double inv_scale2 = 1.0 / (scale * scale);
   for (int step = 0; step < steps; ++step) {
@@ -201,17 +207,22 @@ void GaussNewton(const NormalizedMatches& p, const std::vector<int>& set, int st
   }
 }
 
+// A model with its MSAC score.
+struct ScoredModel {
+  Eigen::Matrix3d E;
+  MsacScore score;
+};
+
 // Local optimization of a new best model: Gauss-Newton on its inliers, re-selected each round
 // with a threshold that shrinks from lo_threshold_factor x threshold to the threshold. Returns the
-// refined model where its MSAC cost is lower, else E as given.
-Eigen::Matrix3d LocalOptimize(const Eigen::Matrix3d& E, double cost, const NormalizedMatches& p,
-                              const LoRansacOptions& o, double* cost_out) {
+// refined model where its MSAC cost is lower, else the model as given.
+ScoredModel LocalOptimize(const ScoredModel& model, const NormalizedCorrespondences& p,
+                          const LoRansacOptions& o) {
   // Any factorization: the Sampson error depends on E alone.
-  const RelativePose start = DecomposeEssential(E)[0];
+  const RelativePose start = DecomposeEssential(model.E)[0];
   Eigen::Matrix3d R = start.R;
   Eigen::Vector3d t = start.t;
-  Eigen::Matrix3d best = E;
-  *cost_out = cost;
+  ScoredModel best = model;
   for (int round = 0; round < o.lo_rounds; ++round) {
     const double f = o.lo_rounds > 1 ? static_cast<double>(round) / (o.lo_rounds - 1) : 1.0;
     const double threshold =
@@ -220,77 +231,76 @@ Eigen::Matrix3d LocalOptimize(const Eigen::Matrix3d& E, double cost, const Norma
     if (set.size() < 6) break;  // 5 degrees of freedom: leave a residual to minimize
     GaussNewton(p, set, o.lo_steps, o.threshold_px, &R, &t);
     const Eigen::Matrix3d E_new = Skew(t) * R;
-    const double c = MsacCost(E_new, p, o.threshold_px, std::numeric_limits<double>::infinity());
-    if (c < *cost_out) {
-      *cost_out = c;
-      best = E_new;
-    }
+    const MsacScore score = Msac(E_new, p, o.threshold_px);
+    if (score.cost < best.score.cost) best = {E_new, score};
   }
   return best;
 }
 
 // The order the sampler draws from: by score, best first, where the scores differ.
-std::vector<int> DrawOrder(const Correspondences& m, bool prosac, bool* ordered) {
-  std::vector<int> order(m.size());
+std::vector<int> DrawOrder(const std::vector<double>& score, size_t n, bool prosac, bool* ordered) {
+  std::vector<int> order(n);
   std::iota(order.begin(), order.end(), 0);
   *ordered = false;
-  if (!prosac || m.score.size() != m.size()) return order;
-  const auto [lo, hi] = std::minmax_element(m.score.begin(), m.score.end());
+  if (!prosac || score.size() != n) return order;
+  const auto [lo, hi] = std::minmax_element(score.begin(), score.end());
   if (!(*hi > *lo)) return order;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return m.score[a] > m.score[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score[a] > score[b]; });
   *ordered = true;
   return order;
 }
 
 }  // namespace
 
-LoRansacResult EstimateEssentialLoRansac(const Correspondences& matches, const Camera& camera0,
-                                         const Camera& camera1, const LoRansacOptions& o) {
+LoRansacResult EstimateEssentialLoRansac(const NormalizedCorrespondences& matches,
+                                         const LoRansacOptions& o) {
   o.Check();
   const Timer timer;
   LoRansacResult res;
   const int n = static_cast<int>(matches.size());
   if (n < 5) return res;
-  const std::vector<int> order = DrawOrder(matches, o.prosac, &res.report.prosac);
-  const NormalizedMatches p = Normalize(matches, order, camera0, camera1);
+  const std::vector<int> order =
+      DrawOrder(matches.score, matches.size(), o.prosac, &res.report.prosac);
+  const NormalizedCorrespondences p = InDrawOrder(matches, order);
   // Without an ordering: uniform sampling.
   ProsacSampler sampler(n, 5, o.max_iterations, o.seed, res.report.prosac);
-  double best_cost = std::numeric_limits<double>::infinity();
+  ScoredModel best{Eigen::Matrix3d::Zero(), {std::numeric_limits<double>::infinity(), 0}};
   int needed = o.max_iterations;
   std::vector<int> sample;
   std::array<Eigen::Vector3d, 5> s0, s1;
-  std::vector<Eigen::Vector3d> v0(5), v1(5);
   EssentialMatrices models;
   while (res.report.iterations < std::max(o.min_iterations, needed)) {
     sampler.Draw(&sample);
     ++res.report.iterations;
     for (int k = 0; k < 5; ++k) s0[k] = p.x0[sample[k]], s1[k] = p.x1[sample[k]];
     SolveEssentialFivePoint(s0, s1, &models);
-    std::copy(s0.begin(), s0.end(), v0.begin());
-    std::copy(s1.begin(), s1.end(), v1.begin());
     for (const Eigen::Matrix3d& E : models) {
       // A model whose own sample cannot lie in front of both cameras is no possible motion.
-      if (o.sample_cheirality && !PoseWithPointsInFront(E, v0, v1)) continue;
+      if (o.sample_cheirality && !PoseWithPointsInFront(E, s0, s1)) continue;
       ++res.report.models;
-      const double cost = MsacCost(E, p, o.threshold_px, best_cost);
-      if (!(cost < best_cost)) continue;
+      const MsacScore score = Msac(E, p, o.threshold_px, best.score.cost);
+      if (!(score.cost < best.score.cost)) continue;
       ++res.report.local_optimizations;
-      res.E = LocalOptimize(E, cost, p, o, &best_cost);
-      const double w = static_cast<double>(InlierIndices(res.E, p, o.threshold_px).size()) / n;
-      needed = RansacIterationsNeeded(w, 5, o.confidence, o.max_iterations);
+      best = LocalOptimize({E, score}, p, o);
+      needed = RansacIterationsNeeded(static_cast<double>(best.score.inliers) / n, 5, o.confidence,
+                                      o.max_iterations);
       res.success = true;
     }
   }
   if (res.success) {
+    res.E = best.E;
     res.inlier_mask.assign(n, false);
     for (int i : InlierIndices(res.E, p, o.threshold_px)) res.inlier_mask[order[i]] = true;
-    res.report.num_inliers =
-        static_cast<int>(std::count(res.inlier_mask.begin(), res.inlier_mask.end(), true));
-    res.report.cost = best_cost;
+    res.report.num_inliers = best.score.inliers;
+    res.report.cost = best.score.cost;
   }
   res.report.ms = timer.ElapsedMs();
   return res;
+}
+
+LoRansacResult EstimateEssentialLoRansac(const Correspondences& matches, const Camera& camera0,
+                                         const Camera& camera1, const LoRansacOptions& o) {
+  return EstimateEssentialLoRansac(NormalizedCorrespondences::Of(matches, camera0, camera1), o);
 }
 
 }  // namespace uafusion

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "uafusion/estimators/normalized_correspondences.h"
 #include "uafusion/features/correspondences.h"
 #include "uafusion/geometry/camera.h"
 
@@ -49,6 +50,9 @@ struct LoRansacResult {
   LoRansacReport report;
 };
 
+LoRansacResult EstimateEssentialLoRansac(const NormalizedCorrespondences& matches,
+                                         const LoRansacOptions& options);
+// The same on pixel matches, normalized by the cameras first.
 LoRansacResult EstimateEssentialLoRansac(const Correspondences& matches, const Camera& camera0,
                                          const Camera& camera1, const LoRansacOptions& options);
 

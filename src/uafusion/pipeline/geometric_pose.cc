@@ -185,18 +185,6 @@ void ReselectAndRefine(const Correspondences& matches, const Camera& c0, const C
   }
 }
 
-// RANSAC's threshold is a sampling threshold, about 1 sigma of the noise: with few true inliers it
-// keeps fewer than min_inliers of them. Such a set starts from every match within reselect_sigmas
-// of that threshold instead (the width re-selection uses), so that the first BA has the matches
-// the noise allows rather than failing.
-void WidenSmallInlierSet(const Correspondences& matches, const Camera& c0, const Camera& c1,
-                         const GeometricPoseOptions& o, Refinement* s) {
-  if (!o.widen_small_inlier_set || Count(s->mask) >= o.min_inliers) return;
-  const double thr = o.reselect_sigmas * o.ransac.threshold_px;
-  const std::vector<double> d = SampsonDistancesPx(matches, c0, c1, s->pose);
-  for (size_t i = 0; i < matches.size(); ++i) s->mask[i] = s->mask[i] || d[i] < thr;
-}
-
 // Copies the refinement into the result; false (with the status) when too few inliers remain.
 bool TakeRefinement(const Refinement& s, const GeometricPoseOptions& o, GeometricPoseResult* res) {
   const int n_in = Count(s.mask);
@@ -297,7 +285,6 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   s.theta = ThetaFromPose(s.pose);
   s.noise_parallax_deg =
       NoiseParallaxDeg(options, options.ransac.threshold_px, MeanFocal(camera0, camera1));
-  WidenSmallInlierSet(matches, camera0, camera1, options, &s);
   if (options.resolve_planar_ambiguity) SettlePlanarTwin(matches, camera0, camera1, options, &s);
   ReselectAndRefine(matches, camera0, camera1, options, &s);
   const bool enough = TakeRefinement(s, options, &res);

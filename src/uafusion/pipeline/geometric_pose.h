@@ -57,13 +57,10 @@ struct GeometricPoseOptions {
                                            // inliers would change
   double reselect_sigmas = 3.0;            // keep matches within this many sigma (sigma from the
                                  // BA residuals); the paper's pipeline has no re-selection
-  bool keep_last_valid_round = false;   // where re-selection ends with too few inliers or an
-                                        // unconverged BA, give back the last round that had
-                                        // neither. Off: on rendered pairs the poses it gives have
-                                        // t 2-77 deg off (low parallax; docs/results.md)
-  bool widen_small_inlier_set = false;  // RANSAC kept fewer than min_inliers: start from every
-                                        // match within reselect_sigmas x its threshold. Off: on
-                                        // real pairs the poses it rescued were wrong (32-149 deg)
+  bool keep_last_valid_round = false;  // where re-selection ends with too few inliers or an
+                                       // unconverged BA, give back the last round that had
+                                       // neither. Off: on rendered pairs the poses it gives have
+                                       // t 2-77 deg off (low parallax; docs/results.md)
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
   double max_reselect_threshold_px = 8.0;  // ... and never grows above this
   int min_inliers = 8;                     // fewer final inliers is a failure

@@ -2,7 +2,6 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
-#include <limits>
 
 namespace uafusion {
 
@@ -18,12 +17,8 @@ std::array<RelativePose, 4> DecomposeEssential(const Eigen::Matrix3d& E) {
   return {RelativePose{Ra, t}, RelativePose{Ra, -t}, RelativePose{Rb, t}, RelativePose{Rb, -t}};
 }
 
-namespace {
-
-// Depths (d0, d1) with d1 x1 = d0 R x0 + t in the least-squares sense; both in (0, max_depth)
-// in front.
-bool InFront(const RelativePose& p, const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
-             double max_depth = std::numeric_limits<double>::infinity()) {
+bool InFrontOfBoth(const RelativePose& p, const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
+                   double max_depth) {
   Eigen::Matrix<double, 3, 2> A;
   A.col(0) = p.R * x0;
   A.col(1) = -x1;
@@ -32,19 +27,6 @@ bool InFront(const RelativePose& p, const Eigen::Vector3d& x0, const Eigen::Vect
   if (!(std::abs(det) > 1e-12 * AtA.squaredNorm())) return false;  // parallel rays
   const Eigen::Vector2d d = AtA.inverse() * (A.transpose() * -p.t);
   return d[0] > 0.0 && d[1] > 0.0 && d[0] < max_depth && d[1] < max_depth;
-}
-
-}  // namespace
-
-std::optional<RelativePose> PoseWithPointsInFront(const Eigen::Matrix3d& E,
-                                                  const std::vector<Eigen::Vector3d>& x0,
-                                                  const std::vector<Eigen::Vector3d>& x1) {
-  for (const RelativePose& p : DecomposeEssential(E)) {
-    bool all = true;
-    for (size_t i = 0; i < x0.size() && all; ++i) all = InFront(p, x0[i], x1[i]);
-    if (all) return p;
-  }
-  return std::nullopt;
 }
 
 RelativePose MostPointsInFront(const Eigen::Matrix3d& E, const std::vector<Eigen::Vector3d>& x0,
@@ -57,7 +39,7 @@ RelativePose MostPointsInFront(const Eigen::Matrix3d& E, const std::vector<Eigen
   for (const RelativePose& p : DecomposeEssential(E)) {
     int count = 0;
     for (size_t i = 0; i < x0.size(); ++i) {
-      m[i] = mask[i] && InFront(p, x0[i], x1[i], max_depth);
+      m[i] = mask[i] && InFrontOfBoth(p, x0[i], x1[i], max_depth);
       count += m[i];
     }
     if (count > best_count) {

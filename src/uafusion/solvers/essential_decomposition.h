@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -16,11 +17,25 @@ namespace uafusion {
 // (R, t) for R in {U W V^T, U W^T V^T} and t = +-u3 (unit), with det(U) = det(V) = 1.
 std::array<RelativePose, 4> DecomposeEssential(const Eigen::Matrix3d& E);
 
+// Whether the correspondence (normalized coordinates) triangulates at a depth in (0, max_depth)
+// in both cameras under the pose (depths by least squares on d1 x1 = d0 R x0 + t).
+bool InFrontOfBoth(const RelativePose& cam1_from_cam0, const Eigen::Vector3d& x0,
+                   const Eigen::Vector3d& x1,
+                   double max_depth = std::numeric_limits<double>::infinity());
+
 // The factorization under which every correspondence (normalized coordinates, x1^T E x0 = 0)
-// triangulates at positive depth in both cameras; nullopt where none does.
-std::optional<RelativePose> PoseWithPointsInFront(const Eigen::Matrix3d& E,
-                                                  const std::vector<Eigen::Vector3d>& x0,
-                                                  const std::vector<Eigen::Vector3d>& x1);
+// triangulates at positive depth in both cameras; nullopt where none does. Points: a std::vector
+// or std::array of Eigen::Vector3d (a minimal sample is the solver's array, so no copy).
+template <typename Points>
+std::optional<RelativePose> PoseWithPointsInFront(const Eigen::Matrix3d& E, const Points& x0,
+                                                  const Points& x1) {
+  for (const RelativePose& p : DecomposeEssential(E)) {
+    bool all = true;
+    for (size_t i = 0; i < x0.size() && all; ++i) all = InFrontOfBoth(p, x0[i], x1[i]);
+    if (all) return p;
+  }
+  return std::nullopt;
+}
 
 // recoverPose's test without OpenCV: the factorization under which the most of the masked
 // correspondences lie in front of both cameras and closer than max_depth (in units of the unit
