@@ -34,6 +34,7 @@ set(UAFUSION_TESTS
   eval/attention_distance_test
   eval/grouped_summary_test
   eval/sigma_calibration_test
+  eval/label_spread_fit_test
   io/pairs_file_test
   io/sigma_correction_file_test
   io/dataset_readers_test

@@ -1,5 +1,6 @@
 // uafusion calibrate (--pairs FILE | --dataset SPEC) [--model M.pt] --out M_calibrated.pt
 //                    [--fit-share 0.5] [--seed S] [--max-pairs N] [--branches LIST]
+//                    [--label-spread]
 // Honest sigma for a new camera or domain without retraining: runs the geometric solver and the
 // network on a user's labelled pairs, fits per-parameter scales of sigma for the geometric, the
 // network and the fused estimate on one split (train/sigma_calibration_fit.h), reports coverage
@@ -63,27 +64,40 @@ std::optional<CalibrationSample> Sample(PoseNet& net, const PairRecord& p,
   return s;
 }
 
-void PrintReport(const SigmaCalibration& c) {
-  std::cout << fmt::format(
-      "sigma calibration from {} pairs of {} ({} held out); held-out share within 1 / 2 sigma "
-      "(a Gaussian: 68% / 95%), before -> after:\n",
-      c.fit_pairs, c.source, c.report["held_out_pairs"].get<int>());
+// One line per branch: its scales and the held-out coverage under report[before] and
+// report[after].
+void PrintCoverage(const SigmaCalibration& c, const std::string& before, const std::string& after) {
   const std::vector<std::pair<std::string, const PoseVector*>> branches = {
       {"geometric", &c.geometric_scale}, {"dnn", &c.network_scale}, {"fused", &c.fused_scale}};
+  auto pct = [](const nlohmann::json& v) {
+    return v.is_number() ? fmt::format("{:.0f}", 100 * v.get<double>()) : std::string("-");
+  };
   for (const auto& [name, scale] : branches) {
     std::cout << fmt::format("  {:<9}", name);
     for (int p = 0; p < kNumPoseParams; ++p) {
-      const auto& b = c.report["before"][name][kPoseParamNames[p]];
-      const auto& a = c.report["after"][name][kPoseParamNames[p]];
-      auto pct = [](const nlohmann::json& v) {
-        return v.is_number() ? fmt::format("{:.0f}", 100 * v.get<double>()) : std::string("-");
-      };
+      const auto& b = c.report[before][name][kPoseParamNames[p]];
+      const auto& a = c.report[after][name][kPoseParamNames[p]];
       std::cout << fmt::format("  {} x{:.2f} {}/{}->{}/{}%", kPoseParamNames[p], (*scale)[p],
                                pct(b["within_1_sigma"]), pct(b["within_2_sigma"]),
                                pct(a["within_1_sigma"]), pct(a["within_2_sigma"]));
     }
     std::cout << "\n";
   }
+}
+
+void PrintReport(const SigmaCalibration& c) {
+  std::cout << fmt::format(
+      "sigma calibration from {} pairs of {} ({} held out); held-out share within 1 / 2 sigma "
+      "(a Gaussian: 68% / 95%), before -> after:\n",
+      c.fit_pairs, c.source, c.report["held_out_pairs"].get<int>());
+  PrintCoverage(c, "before", "after");
+  if (!c.report.contains("label_sigma_deg")) return;
+  std::cout << "labels' own spread (fitted beside the scales, not stored):";
+  for (int p = 0; p < kNumPoseParams; ++p)
+    std::cout << fmt::format(" {} {:.3g} deg", kPoseParamNames[p],
+                             c.report["label_sigma_deg"][p].get<double>());
+  std::cout << "\nthe same against the truth (each error's sigma widened by that spread):\n";
+  PrintCoverage(c, "before_labels_removed", "after_labels_removed");
 }
 
 // --branches: a comma list of geometric, dnn and fused, the scales to fit (the others stay 1).
@@ -163,6 +177,10 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
   sub->add_flag("--reweight", args->calibration.reweight,
                 "Let the geometric and network scales change the fusion weights too (default: "
                 "only the reported sigma change; reweight only on data like your own)");
+  sub->add_flag("--label-spread", args->calibration.label_spread,
+                "The labels carry an error of their own (a depth camera's or a reconstruction's "
+                "poses): fit a constant spread of theirs beside the scales and keep it out of the "
+                "stored sigma");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   AddGateFlags(sub, &args->gate);
   AddPipelineFlags(sub, &args->options, &args->flags);

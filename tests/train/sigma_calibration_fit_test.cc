@@ -178,6 +178,55 @@ TEST(SigmaCalibrationFit, InferenceScalesTheFusedSigmaByTheBranchThatGaveIt) {
   }
 }
 
+// Labels with an error of their own (0.01 rad in every parameter), honest branches whose sigma
+// varies 25-fold over the pairs: a scale alone absorbs the labels' spread, the fit beside it
+// keeps it out of the stored sigma and finds it.
+TEST(SigmaCalibrationFit, ALabelSpreadIsKeptOutOfTheStoredScales) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double label = 0.01;
+  std::vector<CalibrationSample> samples;
+  for (int i = 0; i < 3000; ++i) {
+    CalibrationSample s;
+    const PoseVector truth = (PoseVector() << 1.5, 0.2, 0.1, 0.05, 0.0).finished();
+    s.geometry_ok = true;
+    const double spread = 0.2 * std::pow(25.0, u(rng));  // x 0.2 .. 5
+    for (int p = 0; p < 5; ++p) {
+      const double sigma_g = 0.01 * spread, sigma_d = 0.2;
+      s.theta_gt[p] = truth[p] + label * g(rng);
+      s.theta_g[p] = truth[p] + sigma_g * g(rng);
+      s.theta_d[p] = truth[p] + sigma_d * g(rng);
+      s.lambda_g[p] = 1.0 / (sigma_g * sigma_g);
+      s.lambda_d[p] = 1.0 / (sigma_d * sigma_d);
+    }
+    samples.push_back(s);
+  }
+  std::string error;
+  const auto plain = FitSigmaCalibration(samples, CalibrationOptions{}, "labels", &error);
+  ASSERT_TRUE(plain.has_value()) << error;
+  CalibrationOptions o;
+  o.label_spread = true;
+  const auto c = FitSigmaCalibration(samples, o, "labels", &error);
+  ASSERT_TRUE(c.has_value()) << error;
+  ASSERT_TRUE(c->report.contains("label_sigma_deg"));
+  const double label_deg = label * 180.0 / M_PI;
+  for (int p = 0; p < 5; ++p) {
+    EXPECT_GT(plain->geometric_scale[p], 1.25) << kPoseParamNames[p];
+    EXPECT_NEAR(c->geometric_scale[p], 1.0, 0.15) << kPoseParamNames[p];
+    EXPECT_NEAR(c->network_scale[p], 1.0, 0.1) << kPoseParamNames[p];
+    EXPECT_NEAR(c->report["label_sigma_deg"][p].get<double>(), label_deg, 0.3 * label_deg)
+        << kPoseParamNames[p];
+    // Against the labels the honest sigma is too small; with their spread taken out, honest.
+    const auto& raw = c->report["after"]["geometric"][kPoseParamNames[p]];
+    const auto& truth = c->report["after_labels_removed"]["geometric"][kPoseParamNames[p]];
+    EXPECT_LT(raw["within_1_sigma"].get<double>(), 0.6) << kPoseParamNames[p];
+    EXPECT_NEAR(truth["within_1_sigma"].get<double>(), 0.683, 0.06) << kPoseParamNames[p];
+  }
+  o.fit_geometric = false;
+  EXPECT_THROW(FitSigmaCalibration(samples, o, "labels", &error), std::invalid_argument);
+}
+
 TEST(SigmaCalibrationFit, TooFewPairsIsAnErrorNotAFit) {
   std::string error;
   EXPECT_FALSE(

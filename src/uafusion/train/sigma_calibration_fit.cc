@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "uafusion/eval/label_spread_fit.h"
 #include "uafusion/fusion/corrected_fusion.h"
 #include "uafusion/fusion/fusion_gate.h"
 #include "uafusion/util/statistics.h"
@@ -19,6 +20,9 @@ void CalibrationOptions::Check() const {
   if (min_fit_samples < 1) throw std::invalid_argument("CalibrationOptions: min_fit_samples < 1");
   if (!fit_geometric && !fit_network && !fit_fused)
     throw std::invalid_argument("CalibrationOptions: no branch to fit");
+  if (label_spread && !fit_geometric)
+    throw std::invalid_argument(
+        "CalibrationOptions: label_spread is fitted beside the geometric scale (fit_geometric)");
 }
 
 namespace {
@@ -75,9 +79,10 @@ CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibrati
   return out;
 }
 
-ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
-                         const SigmaCalibration& c, const FusionGateOptions& gate) {
-  ParameterZScores z;
+ParameterErrors BranchErrors(const std::vector<CalibrationSample>& samples,
+                             const std::string& branch, const SigmaCalibration& c,
+                             const FusionGateOptions& gate) {
+  ParameterErrors out;
   for (const CalibrationSample& s : samples) {
     PoseVector theta, lambda;
     if (branch == "geometric") {
@@ -93,11 +98,29 @@ ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const st
       theta = f.theta_f;
       lambda = f.lambda_f;
     } else {
-      throw std::invalid_argument("ZScores: unknown branch '" + branch + "'");
+      throw std::invalid_argument("BranchErrors: unknown branch '" + branch + "'");
     }
     const PoseVector e = ThetaDifference(s.theta_gt, theta);
     for (int p = 0; p < kNumPoseParams; ++p)
-      if (lambda[p] > 0.0 && std::isfinite(lambda[p])) z[p].push_back(e[p] * std::sqrt(lambda[p]));
+      if (lambda[p] > 0.0 && std::isfinite(lambda[p])) {
+        out[p].error.push_back(e[p]);
+        out[p].inv_sigma.push_back(std::sqrt(lambda[p]));
+      }
+  }
+  return out;
+}
+
+ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
+                         const SigmaCalibration& c, const FusionGateOptions& gate,
+                         const PoseVector& label_sigma) {
+  const ParameterErrors errors = BranchErrors(samples, branch, c, gate);
+  ParameterZScores z;
+  for (int p = 0; p < kNumPoseParams; ++p) {
+    const ErrorsAndSigmas& b = errors[p];
+    for (size_t i = 0; i < b.error.size(); ++i)
+      z[p].push_back(label_sigma[p] == 0.0
+                         ? b.error[i] * b.inv_sigma[i]
+                         : b.error[i] / std::hypot(1.0 / b.inv_sigma[i], label_sigma[p]));
   }
   return z;
 }
@@ -115,31 +138,50 @@ void Split(const std::vector<CalibrationSample>& all, const CalibrationOptions& 
   for (size_t k = 0; k < order.size(); ++k) (k < n_fit ? fit : held_out)->push_back(all[order[k]]);
 }
 
-// The scale of one branch per parameter; false with *error when a parameter has too few samples.
+std::vector<double> Sigmas(const ErrorsAndSigmas& b) {
+  std::vector<double> s;
+  for (double v : b.inv_sigma) s.push_back(1.0 / v);
+  return s;
+}
+
+// The scale of one branch per parameter, beside the labels' spread: fitted with it where
+// fit_label_spread (into *label_sigma), else with *label_sigma as given (0: none). False with
+// *error when a parameter has too few samples.
 bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& branch,
-               const SigmaCalibration& c, const CalibrationOptions& o, PoseVector* scale,
-               std::string* error) {
+               const SigmaCalibration& c, const CalibrationOptions& o, bool fit_label_spread,
+               PoseVector* label_sigma, PoseVector* scale, std::string* error) {
   const int min_samples = o.min_fit_samples;
-  const ParameterZScores all = ZScores(fit, branch, c, o.gate);
+  const ParameterErrors all = BranchErrors(fit, branch, c, o.gate);
   for (int p = 0; p < kNumPoseParams; ++p) {
-    const std::vector<double>& z = all[p];
-    if (static_cast<int>(z.size()) < min_samples) {
-      *error = "calibrate: " + std::to_string(z.size()) + " " + branch + " samples of " +
+    const ErrorsAndSigmas& b = all[p];
+    if (static_cast<int>(b.error.size()) < min_samples) {
+      *error = "calibrate: " + std::to_string(b.error.size()) + " " + branch + " samples of " +
                kPoseParamNames[p] + " in the fitting split, need " + std::to_string(min_samples) +
                " (give more labelled pairs)";
       return false;
     }
-    (*scale)[p] = FitSigmaScale(z);
+    if (fit_label_spread) {
+      const SigmaScaleAndLabelSpread f = FitSigmaScaleAndLabelSpread(b.error, Sigmas(b));
+      (*scale)[p] = f.scale;
+      (*label_sigma)[p] = f.label_sigma;
+    } else if ((*label_sigma)[p] > 0.0) {
+      (*scale)[p] = FitSigmaScaleBesideLabelSpread(b.error, Sigmas(b), (*label_sigma)[p]);
+    } else {
+      std::vector<double> z;
+      for (size_t i = 0; i < b.error.size(); ++i) z.push_back(b.error[i] * b.inv_sigma[i]);
+      (*scale)[p] = FitSigmaScale(z);
+    }
   }
   return true;
 }
 
 // Coverage on the held-out split under c, per branch and parameter.
 nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c,
-                        const FusionGateOptions& gate) {
+                        const FusionGateOptions& gate,
+                        const PoseVector& label_sigma = PoseVector::Zero()) {
   nlohmann::json out;
   for (const std::string& branch : kBranches) {
-    const ParameterZScores all = ZScores(held_out, branch, c, gate);
+    const ParameterZScores all = ZScores(held_out, branch, c, gate, label_sigma);
     for (int p = 0; p < kNumPoseParams; ++p) {
       const std::vector<double>& z = all[p];
       std::vector<double> z2;
@@ -169,11 +211,15 @@ std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<Calibratio
   std::vector<CalibrationSample> fit_with_geometry;
   std::copy_if(fit.begin(), fit.end(), std::back_inserter(fit_with_geometry),
                [](const CalibrationSample& s) { return s.geometry_ok; });
-  if ((options.fit_geometric &&
-       !FitBranch(fit, "geometric", c, options, &c.geometric_scale, error)) ||
-      (options.fit_network && !FitBranch(fit, "dnn", c, options, &c.network_scale, error)) ||
-      (options.fit_fused &&
-       !FitBranch(fit_with_geometry, "fused", c, options, &c.fused_scale, error)))
+  // The labels' spread is seen beside geometry's sigma (the smallest); the other branches are
+  // fitted beside it.
+  PoseVector label_sigma = PoseVector::Zero();
+  if ((options.fit_geometric && !FitBranch(fit, "geometric", c, options, options.label_spread,
+                                           &label_sigma, &c.geometric_scale, error)) ||
+      (options.fit_network &&
+       !FitBranch(fit, "dnn", c, options, false, &label_sigma, &c.network_scale, error)) ||
+      (options.fit_fused && !FitBranch(fit_with_geometry, "fused", c, options, false, &label_sigma,
+                                       &c.fused_scale, error)))
     return std::nullopt;
   SigmaCalibration identity;
   identity.reweight = c.reweight;
@@ -184,6 +230,14 @@ std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<Calibratio
               {"gate", ToString(options.gate.mode)},
               {"fit_share", options.fit_share},
               {"seed", options.seed}};
+  if (options.label_spread) {
+    // Against the truth: the labels' spread taken out of the errors' (not stored in the scales).
+    c.report["label_sigma_deg"] = nlohmann::json::array();
+    for (int p = 0; p < kNumPoseParams; ++p)
+      c.report["label_sigma_deg"].push_back(label_sigma[p] * 180.0 / M_PI);
+    c.report["before_labels_removed"] = Coverage(held_out, identity, options.gate, label_sigma);
+    c.report["after_labels_removed"] = Coverage(held_out, c, options.gate, label_sigma);
+  }
   c.Check();
   return c;
 }

@@ -39,6 +39,11 @@ struct CalibrationOptions {
   // rendered pairs: geometry's sigma is corrected already, and rendered data would tune it away
   // from real images'.
   bool fit_geometric = true, fit_network = true, fit_fused = true;
+  // Attribute a constant floor of the errors to the labels (eval/label_spread_fit.h): fitted per
+  // parameter beside the geometric scale, every scale fitted beside it, reported and not stored,
+  // so the stored sigma covers the error against the truth. For labels known to carry an error
+  // of their own (a depth camera's, a reconstruction's); off, a floor is part of the scales.
+  bool label_spread = false;
   FusionGateOptions gate;  // the model's consistency gate: the fused scale is fitted on the
                            // fusion as the model reports it
 
@@ -69,12 +74,25 @@ PoseVector ReportedFusedInverseVariance(bool geometry_ok, const PoseVector& lamb
                                         const PoseVector& weight_g, const PoseVector& lambda_f,
                                         const PoseVector& fused_scale);
 
-// z-scores of one branch ("geometric", "dnn" or "fused") under the calibration c (identity
-// scales: the raw sigma), one list per parameter; each sample's estimate is formed once.
-// Geometry counts only where it gave a pose, and a parameter only where its lambda is positive.
+// The errors of one branch ("geometric", "dnn" or "fused") and their sigma under the calibration
+// c (identity scales: the raw sigma), one list per parameter; each sample's estimate is formed
+// once. Geometry counts only where it gave a pose, and a parameter only where its lambda is
+// positive.
+struct ErrorsAndSigmas {
+  std::vector<double> error;      // the wrapped error (ThetaDifference), radians
+  std::vector<double> inv_sigma;  // sqrt(lambda) = 1 / sigma, 1 / radians
+};
+using ParameterErrors = std::array<ErrorsAndSigmas, kNumPoseParams>;
+ParameterErrors BranchErrors(const std::vector<CalibrationSample>& samples,
+                             const std::string& branch, const SigmaCalibration& c,
+                             const FusionGateOptions& gate);
+
+// Their z-scores, e / sigma; with a spread of the labels, e / sqrt(sigma^2 + label_sigma^2) (the
+// coverage of the error against the truth, the labels' own error taken out).
 using ParameterZScores = std::array<std::vector<double>, kNumPoseParams>;
 ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const std::string& branch,
-                         const SigmaCalibration& c, const FusionGateOptions& gate);
+                         const SigmaCalibration& c, const FusionGateOptions& gate,
+                         const PoseVector& label_sigma = PoseVector::Zero());
 
 // nullopt with *error when the fitting split has too few samples. The result's report holds, per
 // branch and parameter, the share within 1 and 2 sigma and the median z^2 on the held-out split,
