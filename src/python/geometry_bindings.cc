@@ -12,6 +12,7 @@
 #include "uafusion/features/image_loading.h"
 #include "uafusion/features/sift_matcher.h"
 #include "uafusion/io/pairs_file.h"
+#include "uafusion/io/result_json.h"
 #include "uafusion/pipeline/geometric_pose.h"
 #include "uafusion/util/timer.h"
 
@@ -37,6 +38,7 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["num_matches"] = r.num_matches;
   d["num_ransac_inliers"] = r.num_ransac_inliers;
   d["num_inliers"] = r.num_inliers;
+  d["ransac"] = FromJson(RansacReportToJson(r.ransac_report, r.num_ransac_inliers));
   d["inlier_mask"] = ToBoolArray(r.inlier_mask);
   d["configuration"] = ToString(r.configuration);
   py::dict timings;

@@ -186,7 +186,9 @@ TEST(EssentialRansac, OwnLoRansacFindsThePoseAndTheInliers) {
     ours.method = RansacMethod::kLoRansac;
     const EssentialRansacResult a = EstimateEssentialRansac(p.matches, p.camera0, p.camera1, ours);
     ASSERT_TRUE(a.success);
-    EXPECT_GE(a.iterations, ours.min_iterations);
+    ASSERT_TRUE(a.report.lo_ransac.has_value());
+    EXPECT_GE(a.report.lo_ransac->iterations, ours.min_iterations);
+    EXPECT_EQ(a.report.method, RansacMethod::kLoRansac);
     const double angle =
         Eigen::AngleAxisd(a.pose.R * p.cam1_from_cam0.R.transpose()).angle() * 180.0 / M_PI;
     EXPECT_LT(angle, 2.0);

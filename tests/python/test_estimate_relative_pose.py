@@ -31,6 +31,19 @@ def test_recovers_a_known_pose_with_outliers():
     assert r["covariance"].shape == (5, 5)
     np.testing.assert_allclose(1.0 / np.diag(r["covariance"]), r["lambda"], rtol=1e-6)
     assert set(r["timings_ms"]) == {"ransac", "refine", "uncertainty", "total"}
+    assert r["ransac"]["method"] == "magsac" and r["ransac"]["threshold_px"] == 1.0
+    assert r["ransac"]["inliers_in_front"] == r["num_ransac_inliers"]
+
+
+def test_lo_ransac_reports_its_samples_models_and_cost():
+    s = make_scene(2, n=300, outliers=0.3)
+    r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"], ransac="lo-ransac")
+    assert r["status"] == "success"
+    rep = r["ransac"]
+    assert rep["method"] == "lo-ransac"
+    assert rep["iterations"] >= 100 and rep["models"] >= 1 and rep["local_optimizations"] >= 1
+    assert rep["inliers"] >= rep["inliers_in_front"] == r["num_ransac_inliers"]
+    assert 0.0 < rep["msac_cost_px2"] < rep["inliers"] * rep["threshold_px"] ** 2 + 300
 
 
 def test_sigma_is_honest_over_seeds():

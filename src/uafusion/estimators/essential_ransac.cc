@@ -32,6 +32,14 @@ void EssentialRansacOptions::Check() const {
         "EssentialRansacOptions: need 1 <= min_iterations <= max_iterations");
 }
 
+EssentialRansacReport EssentialRansacReport::Configured(const EssentialRansacOptions& options) {
+  EssentialRansacReport r;
+  r.method = options.method;
+  r.threshold_px = options.threshold_px;
+  r.confidence = options.confidence;
+  return r;
+}
+
 EssentialRansacOptions OpenCvDefaultRansacOptions() {
   EssentialRansacOptions o;
   o.method = RansacMethod::kRansac;
@@ -171,7 +179,7 @@ bool OwnRansacPose(const NormalizedCorrespondences& n, double threshold,
   o.max_iterations = options.max_iterations;
   o.seed = options.seed;
   const LoRansacResult lo = EstimateEssentialLoRansac(n, o);
-  result->iterations = lo.report.iterations;
+  result->report.lo_ransac = lo.report;
   if (!lo.success) {
     result->message = "RANSAC found no essential matrix (no sample gave a model)";
     return false;
@@ -201,6 +209,7 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
   camera0.Check();
   camera1.Check();
   EssentialRansacResult result;
+  result.report = EssentialRansacReport::Configured(options);
   if (matches.size() < 5) {
     result.message = "fewer than 5 matches (" + std::to_string(matches.size()) + ")";
     return result;

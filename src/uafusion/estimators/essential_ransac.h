@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "uafusion/estimators/lo_ransac.h"
 #include "uafusion/features/correspondences.h"
 #include "uafusion/geometry/camera.h"
 #include "uafusion/geometry/pose_parameterization.h"
@@ -51,6 +52,18 @@ struct EssentialRansacOptions {
 // the plain baseline that evaluations and benchmarks compare against.
 EssentialRansacOptions OpenCvDefaultRansacOptions();
 
+// The RANSAC stage's configuration and what it did.
+struct EssentialRansacReport {
+  RansacMethod method = RansacMethod::kUsacMagsac;  // which estimator ran
+  double threshold_px = 0.0;                        // its inlier threshold, pixels
+  double confidence = 0.0;                          // its stopping confidence
+  // lo-ransac's own (samples, models, local optimizations, MSAC cost, PROSAC, ms); OpenCV's
+  // methods report none of these.
+  std::optional<LoRansacReport> lo_ransac;
+
+  static EssentialRansacReport Configured(const EssentialRansacOptions& options);  // nothing run
+};
+
 struct EssentialRansacResult {
   bool success = false;           // false: no model was found or every hypothesis was rejected
   std::string message;            // why it failed, for the user
@@ -58,7 +71,7 @@ struct EssentialRansacResult {
   std::vector<bool> inlier_mask;  // RANSAC inliers that also pass recoverPose's cheirality test
   int num_ransac_inliers = 0;     // inliers of findEssentialMat
   int num_inliers = 0;            // of those, in front of both cameras
-  int iterations = 0;             // samples drawn (lo-ransac; OpenCV does not report it)
+  EssentialRansacReport report;
 };
 
 EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, const Camera& camera0,

@@ -115,6 +115,24 @@ nlohmann::json FusedCovariance(const PoseVector& lambda_f) {
 
 }  // namespace
 
+nlohmann::json RansacReportToJson(const EssentialRansacReport& r, int in_front) {
+  nlohmann::json j = {{"method", ToString(r.method)},
+                      {"threshold_px", JsonNumber(r.threshold_px)},
+                      {"confidence", JsonNumber(r.confidence)},
+                      {"inliers_in_front", in_front}};
+  if (r.lo_ransac) {
+    const LoRansacReport& lo = *r.lo_ransac;
+    j["iterations"] = lo.iterations;
+    j["models"] = lo.models;
+    j["local_optimizations"] = lo.local_optimizations;
+    j["inliers"] = lo.num_inliers;
+    j["msac_cost_px2"] = JsonNumber(lo.cost);
+    j["prosac"] = lo.prosac;
+    j["ms"] = JsonNumber(lo.ms);
+  }
+  return j;
+}
+
 nlohmann::json GeometricRecordToJson(const ImagePairResult& solved) {
   const GeometricPoseResult& r = solved.geometric;
   nlohmann::json j;
@@ -123,6 +141,7 @@ nlohmann::json GeometricRecordToJson(const ImagePairResult& solved) {
   j["matches"] = r.num_matches;
   j["ransac_inliers"] = r.num_ransac_inliers;
   j["inliers"] = r.num_inliers;
+  j["ransac"] = RansacReportToJson(r.ransac_report, r.num_ransac_inliers);
   SetTimings(j, {{"match", solved.match_ms},
                  {"ransac", r.timings.ransac_ms},
                  {"refine", r.timings.refine_ms},

@@ -30,6 +30,11 @@ nlohmann::json PoseVectorToJson(const PoseVector& v);
 // refine, uncertainty) and time_ms.
 nlohmann::json GeometricRecordToJson(const ImagePairResult& solved);
 
+// The RANSAC stage: method, threshold and confidence, the inliers in front of both cameras, and
+// lo-ransac's own counts (iterations, models, local optimizations, MSAC inliers and cost, PROSAC,
+// ms) where it ran. Part of every geometric record, as "ransac".
+nlohmann::json RansacReportToJson(const EssentialRansacReport& report, int inliers_in_front);
+
 // The network's and the fused estimate beside geometry's: theta_g, lambda_g (zeros when geometry
 // failed), theta_d, lambda_d, theta_f, lambda_f, weight_g, R, t and covariance_f (diagonal: the
 // fusion is per parameter) of the fused pose, and timings_ms (match, geometric, network).

@@ -266,6 +266,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   camera1.Check();
   GeometricPoseResult res;
   res.num_matches = static_cast<int>(matches.size());
+  res.ransac_report = EssentialRansacReport::Configured(options.ransac);
   if (matches.size() < 5)
     return Failure(res, GeometricStatus::kTooFewMatches,
                    "fewer than 5 matches (" + std::to_string(matches.size()) + ")");
@@ -274,6 +275,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   const EssentialRansacResult ransac =
       EstimateEssentialRansac(matches, camera0, camera1, options.ransac);
   res.timings.ransac_ms = timer.ElapsedMs();
+  res.ransac_report = ransac.report;
   if (!ransac.success) return Failure(res, GeometricStatus::kRansacFailed, ransac.message);
   res.ransac_pose = ransac.pose;
   res.num_ransac_inliers = ransac.num_inliers;

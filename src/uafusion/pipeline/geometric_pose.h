@@ -110,11 +110,12 @@ struct GeometricPoseResult {
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
   bool planar_model_taken = false;  // pose, points and sigma are the plane model's (GRIC chose it)
   Eigen::Vector3d plane = Eigen::Vector3d::Zero();  // m (m . X = 1 in camera 0) of that model
-  double gric_general = 0.0;  // GRIC of the free-point model on the final inliers (planar
-                              // configuration only; lower is better)
-  double gric_planar = 0.0;   // ... of the plane model (0: not fitted)
-  TwoViewBAReport ba_report;  // of the final BA
-  RelativePose ransac_pose;   // RANSAC + recoverPose alone, before any refinement
+  double gric_general = 0.0;            // GRIC of the free-point model on the final inliers (planar
+                                        // configuration only; lower is better)
+  double gric_planar = 0.0;             // ... of the plane model (0: not fitted)
+  TwoViewBAReport ba_report;            // of the final BA
+  RelativePose ransac_pose;             // RANSAC + recoverPose alone, before any refinement
+  EssentialRansacReport ransac_report;  // of the RANSAC stage (also where it failed)
   GeometricPoseTimings timings;
 
   bool ok() const { return status == GeometricStatus::kSuccess; }
