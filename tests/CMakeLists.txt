@@ -10,6 +10,7 @@ set(UAFUSION_TESTS
   util/sha256_test
   util/json_number_test
   util/child_process_test
+  util/allocator_tuning_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test

@@ -3,8 +3,11 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "uafusion/util/allocator_tuning.h"
 
 int main(int argc, char** argv) {
+  // Freed pyramids and BA problems stay in the heap for the next pair (util/allocator_tuning.h).
+  uafusion::KeepFreedMemoryForReuse();
   // Ceres logs recoverable solver events (a damped step that failed) through glog; a user of the
   // CLI gets the result's report instead.
   google::InitGoogleLogging(argv[0]);

@@ -1,0 +1,42 @@
+#!/bin/bash
+# eval's time per pair with freed memory kept in the heap (the CLI's default,
+# util/allocator_tuning.h) against glibc's defaults (UAFUSION_DEFAULT_MALLOC=1), alternating in
+# one run so that the machine's noise hits both alike. Same poses either way (checked).
+#
+#   bench/allocator_bench.sh [BUILD_DIR=build] [PAIRS_FILE] [ROUNDS=3]
+#
+# Without PAIRS_FILE it renders 30 pairs at 640x480 (synth --seed 11) into a temporary folder.
+set -euo pipefail
+build=${1:-build}
+pairs=${2:-}
+rounds=${3:-3}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+if [ -z "$pairs" ]; then
+  "$build/uafusion" synth --out "$tmp/set" --pairs 30 --width 640 --height 480 --seed 11 --quiet
+  pairs=$tmp/set/pairs_with_gt.txt
+fi
+run() {  # $1: label, $2: env; prints the wall time of one eval in seconds
+  local t0 t1
+  t0=$(date +%s.%N)
+  env $2 "$build/uafusion" eval --pairs "$pairs" --method geometric --quiet \
+    --out "$tmp/$1.jsonl" > /dev/null
+  t1=$(date +%s.%N)
+  awk -v a="$t0" -v b="$t1" 'BEGIN {printf "%.3f", b - a}'
+}
+kept=() default=()
+for ((r = 0; r < rounds; ++r)); do
+  kept+=("$(run kept UAFUSION_DEFAULT_MALLOC=0)")
+  default+=("$(run default UAFUSION_DEFAULT_MALLOC=1)")
+done
+# The poses must not depend on the allocator.
+strip() { sed -E 's/"(time_ms|timings_ms)":(\{[^}]*\}|[0-9.e+-]+),?//g' "$1"; }
+if ! cmp -s <(strip "$tmp/kept.jsonl") <(strip "$tmp/default.jsonl"); then
+  echo "allocator_bench: the records differ beyond their timings" >&2
+  exit 1
+fi
+median() { printf '%s\n' "$@" | sort -g | awk '{a[NR] = $1} END {print a[int((NR + 1) / 2)]}'; }
+n=$(grep -vc '^#' "$pairs")
+mk=$(median "${kept[@]}") md=$(median "${default[@]}")
+echo "eval --method geometric on $n pairs, median of $rounds rounds each:"
+awk -v k="$mk" -v d="$md" 'BEGIN {printf "  memory kept (default) %.2f s, glibc defaults %.2f s: %.2fx faster\n", k, d, d / k}'
