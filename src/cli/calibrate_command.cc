@@ -120,6 +120,11 @@ void ParseBranches(const std::string& list, CalibrationOptions* o) {
 
 int Run(CalibrateArgs& a) {
   ParseBranches(a.branches, &a.calibration);
+  if (a.calibration.label_spread && !a.calibration.fit_geometric)
+    throw CommandError(
+        "calibrate: --label-spread is fitted beside the geometric scale; keep geometric in "
+        "--branches");
+  a.calibration.Check();  // before the pairs are run, not after
   ResolvePipelineFlags(a.flags, &a.options);
   const std::vector<PairRecord> pairs =
       ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "calibrate");

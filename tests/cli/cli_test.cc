@@ -728,6 +728,24 @@ TEST(Cli, CalibrateStoresScalesThatPoseAndEvalUse) {
                         "' --max-pairs 1 --method fused --model '" + out.string() + "'");
   EXPECT_EQ(ev.rc, 0) << ev.err;
   EXPECT_NE(ev.err.find("the model's sigma is calibrated"), std::string::npos) << ev.err;
+  // --label-spread: the labels' spread is fitted, printed, and kept out of the stored scales; it
+  // is fitted beside geometry's scale, so without that branch it is a one-line error.
+  const fs::path spread = Tmp("calibrate") / "spread.pt";
+  const CliRun ls =
+      Cli("calibrate --quiet --label-spread --pairs '" + pairs + "' --fit-share 0.6 --model '" +
+          UAFUSION_SHIPPED_MODEL + "' --out '" + spread.string() + "'");
+  ASSERT_EQ(ls.rc, 0) << ls.err;
+  EXPECT_NE(ls.out.find("labels' own spread (fitted beside the scales, not stored)"),
+            std::string::npos)
+      << ls.out;
+  EXPECT_NE(ls.out.find("the same against the truth"), std::string::npos) << ls.out;
+  const CliRun bad =
+      Cli("calibrate --quiet --label-spread --branches dnn --pairs '" + pairs + "' --model '" +
+          UAFUSION_SHIPPED_MODEL + "' --out '" + spread.string() + "x'");
+  EXPECT_NE(bad.rc, 0);
+  EXPECT_NE(bad.err.find("--label-spread is fitted beside the geometric scale"), std::string::npos)
+      << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
 }
 #endif
 
