@@ -1,5 +1,5 @@
 # The core's benchmarks with a command line.
-foreach(b accuracy_bench anchor_bench few_inlier_bench)
+foreach(b accuracy_bench anchor_bench few_inlier_bench sift_memory_bench)
   add_executable(${b} ${b}.cc)
   target_compile_options(${b} PRIVATE ${UAFUSION_WARNINGS})
   target_link_libraries(${b} PRIVATE uafusion::core CLI11::CLI11)

@@ -6,6 +6,8 @@
 #   bench/allocator_bench.sh [BUILD_DIR=build] [PAIRS_FILE] [ROUNDS=3]
 #
 # Without PAIRS_FILE it renders 30 pairs at 640x480 (synth --seed 11) into a temporary folder.
+# Then SIFT alone on the bundled pair, call after call, under glibc's defaults, the CLI's setting
+# and huge pages (sift_memory_bench).
 set -euo pipefail
 build=${1:-build}
 pairs=${2:-}
@@ -40,3 +42,11 @@ n=$(grep -vc '^#' "$pairs")
 mk=$(median "${kept[@]}") md=$(median "${default[@]}")
 echo "eval --method geometric on $n pairs, median of $rounds rounds each:"
 awk -v k="$mk" -v d="$md" 'BEGIN {printf "  memory kept (default) %.2f s, glibc defaults %.2f s: %.2fx faster\n", k, d, d / k}'
+demo=$(dirname "$0")/../data/demo/images
+echo "SIFT matching of the bundled 640x480 pair, call after call in one process:"
+for setting in "" "--keep-freed-memory"; do
+  "$build/bench/sift_memory_bench" "$demo/pair00000_0.png" "$demo/pair00000_1.png" $setting |
+    sed 's/^/  /'
+done
+GLIBC_TUNABLES=glibc.malloc.hugetlb=1 "$build/bench/sift_memory_bench" \
+  "$demo/pair00000_0.png" "$demo/pair00000_1.png" | sed 's/^/  huge pages, /'
