@@ -122,9 +122,22 @@ void BestDecompositionNearRotation(const std::array<RelativePose, 4>& candidates
   result->num_inliers = best;
 }
 
-// The cheirality test kept enough of RANSAC's inliers (else the pair is near pure rotation).
-bool CheiralityKeptEnough(int in_front, const EssentialRansacResult& result) {
-  return in_front >= 5 && in_front >= result.num_ransac_inliers / 2;
+// The pose whose cheirality test kept in_front of RANSAC's inliers, where it kept enough of them;
+// else (near pure rotation) the factorization that BestDecompositionNearRotation chooses. Both
+// RANSAC paths end here, each with its own pose, mask and factorization order.
+void TakeCheiralPose(const RelativePose& pose, const std::vector<bool>& in_front,
+                     const std::array<RelativePose, 4>& factorizations,
+                     const NormalizedCorrespondences& n, const std::vector<bool>& ransac_mask,
+                     double threshold, EssentialRansacResult* result) {
+  const int good = static_cast<int>(std::count(in_front.begin(), in_front.end(), true));
+  if (good < 5 || good < result->num_ransac_inliers / 2) {
+    BestDecompositionNearRotation(factorizations, n, ransac_mask, threshold * 180.0 / M_PI,
+                                  result);
+    return;
+  }
+  result->pose = pose;
+  result->inlier_mask = in_front;
+  result->num_inliers = good;
 }
 
 // OpenCV's findEssentialMat and recoverPose on normalized points; false with result->message
@@ -151,20 +164,15 @@ bool OpenCvRansacPose(const NormalizedCorrespondences& n, double threshold,
   std::vector<bool> ransac_mask(n.size());
   for (size_t i = 0; i < n.size(); ++i) ransac_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
   cv::Mat R, t;
-  const int good = cv::recoverPose(E, p0, p1, K, R, t, mask);
-  if (!CheiralityKeptEnough(good, *result)) {
-    BestDecompositionNearRotation(OpenCvDecompositions(E), n, ransac_mask, threshold * 180.0 / M_PI,
-                                  result);
-    return true;
-  }
-  cv::cv2eigen(R, result->pose.R);
+  cv::recoverPose(E, p0, p1, K, R, t, mask);
+  RelativePose pose;
+  cv::cv2eigen(R, pose.R);
   Eigen::Vector3d te;
   cv::cv2eigen(t, te);
-  result->pose.t = te.normalized();
-  result->inlier_mask.resize(n.size());
-  for (size_t i = 0; i < n.size(); ++i)
-    result->inlier_mask[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
-  result->num_inliers = good;
+  pose.t = te.normalized();
+  std::vector<bool> in_front(n.size());
+  for (size_t i = 0; i < n.size(); ++i) in_front[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
+  TakeCheiralPose(pose, in_front, OpenCvDecompositions(E), n, ransac_mask, threshold, result);
   return true;
 }
 
@@ -188,15 +196,7 @@ bool OwnRansacPose(const NormalizedCorrespondences& n, double threshold,
   std::vector<bool> in_front;
   const RelativePose pose =
       MostPointsInFront(lo.E, n.x0, n.x1, lo.inlier_mask, kRecoverPoseMaxDepth, &in_front);
-  const int good = static_cast<int>(std::count(in_front.begin(), in_front.end(), true));
-  if (!CheiralityKeptEnough(good, *result)) {
-    BestDecompositionNearRotation(DecomposeEssential(lo.E), n, lo.inlier_mask,
-                                  threshold * 180.0 / M_PI, result);
-    return true;
-  }
-  result->pose = pose;
-  result->inlier_mask = in_front;
-  result->num_inliers = good;
+  TakeCheiralPose(pose, in_front, DecomposeEssential(lo.E), n, lo.inlier_mask, threshold, result);
   return true;
 }
 

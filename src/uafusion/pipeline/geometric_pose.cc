@@ -266,10 +266,11 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   camera1.Check();
   GeometricPoseResult res;
   res.num_matches = static_cast<int>(matches.size());
-  res.ransac_report = EssentialRansacReport::Configured(options.ransac);
-  if (matches.size() < 5)
+  if (matches.size() < 5) {  // RANSAC does not run: its report is the configuration alone
+    res.ransac_report = EssentialRansacReport::Configured(options.ransac);
     return Failure(res, GeometricStatus::kTooFewMatches,
                    "fewer than 5 matches (" + std::to_string(matches.size()) + ")");
+  }
 
   Timer timer;
   const EssentialRansacResult ransac =
