@@ -112,7 +112,7 @@ target_link_libraries(uafusion PRIVATE uafusion::core CLI11::CLI11 fmt::fmt)
 if(UAFUSION_WITH_TORCH)
   find_package(Gloo REQUIRED)  # libgloo-dev: the headers ProcessGroupGloo.hpp includes
   uafusion_add_layer(net DEPS eval fusion PUBLIC_LIBS ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json)
-  uafusion_add_layer(fusion DEPS geometry PUBLIC_LIBS ${TORCH_LIBRARIES})
+  uafusion_add_layer(fusion DEPS geometry uncertainty PUBLIC_LIBS ${TORCH_LIBRARIES})
   uafusion_add_layer(train DEPS net fusion data PRIVATE_LIBS gloo fmt::fmt)
   target_compile_definitions(uafusion_train PRIVATE USE_C10D_GLOO)
   uafusion_add_group(torch fusion net train)

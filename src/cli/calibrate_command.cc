@@ -130,7 +130,12 @@ int Run(CalibrateArgs& a) {
       ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "calibrate");
   const std::string source = a.pairs.empty() ? a.dataset : a.pairs;
   PoseNet net = LoadNetworkOrThrow(a.model, a.gate);
-  a.calibration.gate = net->config().gate;  // the fused scale is fitted on the gated fusion
+  const FusionGateOptions saved_gate = net->config().gate;
+  // Fitted with the solver's own minimum: one theta_g serves the geometric and the fused branch.
+  FusionGateOptions fit_gate = saved_gate;
+  fit_gate.choose_minimum = false;
+  net->set_gate(fit_gate);
+  a.calibration.gate = fit_gate;  // the fused scale is fitted on the gated fusion
   if (net->config().uncertainty == UncertaintyMode::kNone)
     throw CommandError("calibrate: this model predicts no uncertainty (uncertainty=none)");
   if (net->calibration())
@@ -153,6 +158,7 @@ int Run(CalibrateArgs& a) {
   const auto c = FitSigmaCalibration(samples, a.calibration, source, &err);
   if (!c) throw CommandError(err);
   net->set_calibration(*c);
+  net->set_gate(saved_gate);
   if (!SaveModel(net, a.out, &err)) throw CommandError(err);
   PrintReport(*c);
   std::cout << "wrote " << a.out << "\n";

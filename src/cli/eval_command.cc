@@ -448,6 +448,7 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--report-csv", args->report_csv, "Write the per-subset table as CSV");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   AddGateFlags(sub, &args->gate);
+  AddMinimumFlag(sub, &args->gate);
   AddPipelineFlags(sub, &args->options, &args->flags);
   sub->callback([args, exit_code] { *exit_code = Run(*args); });
 }

@@ -25,6 +25,14 @@ void AddGateFlags(CLI::App* sub, GateFlags* flags) {
       ->check(CLI::Range(0.5, 0.999999999));
 }
 
+void AddMinimumFlag(CLI::App* sub, GateFlags* flags) {
+  sub->add_option("--geometric-minimum", flags->minimum,
+                  "Where geometry has more than one likely minimum (the planar twin): choose (fuse "
+                  "with the one the network makes likeliest) or reported (with the solver's own); "
+                  "default: the model's")
+      ->check(CLI::IsMember({"choose", "reported"}));
+}
+
 #ifdef UAFUSION_WITH_TORCH
 
 PoseNet LoadNetworkOrThrow(const std::string& path, const GateFlags& flags) {
@@ -34,6 +42,7 @@ PoseNet LoadNetworkOrThrow(const std::string& path, const GateFlags& flags) {
   FusionGateOptions gate = (*net)->config().gate;
   if (!flags.mode.empty()) gate.mode = *EnumFromString(kFusionGateNames, flags.mode);
   if (flags.probability > 0.0) gate.probability = flags.probability;
+  if (!flags.minimum.empty()) gate.choose_minimum = flags.minimum == "choose";
   (*net)->set_gate(gate);
   return *net;
 }

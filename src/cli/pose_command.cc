@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "network_flags.h"
 #include "pipeline_flags.h"
+#include "uafusion/eval/pose_metrics.h"
 #include "uafusion/io/result_json.h"
 #include "uafusion/pipeline/network_input.h"
 
@@ -58,6 +59,24 @@ void PrintGeometric(const GeometricPoseResult& g) {
                              Sigma(g.uncertainty.inverse_variances[i]));
 }
 
+// Where the plane model has another likely minimum (the planar twin): how far it is and how
+// likely, since the sigma then spans both. `chosen`: the minimum the fusion used (0: the solver's).
+void NotePlanarTwin(const GeometricPoseResult& g, int chosen) {
+  for (size_t k = 1; k < g.minima.size(); ++k) {
+    const PoseErrors apart = ComputePoseErrors(PoseFromTheta(g.minima[k].theta), g.pose);
+    std::cout << fmt::format(
+        "note: the plane has another likely minimum (its twin), {:.2f} deg of rotation and {:.2f} "
+        "deg of translation direction away, weight {:.2f} on the plane's points and {:.2f} with "
+        "the points off it; the sigma spans both (--json lists them under \"minima\")\n",
+        apart.rot_deg, apart.trans_deg, g.minima[k].weight, g.minima[k].selection_weight);
+  }
+  if (chosen > 0)
+    std::cout << fmt::format(
+        "note: the network chose geometry's minimum {} (the twin) for the fusion; the geometric "
+        "row below is the solver's own\n",
+        chosen);
+}
+
 // The geometric pose alone: --geometric-only, no model, or a build without LibTorch. `fallback`
 // says which.
 void PrintGeometricOnly(const PoseArgs& a, const ImagePairResult& r, const std::string& fallback) {
@@ -69,6 +88,7 @@ void PrintGeometricOnly(const PoseArgs& a, const ImagePairResult& r, const std::
     return;
   }
   std::cout << "note: " << fallback << "\n";
+  NotePlanarTwin(g, 0);
   PrintGeometric(g);
   std::cout << fmt::format("inliers {}  time ms: match {:.1f} geometric {:.1f}\n", g.num_inliers,
                            r.match_ms, g.timings.total_ms());
@@ -117,6 +137,7 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
         "note: the network disagrees with geometry beyond their joint sigma (chi2 {:.1f} > "
         "{:.1f}, gate {}): geometry's pose and sigma are kept where it was rejected\n",
         e.gate == "pair" ? e.gate_chi2.sum() : e.gate_chi2.maxCoeff(), e.gate_threshold, e.gate);
+  if (g.ok()) NotePlanarTwin(g, e.geometric_minimum);
   const RelativePose f = PoseFromTheta(e.theta_f);
   std::cout << "fused cam1_from_cam0 (x1 = R x0 + t, t unit):\n";
   for (int i = 0; i < 3; ++i)
@@ -182,6 +203,7 @@ void AddPoseCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--model", args->model, "Model file (default: " + DefaultModelPath() + ")");
   sub->add_flag("--geometric-only", args->geometric_only, "Skip the network");
   AddGateFlags(sub, &args->gate);
+  AddMinimumFlag(sub, &args->gate);
   sub->add_option("--draw", args->draw, "Write the pair with its inlier matches (PNG)");
   sub->add_flag("--json", args->json, "Print JSON");
   AddPipelineFlags(sub, &args->options, &args->flags);

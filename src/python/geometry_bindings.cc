@@ -61,6 +61,18 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["median_parallax_deg"] = r.median_parallax_deg;
   d["planar_alternative_taken"] = r.planar_alternative_taken;
   d["planar_model_taken"] = r.planar_model_taken;
+  // The plane model's likely minima (the planar twin), the reported pose first; [] with one.
+  py::list minima;
+  for (const WeightedMinimum& m : r.minima) {
+    py::dict md;
+    md["cam1_from_cam0"] = PoseDict(PoseFromTheta(m.theta));
+    md["theta"] = py::cast(m.theta);
+    md["covariance"] = py::cast(m.covariance);
+    md["weight"] = m.weight;
+    md["selection_weight"] = m.selection_weight;
+    minima.append(md);
+  }
+  d["minima"] = minima;
   d["reselect_rounds"] = r.reselect_rounds;
   d["ba_iterations"] = r.ba_report.iterations;
   d["ba_converged"] = r.ba_report.converged;

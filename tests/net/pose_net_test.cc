@@ -175,6 +175,7 @@ TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {
   NetConfig c = testing::TinyNet();
   c.uncertainty = UncertaintyMode::kMedian;
   c.median_log_lambda = {1, 2, 3, 4, 5};
+  c.gate.choose_minimum = true;  // a fusion option that is not the default travels with the file
   torch::manual_seed(7);
   PoseNet net(c);
   net->eval();
@@ -183,6 +184,7 @@ TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {
   auto loaded = LoadModel((dir / "m.pt").string(), &err);
   ASSERT_TRUE(loaded) << err;
   EXPECT_EQ(ToJson((*loaded)->config()), ToJson(c));
+  EXPECT_TRUE((*loaded)->config().gate.choose_minimum);
   torch::NoGradGuard no_grad;
   const PoseNetInput in = RandomInput(3, 12, c, 8);
   EXPECT_TRUE(torch::equal(net->forward(in).theta, (*loaded)->forward(in).theta));

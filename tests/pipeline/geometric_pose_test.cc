@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "uafusion/data/synthetic_two_view.h"
 #include "uafusion/eval/pose_metrics.h"
 
@@ -172,6 +174,38 @@ TEST(GeometricPose, ThePlaneModelMakesPlanarScenesHonestAndMoreAccurate) {
   EXPECT_LT(plane.nees_mean, 50.0);
   EXPECT_GT(free_point.nees_mean, 50.0);
   EXPECT_LT(plane.rot_median_deg, free_point.rot_median_deg);
+}
+
+TEST(GeometricPose, APlanesLikelyMinimaAreReportedWithTheirWeightsAndSpanTheTruth) {
+  int with_twin = 0, truth_is_a_minimum = 0;
+  for (int k = 0; k < 24; ++k) {
+    SyntheticTwoViewOptions o = Standard(500 + k);
+    o.planar_fraction = 1.0;
+    const SyntheticTwoView p = MakeSyntheticTwoView(o);
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+    if (!r.ok() || r.minima.empty()) continue;
+    ++with_twin;
+    ASSERT_TRUE(r.planar_model_taken);
+    ASSERT_GE(r.minima.size(), 2u);
+    EXPECT_EQ(r.minima[0].theta, r.theta);
+    double w = 0.0, ws = 0.0, best_error = 180.0;
+    for (const WeightedMinimum& m : r.minima) {
+      w += m.weight;
+      ws += m.selection_weight;
+      best_error =
+          std::min(best_error, ComputePoseErrors(PoseFromTheta(m.theta), p.cam1_from_cam0).rot_deg);
+    }
+    EXPECT_NEAR(w, 1.0, 1e-12);
+    EXPECT_NEAR(ws, 1.0, 1e-12);
+    truth_is_a_minimum += best_error < 1.0;
+    // The reported sigma is the mixture's second moment about the reported minimum.
+    const PoseVector mixture = MixtureCovarianceAbout(r.minima, 0).diagonal();
+    for (int j = 0; j < kNumPoseParams; ++j)
+      EXPECT_NEAR(r.uncertainty.inverse_variances[j] * mixture[j], 1.0, 1e-9);
+  }
+  // Every point on the plane: the twin fits alike on most problems, and one of the two is right.
+  EXPECT_GE(with_twin, 12);
+  EXPECT_EQ(truth_is_a_minimum, with_twin);
 }
 
 TEST(GeometricPose, GeneralScenesAndNearPureRotationsKeepTheFreePointModel) {

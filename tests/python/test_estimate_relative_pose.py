@@ -99,6 +99,28 @@ def test_a_planar_scene_takes_the_plane_model_unless_told_not_to():
                                                general["K"])["planar_model_taken"]
 
 
+def test_a_planes_twin_is_in_the_result_and_one_of_the_minima_is_the_truth():
+    with_twin = 0
+    for seed in range(6, 18):
+        s = make_scene(seed, n=300, noise_px=1.0, planar=True)
+        r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+        if r is None or not r["minima"]:
+            continue
+        with_twin += 1
+        m = r["minima"]
+        assert len(m) >= 2 and r["planar_model_taken"]
+        np.testing.assert_array_equal(m[0]["theta"], r["theta"])
+        assert abs(sum(x["weight"] for x in m) - 1) < 1e-9
+        assert abs(sum(x["selection_weight"] for x in m) - 1) < 1e-9
+        assert m[0]["covariance"].shape == (5, 5)
+        # the rotation error of the nearest minimum, degrees
+        nearest = min(np.degrees(np.arccos(np.clip(
+            (np.trace(np.asarray(x["cam1_from_cam0"]["R"]) @ s["R"].T) - 1) / 2, -1, 1))) for x in m)
+        assert nearest < 1.0, seed
+    # every point on the plane: most of these scenes have a twin that fits alike
+    assert with_twin >= 4
+
+
 def test_no_pose_is_none_and_the_result_says_why():
     s = make_scene(4, n=4)
     assert uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"]) is None

@@ -20,6 +20,10 @@ std::string ToString(FusionGate g);
 struct FusionGateOptions {
   FusionGate mode = FusionGate::kPair;  // pair: all-or-nothing, so a pose is never half-fused
   double probability = 0.99;  // a consistent network is rejected with 1 - this chance (Gaussian)
+  bool choose_minimum = false;  // where geometry has more than one likely minimum (the planar
+                                // twin), fuse with the one the network makes likeliest
+                                // (minimum_choice.h); off: no gain with the shipped network
+                                // (docs/results.md), whose rotation cannot tell twins apart
 
   double Threshold() const;  // the chi-square quantile the statistic is compared with
   void Check() const;        // throws std::invalid_argument

@@ -71,6 +71,23 @@ nlohmann::json BundleAdjustmentToJson(const TwoViewBAReport& b) {
           {"final_rms_px", JsonNumber(b.final_rms_px)}};
 }
 
+// The plane model's minima where more than one is likely (the planar twin), the reported pose
+// first: each pose, its own sigma, its share of the plane's likelihood (what the sigma spans) and
+// its share once the points off the plane weigh in too (what chose the reported one).
+nlohmann::json MinimaToJson(const std::vector<WeightedMinimum>& minima) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const WeightedMinimum& m : minima) {
+    const RelativePose pose = PoseFromTheta(m.theta);
+    out.push_back({{"R", Rows(pose.R)},
+                   {"t", Translation(pose)},
+                   {"theta_g", PoseVectorToJson(m.theta)},
+                   {"sigma", PoseVectorToJson(m.covariance.diagonal().cwiseSqrt())},
+                   {"weight", JsonNumber(m.weight)},
+                   {"selection_weight", JsonNumber(m.selection_weight)}});
+  }
+  return out;
+}
+
 // The pose, its uncertainty and the reports of a geometric result that succeeded.
 void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   j["R"] = Rows(r.pose.R);
@@ -98,6 +115,7 @@ void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   if (r.gric_planar != 0.0) {
     j["gric"] = {{"free_point", JsonNumber(r.gric_general)}, {"plane", JsonNumber(r.gric_planar)}};
   }
+  if (!r.minima.empty()) j["minima"] = MinimaToJson(r.minima);
   j["ba"] = BundleAdjustmentToJson(r.ba_report);
 }
 
@@ -181,6 +199,12 @@ nlohmann::json NetworkRecordToJson(const ImagePairResult& solved, const NetworkE
                {"nis", JsonNumber(e.gate_chi2.sum())},
                {"chi2", PoseVectorToJson(e.gate_chi2)},
                {"rejected", e.gate_rejected}};
+  // Where geometry had more than one likely minimum (the planar twin): the one fused with (0: the
+  // solver's pose, theta_g above; else its entry in the geometric record's "minima").
+  if (e.geometric_minima > 0)
+    j["geometric_minimum"] = {{"index", e.geometric_minimum},
+                              {"of", e.geometric_minima},
+                              {"probability", JsonNumber(e.geometric_minimum_share)}};
   // lambda_g, lambda_d and lambda_f above are the calibrated ones when a calibration is in use.
   j["sigma_calibration"] = e.calibrated ? nlohmann::json{{"source", e.calibration_source},
                                                          {"fit_pairs", e.calibration_pairs}}

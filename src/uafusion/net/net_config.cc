@@ -79,6 +79,7 @@ nlohmann::json ToJson(const NetConfig& c) {
   // The fields added since the shipped model only where they are used, so that its file (and the
   // recipe that rebuilds it byte for byte) is what it was before they existed.
   if (c.inlier_dropout != 0.0) j["inlier_dropout"] = c.inlier_dropout;
+  if (c.gate.choose_minimum) j["choose_geometric_minimum"] = true;
   if (c.pose_solver != PoseSolver::kRegression) {
     j["pose_solver"] = ToString(c.pose_solver);
     j["inlier_threshold"] = c.inlier_threshold;
@@ -140,6 +141,8 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
         c.gate.mode = EnumFrom(key, value.get<std::string>(), kFusionGateNames);
       else if (key == "gate_probability")
         c.gate.probability = value.get<double>();
+      else if (key == "choose_geometric_minimum")
+        c.gate.choose_minimum = value.get<bool>();
       else
         throw std::invalid_argument("unknown network config field '" + key + "'");
     } catch (const nlohmann::json::exception& e) {

@@ -317,10 +317,13 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
                                                        res.plane, res.points, options.uncertainty)
                         : ComputePoseUncertainty(inliers, camera0, camera1, res.theta, res.points,
                                                  options.uncertainty);
-  if (planar)
-    res.uncertainty =
-        WidenByOtherMinima(res.uncertainty, res.theta, planar->best_cost, planar->other_minima,
-                           res.inlier_sigma_px * res.inlier_sigma_px);
+  if (planar && res.uncertainty.valid) {
+    res.minima = MixtureOfMinima(res.theta, res.uncertainty.covariance, planar->best_cost,
+                                 planar->best_selection_cost, planar->other_minima,
+                                 res.inlier_sigma_px * res.inlier_sigma_px);
+    res.uncertainty = WidenByMixture(res.uncertainty, res.minima);
+    if (res.minima.size() < 2) res.minima.clear();
+  }
   res.timings.uncertainty_ms = timer.ElapsedMs();
   ApplySigmaCorrection(options.sigma_correction, &res);
   // Never a silent NaN: a pose that is not finite is a failure, whatever made it.

@@ -12,6 +12,7 @@
 #include "uafusion/geometry/pose_parameterization.h"
 #include "uafusion/pipeline/sigma_correction.h"
 #include "uafusion/refine/two_view_ba.h"
+#include "uafusion/uncertainty/mode_mixture.h"
 #include "uafusion/uncertainty/pose_uncertainty.h"
 #include "uafusion/util/enum_strings.h"
 
@@ -110,6 +111,9 @@ struct GeometricPoseResult {
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
   bool planar_model_taken = false;  // pose, points and sigma are the plane model's (GRIC chose it)
   Eigen::Vector3d plane = Eigen::Vector3d::Zero();  // m (m . X = 1 in camera 0) of that model
+  std::vector<WeightedMinimum> minima;  // that model's minima that are not negligible (the planar
+                                        // twin), the reported pose first, each with its own
+                                        // first-order covariance; empty with one minimum
   double gric_general = 0.0;            // GRIC of the free-point model on the final inliers (planar
                                         // configuration only; lower is better)
   double gric_planar = 0.0;             // ... of the plane model (0: not fitted)

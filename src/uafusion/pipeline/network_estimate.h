@@ -26,6 +26,10 @@ struct NetworkEstimate {
       if (r) return true;
     return false;
   }
+  int geometric_minima = 0;   // geometry's likely minima where it had more than one (the
+                              // planar twin), else 0
+  int geometric_minimum = 0;  // which one the fusion used (0: the solver's own pose)
+  double geometric_minimum_share = 1.0;  // its probability given the network
   double ms = 0.0;  // network and fusion time
 };
 

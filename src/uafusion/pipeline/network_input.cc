@@ -53,6 +53,7 @@ void SetNetworkGeometry(const GeometricPoseResult& g, const Correspondences& mat
   in->lambda_g =
       g.ok() ? PoseVector(g.uncertainty.inverse_variances.cwiseProduct(in->sigma_scale.cwiseAbs2()))
              : PoseVector::Zero();
+  in->minima = g.ok() ? g.minima : std::vector<WeightedMinimum>();
   in->normalized.clear();
   in->inlier.clear();
   for (size_t i = 0; i < matches.size(); ++i) {

@@ -30,6 +30,8 @@ struct NetworkInput {
                                              // failed
   PoseVector sigma_scale = PoseVector::Ones();  // the sigma correction's factor on sigma_g: the
                                                 // reported lambda_g is lambda_g / sigma_scale^2
+  std::vector<WeightedMinimum> minima;  // geometry's likely minima (the planar twin), theta_g's
+                                        // first; empty with one (GeometricPoseResult::minima)
 
   bool geometry_ok() const { return status == GeometricStatus::kSuccess; }
 };

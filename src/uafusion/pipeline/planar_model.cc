@@ -161,11 +161,13 @@ std::optional<PlanarSelection> SelectPlanarModel(const Correspondences& matches,
   // structured outliers off the plane cannot make a wrong twin look certain.
   PlanarSelection selection;
   selection.best_cost = best.report.final_cost;
+  selection.best_selection_cost = minima.front().cost;
   for (size_t j = 1; j < minima.size(); ++j) {
     const PlanarBAResult& m = minima[j].fit;
     const PoseUncertainty u = ComputePlanarPoseUncertainty(on_plane, camera0, camera1, m.theta,
                                                            m.plane, m.points, options.uncertainty);
-    if (u.valid) selection.other_minima.push_back({m.theta, u.covariance, m.report.final_cost});
+    if (u.valid)
+      selection.other_minima.push_back({m.theta, u.covariance, m.report.final_cost, minima[j].cost});
   }
   return selection;
 }

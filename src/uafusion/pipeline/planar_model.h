@@ -32,6 +32,7 @@ double Gric(const std::vector<Eigen::Vector4d>& residuals, double sigma2, int di
 struct PlanarSelection {
   std::vector<PoseMinimum> other_minima;
   double best_cost = 0.0;  // px^2: the chosen minimum's plane BA cost (the others' likewise)
+  double best_selection_cost = 0.0;  // px^2: ... plus the points off the plane (what chose it)
 };
 
 // For a successful result in the planar configuration, or at low parallax with one homography

@@ -1,6 +1,10 @@
 #include "uafusion/train/inference.h"
 
+#include <optional>
+
+#include "uafusion/eval/sigma_calibration.h"
 #include "uafusion/fusion/corrected_fusion.h"
+#include "uafusion/fusion/minimum_choice.h"
 #include "uafusion/train/pose_step.h"
 #include "uafusion/train/sigma_calibration_fit.h"
 #include "uafusion/util/timer.h"
@@ -57,15 +61,53 @@ void ApplyCalibration(const SigmaCalibration& c, const FusionGateOptions& gate,
   e->calibration_pairs = c.fit_pairs;
 }
 
+PoseStep RunOne(PoseNet& net, const NetworkInput& input) {
+  return RunPoseStep(net, MakePoseBatch({&input}, net->config(), nullptr));
+}
+
+// The input as the fusion of `e` saw it: geometry's minimum e.geometric_minimum in theta_g's
+// place, with geometry's sigma about it; `input` itself where that is the solver's own pose.
+NetworkInput FusionInput(const NetworkInput& input, const NetworkEstimate& e) {
+  if (e.geometric_minimum == 0) return input;
+  NetworkInput moved = input;
+  const size_t k = static_cast<size_t>(e.geometric_minimum);
+  moved.theta_g = input.minima.at(k).theta;
+  // The plane model's sigma is first order (its sigma_scale is 1).
+  moved.lambda_g = InverseVariancesAbout(input.minima, k);
+  return moved;
+}
+
+// Where geometry has more than one likely minimum: the input with the one the network makes
+// likeliest in theta_g's place (fusion/minimum_choice.h), and the choice in *e; nothing where the
+// solver's own stays. The network's sigma is its calibrated one where the model has a calibration.
+std::optional<NetworkInput> WithChosenMinimum(const PoseNet& net, const NetworkInput& input,
+                                              const PoseStep& s, NetworkEstimate* e) {
+  const NetConfig& c = net->config();
+  if (!c.gate.choose_minimum || input.minima.size() < 2 || !input.geometry_ok() ||
+      c.uncertainty == UncertaintyMode::kNone)
+    return std::nullopt;
+  PoseVector lambda_d = Row(torch::exp(s.net.log_lambda[0]));
+  if (net->calibration())
+    lambda_d = ScaleInverseVariances(lambda_d, net->calibration()->network_scale);
+  const MinimumChoice choice = ChooseGeometricMinimum(input.minima, Row(s.net.theta[0]), lambda_d);
+  e->geometric_minima = static_cast<int>(input.minima.size());
+  e->geometric_minimum = static_cast<int>(choice.index);
+  e->geometric_minimum_share = choice.posterior[choice.index];
+  if (choice.index == 0) return std::nullopt;
+  return FusionInput(input, *e);
+}
+
 }  // namespace
 
-NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input) {
+NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& given) {
   const Timer timer;
   torch::NoGradGuard no_grad;
   net->eval();
-  const PoseBatch b = MakePoseBatch({&input}, net->config(), nullptr);
-  const PoseStep s = RunPoseStep(net, b);
   NetworkEstimate e;
+  PoseStep s = RunOne(net, given);
+  const std::optional<NetworkInput> moved = WithChosenMinimum(net, given, s, &e);
+  if (moved) s = RunOne(net, *moved);
+  const NetworkInput& input = moved ? *moved : given;
   e.theta_d = Row(s.net.theta[0]);
   e.lambda_d = Row(torch::exp(s.net.log_lambda[0]));
   e.theta_f = Row(s.theta_output[0]);

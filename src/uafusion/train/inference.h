@@ -11,6 +11,9 @@ namespace uafusion {
 
 // input: from MakeNetworkInput (or a training-cache row, which holds one); its geometric part is
 // used for the fusion.
+// Where geometry has more than one likely minimum (NetworkInput::minima) and the model's
+// gate.choose_minimum is on, the fusion runs against the one the network makes likeliest
+// (fusion/minimum_choice.h); e.geometric_minimum says which.
 NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input);
 
 }  // namespace uafusion

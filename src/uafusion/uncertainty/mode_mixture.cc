@@ -21,19 +21,50 @@ std::vector<double> MinimumWeights(double best_cost, const std::vector<PoseMinim
   return w;
 }
 
+std::vector<WeightedMinimum> MixtureOfMinima(const PoseVector& theta_best,
+                                             const PoseMatrix& covariance_best, double best_cost,
+                                             double best_selection_cost,
+                                             const std::vector<PoseMinimum>& minima,
+                                             double sigma2) {
+  std::vector<WeightedMinimum> mixture = {{theta_best, covariance_best, 1.0, 1.0}};
+  if (minima.empty() || !(sigma2 > 0.0)) return mixture;
+  const std::vector<double> w = MinimumWeights(best_cost, minima, sigma2);
+  double total = 1.0, selection_total = 1.0;
+  std::vector<double> ws(minima.size());
+  for (size_t j = 0; j < minima.size(); ++j) {
+    total += w[j];
+    selection_total += ws[j] =
+        std::exp(-std::max(0.0, minima[j].selection_cost - best_selection_cost) / sigma2);
+  }
+  if (total - 1.0 < kNegligibleWeight) return mixture;
+  mixture.front() = {theta_best, covariance_best, 1.0 / total, 1.0 / selection_total};
+  for (size_t j = 0; j < minima.size(); ++j)
+    mixture.push_back(
+        {minima[j].theta, minima[j].covariance, w[j] / total, ws[j] / selection_total});
+  return mixture;
+}
+
+PoseMatrix MixtureCovarianceAbout(const std::vector<WeightedMinimum>& mixture, size_t k) {
+  PoseMatrix sigma = PoseMatrix::Zero();
+  for (const WeightedMinimum& m : mixture) {
+    const PoseVector d = ThetaDifference(mixture.at(k).theta, m.theta);
+    sigma += m.weight * (m.covariance + d * d.transpose());
+  }
+  return sigma;
+}
+
 PoseUncertainty WidenByOtherMinima(const PoseUncertainty& best, const PoseVector& theta_best,
                                    double best_cost, const std::vector<PoseMinimum>& minima,
                                    double sigma2) {
-  if (!best.valid || minima.empty() || !(sigma2 > 0.0)) return best;
-  const std::vector<double> w = MinimumWeights(best_cost, minima, sigma2);
-  double total = 1.0;
-  for (double wj : w) total += wj;
-  if (total - 1.0 < kNegligibleWeight) return best;
-  PoseMatrix sigma = best.covariance / total;
-  for (size_t j = 0; j < minima.size(); ++j) {
-    const PoseVector d = ThetaDifference(theta_best, minima[j].theta);
-    sigma += w[j] / total * (minima[j].covariance + d * d.transpose());
-  }
+  if (!best.valid) return best;
+  return WidenByMixture(
+      best, MixtureOfMinima(theta_best, best.covariance, best_cost, best_cost, minima, sigma2));
+}
+
+PoseUncertainty WidenByMixture(const PoseUncertainty& best,
+                               const std::vector<WeightedMinimum>& mixture) {
+  if (!best.valid || mixture.size() < 2) return best;
+  const PoseMatrix sigma = MixtureCovarianceAbout(mixture, 0);
   const Eigen::LDLT<PoseMatrix> ldlt(sigma);
   if (ldlt.info() != Eigen::Success || !sigma.allFinite()) return best;
   PoseUncertainty out = best;

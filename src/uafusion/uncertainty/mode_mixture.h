@@ -24,11 +24,35 @@ struct PoseMinimum {
   PoseVector theta = PoseVector::Zero();
   PoseMatrix covariance = PoseMatrix::Zero();  // its own first-order covariance, rad^2
   double cost = 0.0;                           // 0.5 * sum of squared residuals, px^2
+  double selection_cost = 0.0;  // px^2: what the minima were ranked by, which may weigh more data
+                                // than cost (the plane model: the points off the plane too)
+};
+
+// One minimum with its share of the mixture (the shares of a mixture sum to 1).
+struct WeightedMinimum {
+  PoseVector theta = PoseVector::Zero();
+  PoseMatrix covariance = PoseMatrix::Zero();  // its own first-order covariance, rad^2
+  double weight = 0.0;                         // its likelihood's share, in (0, 1]
+  // Its share under the selection costs, in [0, 1]: the evidence that ranked it, for a choice
+  // among them (fusion/minimum_choice.h).
+  double selection_weight = 0.0;
 };
 
 // The weights w_j of `minima` against the best (cost best_cost, weight before normalizing 1).
 std::vector<double> MinimumWeights(double best_cost, const std::vector<PoseMinimum>& minima,
                                    double sigma2);
+
+// The mixture of `best` (theta_best, its own covariance, costs best_cost and
+// best_selection_cost) and `minima`, the best first, with normalized weights and selection
+// weights. Only the best (both weights 1) where the others' weight is negligible.
+std::vector<WeightedMinimum> MixtureOfMinima(const PoseVector& theta_best,
+                                             const PoseMatrix& covariance_best, double best_cost,
+                                             double best_selection_cost,
+                                             const std::vector<PoseMinimum>& minima, double sigma2);
+
+// The second moment of `mixture` about its k-th minimum: sum_j w_j (Sigma_j + d_j d_j^T), d_j =
+// theta_j - theta_k (ThetaDifference).
+PoseMatrix MixtureCovarianceAbout(const std::vector<WeightedMinimum>& mixture, size_t k);
 
 // `best` (valid, at theta_best with cost best_cost) widened by the other minima, as above:
 // covariance, information (its inverse) and inverse variances replaced; the flags kept.
@@ -36,5 +60,11 @@ std::vector<double> MinimumWeights(double best_cost, const std::vector<PoseMinim
 PoseUncertainty WidenByOtherMinima(const PoseUncertainty& best, const PoseVector& theta_best,
                                    double best_cost, const std::vector<PoseMinimum>& minima,
                                    double sigma2);
+
+// `best` (valid, the mixture's first minimum) widened to the mixture's second moment about it;
+// `best` unchanged where the mixture has one minimum. WidenByOtherMinima is this on
+// MixtureOfMinima.
+PoseUncertainty WidenByMixture(const PoseUncertainty& best,
+                               const std::vector<WeightedMinimum>& mixture);
 
 }  // namespace uafusion
