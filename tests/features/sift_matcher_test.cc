@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "render_util.h"
 #include "uafusion/estimators/essential_ransac.h"
 
@@ -17,6 +20,30 @@ TEST(SiftMatcher, MatchesOnARenderedPairAgreeWithTheTruePose) {
   int good = 0;
   for (double e : d) good += e < 2.0;
   EXPECT_GT(good, 0.8 * d.size());
+}
+
+// The score is the ratio test's margin, 1 - d1/d2: above 1 - ratio for every match kept, and the
+// more distinctive half of the matches is the more often right one.
+TEST(SiftMatcher, TheScoreIsTheRatioTestsMarginAndRanksTheRightMatchesFirst) {
+  const auto p = testing::RenderRoomPair(1, 320, 240);
+  const SiftMatcherOptions o;
+  const SiftMatchResult r = MatchSift(p.view0.image, p.view1.image, o);
+  ASSERT_GT(r.matches.size(), 50u);
+  ASSERT_EQ(r.matches.score.size(), r.matches.size());
+  const auto d = SampsonDistancesPx(r.matches, p.camera, p.camera, p.cam1_from_cam0);
+  std::vector<size_t> order(d.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const std::vector<double>& s = r.matches.score;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return s[a] > s[b]; });
+  for (double v : s) {
+    EXPECT_GT(v, 1.0 - o.ratio - 1e-9);
+    EXPECT_LE(v, 1.0);
+  }
+  EXPECT_GT(s[order.front()] - s[order.back()], 0.1);
+  const size_t half = order.size() / 2;
+  int good_top = 0, good_bottom = 0;
+  for (size_t k = 0; k < 2 * half; ++k) (k < half ? good_top : good_bottom) += d[order[k]] < 2.0;
+  EXPECT_GE(good_top, good_bottom);
 }
 
 TEST(SiftMatcher, KeypointsAndTheMatchIndexSayTheSameAsTheMatches) {

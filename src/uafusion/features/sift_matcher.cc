@@ -23,15 +23,25 @@ cv::Mat ToGray(const cv::Mat& image) {
   return gray;
 }
 
-// For each query descriptor, the index of its ratio-test-passing match in train, or -1.
-std::vector<int> RatioMatches(const cv::BFMatcher& matcher, const cv::Mat& query,
-                              const cv::Mat& train, double ratio) {
+// For each query descriptor, its ratio-test-passing match in train (-1: none) and that match's
+// distance ratio to the second nearest (0 where there is no second).
+struct RatioMatch {
+  int train = -1;
+  double ratio = 1.0;
+};
+std::vector<RatioMatch> RatioMatches(const cv::BFMatcher& matcher, const cv::Mat& query,
+                                     const cv::Mat& train, double ratio) {
   std::vector<std::vector<cv::DMatch>> knn;
   matcher.knnMatch(query, train, knn, 2);
-  std::vector<int> best(query.rows, -1);
+  std::vector<RatioMatch> best(query.rows);
   for (const auto& m : knn) {
     if (m.empty()) continue;
-    if (m.size() == 1 || m[0].distance < ratio * m[1].distance) best[m[0].queryIdx] = m[0].trainIdx;
+    if (m.size() == 1) {
+      best[m[0].queryIdx] = {m[0].trainIdx, 0.0};
+      continue;
+    }
+    if (!(m[0].distance < ratio * m[1].distance)) continue;
+    best[m[0].queryIdx] = {m[0].trainIdx, m[0].distance / m[1].distance};
   }
   return best;
 }
@@ -56,15 +66,17 @@ SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
   if (kp0.size() < 2 || kp1.size() < 2) return result;
 
   cv::BFMatcher matcher(cv::NORM_L2);
-  const std::vector<int> fwd = RatioMatches(matcher, d0, d1, options.ratio);
-  std::vector<int> bwd;
+  const std::vector<RatioMatch> fwd = RatioMatches(matcher, d0, d1, options.ratio);
+  std::vector<RatioMatch> bwd;
   if (options.mutual_check) bwd = RatioMatches(matcher, d1, d0, 1.0);
   for (size_t i = 0; i < fwd.size(); ++i) {
-    const int j = fwd[i];
+    const int j = fwd[i].train;
     if (j < 0) continue;
-    if (options.mutual_check && bwd[j] != static_cast<int>(i)) continue;
+    if (options.mutual_check && bwd[j].train != static_cast<int>(i)) continue;
     result.match_of0[i] = j;
-    result.matches.Add({kp0[i].pt.x, kp0[i].pt.y}, {kp1[j].pt.x, kp1[j].pt.y}, 1.0);
+    // The score is the ratio test's margin, 1 - d1/d2 (higher: more distinctive), which is what
+    // orders PROSAC's draws (estimators/lo_ransac.h).
+    result.matches.Add({kp0[i].pt.x, kp0[i].pt.y}, {kp1[j].pt.x, kp1[j].pt.y}, 1.0 - fwd[i].ratio);
   }
   return result;
 }

@@ -19,7 +19,8 @@ struct SiftMatcherOptions {
 };
 
 struct SiftMatchResult {
-  Correspondences matches;  // in pixels of the (possibly resized) images given
+  Correspondences matches;  // in pixels of the (possibly resized) images given; score: the ratio
+                            // test's margin 1 - d1/d2, in [0, 1) (1 with no second neighbour)
   int num_keypoints0 = 0;   // keypoints found in image 0
   int num_keypoints1 = 0;   // keypoints found in image 1
   std::vector<Eigen::Vector2d> keypoints0, keypoints1;  // every keypoint found, pixels
