@@ -89,6 +89,8 @@ std::optional<NetworkInput> WithChosenMinimum(const PoseNet& net, const NetworkI
   PoseVector lambda_d = Row(torch::exp(s.net.log_lambda[0]));
   if (net->calibration())
     lambda_d = ScaleInverseVariances(lambda_d, net->calibration()->network_scale);
+  // A sigma the network cannot state (exp overflowed, or 0) says nothing about the minima.
+  if (!lambda_d.allFinite() || !(lambda_d.array() > 0.0).all()) return std::nullopt;
   const MinimumChoice choice = ChooseGeometricMinimum(input.minima, Row(s.net.theta[0]), lambda_d);
   e->geometric_minima = static_cast<int>(input.minima.size());
   e->geometric_minimum = static_cast<int>(choice.index);
