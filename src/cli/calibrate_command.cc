@@ -39,8 +39,8 @@ struct CalibrateArgs {
   PipelineFlags flags;
 };
 
-// One labelled pair through the solver and the uncalibrated network; nullopt when an image does
-// not read (counted, not fatal: calibration needs many pairs, not every one).
+// One labelled pair through the solver and the network alone (raw sigma); nullopt when an image
+// does not read (counted, not fatal: calibration needs many pairs, not every one).
 std::optional<CalibrationSample> Sample(PoseNet& net, const PairRecord& p,
                                         const ImagePairOptions& options) {
   std::string err;
@@ -52,7 +52,7 @@ std::optional<CalibrationSample> Sample(PoseNet& net, const PairRecord& p,
   const NetConfig& c = net->config();
   const NetworkInput input = MakeNetworkInput(r, *img0, *img1, p.camera0, p.camera1, p.rot0, p.rot1,
                                               {c.image_width, c.image_height});
-  const NetworkEstimate e = EstimateWithNetwork(net, input);
+  const RawNetworkPose e = RunNetworkAlone(net, input);
   CalibrationSample s;
   s.theta_gt = ThetaFromPose(GroundTruthPose(p));
   s.geometry_ok = input.geometry_ok();
@@ -130,17 +130,14 @@ int Run(CalibrateArgs& a) {
       ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "calibrate");
   const std::string source = a.pairs.empty() ? a.dataset : a.pairs;
   PoseNet net = LoadNetworkOrThrow(a.model, a.gate);
-  const FusionGateOptions saved_gate = net->config().gate;
-  // Fitted with the solver's own minimum: one theta_g serves the geometric and the fused branch.
-  FusionGateOptions fit_gate = saved_gate;
-  fit_gate.choose_minimum = false;
-  net->set_gate(fit_gate);
-  a.calibration.gate = fit_gate;  // the fused scale is fitted on the gated fusion
+  // The fused scale is fitted on the gated fusion, with the solver's own minimum: one theta_g
+  // serves the geometric and the fused branch.
+  a.calibration.gate = net->config().gate;
+  a.calibration.gate.choose_minimum = false;
   if (net->config().uncertainty == UncertaintyMode::kNone)
     throw CommandError("calibrate: this model predicts no uncertainty (uncertainty=none)");
   if (net->calibration())
     std::cerr << "calibrate: refitting; the model's calibration is replaced\n";
-  net->set_calibration(std::nullopt);  // fit on the raw sigma
   std::vector<CalibrationSample> samples;
   int image_errors = 0;
   ProgressBar bar(pairs.size(), "calibrate", !a.quiet);
@@ -158,7 +155,6 @@ int Run(CalibrateArgs& a) {
   const auto c = FitSigmaCalibration(samples, a.calibration, source, &err);
   if (!c) throw CommandError(err);
   net->set_calibration(*c);
-  net->set_gate(saved_gate);
   if (!SaveModel(net, a.out, &err)) throw CommandError(err);
   PrintReport(*c);
   std::cout << "wrote " << a.out << "\n";

@@ -65,6 +65,15 @@ PoseStep RunOne(PoseNet& net, const NetworkInput& input) {
   return RunPoseStep(net, MakePoseBatch({&input}, net->config(), nullptr));
 }
 
+// s, fused with `moved` (the same pair, another of geometry's minima): the network runs again
+// only where it reads theta_g.
+void FuseWithMoved(PoseNet& net, const NetworkInput& moved, PoseStep* s) {
+  if (net->config().geometry_input)
+    *s = RunOne(net, moved);
+  else
+    FuseStepWith(net, MakePoseBatch({&moved}, net->config(), nullptr), s);
+}
+
 // The input as the fusion of `e` saw it: geometry's minimum e.geometric_minimum in theta_g's
 // place, with geometry's sigma about it; `input` itself where that is the solver's own pose.
 NetworkInput FusionInput(const NetworkInput& input, const NetworkEstimate& e) {
@@ -101,6 +110,13 @@ std::optional<NetworkInput> WithChosenMinimum(const PoseNet& net, const NetworkI
 
 }  // namespace
 
+RawNetworkPose RunNetworkAlone(PoseNet& net, const NetworkInput& input) {
+  torch::NoGradGuard no_grad;
+  net->eval();
+  const PoseStep s = RunOne(net, input);
+  return {Row(s.net.theta[0]), Row(torch::exp(s.net.log_lambda[0]))};
+}
+
 NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& given) {
   const Timer timer;
   torch::NoGradGuard no_grad;
@@ -108,7 +124,7 @@ NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& given) {
   NetworkEstimate e;
   PoseStep s = RunOne(net, given);
   const std::optional<NetworkInput> moved = WithChosenMinimum(net, given, s, &e);
-  if (moved) s = RunOne(net, *moved);
+  if (moved) FuseWithMoved(net, *moved, &s);
   const NetworkInput& input = moved ? *moved : given;
   e.theta_d = Row(s.net.theta[0]);
   e.lambda_d = Row(torch::exp(s.net.log_lambda[0]));

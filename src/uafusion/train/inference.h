@@ -16,4 +16,12 @@ namespace uafusion {
 // (fusion/minimum_choice.h); e.geometric_minimum says which.
 NetworkEstimate EstimateWithNetwork(PoseNet& net, const NetworkInput& input);
 
+// The network alone on one pair, without fusion or calibration: theta_d and its raw lambda_d (the
+// median mode's constants in that mode). What `uafusion calibrate` fits the scales on.
+struct RawNetworkPose {
+  PoseVector theta_d = PoseVector::Zero();
+  PoseVector lambda_d = PoseVector::Zero();  // 1/rad^2
+};
+RawNetworkPose RunNetworkAlone(PoseNet& net, const NetworkInput& input);
+
 }  // namespace uafusion

@@ -66,4 +66,10 @@ PoseStep RunPoseStep(PoseNet& net, const PoseBatch& b, double w, bool want_atten
   return s;
 }
 
+void FuseStepWith(PoseNet& net, const PoseBatch& b, PoseStep* s) {
+  if (net->config().uncertainty == UncertaintyMode::kNone) return;
+  Fuse(net, b, s->net.theta.detach(), s->net.log_lambda.detach(), s);
+  s->loss = torch::Tensor();
+}
+
 }  // namespace uafusion

@@ -23,4 +23,9 @@ struct PoseStep {
 PoseStep RunPoseStep(PoseNet& net, const PoseBatch& batch, double rotation_weight = 1.0,
                      bool want_attention = false);
 
+// The fusion of s's network pose with the geometry of `batch`, a batch of the same pairs with
+// another theta_g and lambda_g: RunPoseStep's fusion without running the network again, for a
+// network that does not read theta_g (NetConfig::geometry_input off). No loss.
+void FuseStepWith(PoseNet& net, const PoseBatch& batch, PoseStep* s);
+
 }  // namespace uafusion

@@ -13,11 +13,11 @@ constexpr double kNegligibleWeight = 1e-6;
 }  // namespace
 
 std::vector<double> MinimumWeights(double best_cost, const std::vector<PoseMinimum>& minima,
-                                   double sigma2) {
+                                   double sigma2, double PoseMinimum::*cost) {
   std::vector<double> w;
   w.reserve(minima.size());
   for (const PoseMinimum& m : minima)
-    w.push_back(std::exp(-std::max(0.0, m.cost - best_cost) / sigma2));
+    w.push_back(std::exp(-std::max(0.0, m.*cost - best_cost) / sigma2));
   return w;
 }
 
@@ -29,12 +29,12 @@ std::vector<WeightedMinimum> MixtureOfMinima(const PoseVector& theta_best,
   std::vector<WeightedMinimum> mixture = {{theta_best, covariance_best, 1.0, 1.0}};
   if (minima.empty() || !(sigma2 > 0.0)) return mixture;
   const std::vector<double> w = MinimumWeights(best_cost, minima, sigma2);
+  const std::vector<double> ws =
+      MinimumWeights(best_selection_cost, minima, sigma2, &PoseMinimum::selection_cost);
   double total = 1.0, selection_total = 1.0;
-  std::vector<double> ws(minima.size());
   for (size_t j = 0; j < minima.size(); ++j) {
     total += w[j];
-    selection_total += ws[j] =
-        std::exp(-std::max(0.0, minima[j].selection_cost - best_selection_cost) / sigma2);
+    selection_total += ws[j];
   }
   if (total - 1.0 < kNegligibleWeight) return mixture;
   mixture.front() = {theta_best, covariance_best, 1.0 / total, 1.0 / selection_total};

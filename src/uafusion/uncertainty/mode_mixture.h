@@ -38,9 +38,10 @@ struct WeightedMinimum {
   double selection_weight = 0.0;
 };
 
-// The weights w_j of `minima` against the best (cost best_cost, weight before normalizing 1).
+// The weights w_j of `minima` against the best (cost best_cost, weight before normalizing 1),
+// under the cost `cost` names (PoseMinimum::cost, or selection_cost against the best's).
 std::vector<double> MinimumWeights(double best_cost, const std::vector<PoseMinimum>& minima,
-                                   double sigma2);
+                                   double sigma2, double PoseMinimum::*cost = &PoseMinimum::cost);
 
 // The mixture of `best` (theta_best, its own covariance, costs best_cost and
 // best_selection_cost) and `minima`, the best first, with normalized weights and selection
