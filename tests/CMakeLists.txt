@@ -31,6 +31,7 @@ set(UAFUSION_TESTS
   pipeline/geometric_pose_test
   pipeline/planar_model_test
   pipeline/sigma_correction_test
+  pipeline/image_pair_solver_test
   eval/pose_metrics_test
   eval/attention_distance_test
   eval/grouped_summary_test

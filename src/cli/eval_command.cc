@@ -75,12 +75,14 @@ MethodResult EvaluateGeometric(const PairContext& c) {
 }
 
 // OpenCV's findEssentialMat + recoverPose with its defaults on the same matches: the baseline
-// that shows what the refinement and the re-selection add.
+// that shows what the refinement and the re-selection add; its 1 px scaled as the solver's is.
 MethodResult EvaluateOpenCv(const PairContext& c) {
   const ImagePairResult& r = c.solved;
+  EssentialRansacOptions options = OpenCvDefaultRansacOptions();
+  options.threshold_px *= r.threshold_scale;
   const Timer timer;
   const EssentialRansacResult cv =
-      EstimateEssentialRansac(r.matches, r.camera0, r.camera1, OpenCvDefaultRansacOptions());
+      EstimateEssentialRansac(r.matches, r.camera0, r.camera1, options);
   const double ms = timer.ElapsedMs();
   MethodResult m{OpenCvRecordToJson(r, cv, ms), std::nullopt, cv.num_inliers};
   if (cv.success) m.pose = cv.pose;

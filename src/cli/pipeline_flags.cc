@@ -63,7 +63,7 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
                   "ransac | lmeds | usac | magsac | usac-accurate | lo-ransac (ours)")
       ->capture_default_str();
   app->add_option("--threshold", o->geometric.ransac.threshold_px,
-                  "RANSAC inlier threshold, pixels")
+                  "RANSAC inlier threshold, pixels (of the original images for imported matches)")
       ->capture_default_str();
   app->add_option("--ba-loss", f->loss, "none | huber | cauchy | soft_l1")->capture_default_str();
   app->add_option("--ba-max-iterations", o->geometric.ba.max_iterations, "BA iteration cap")

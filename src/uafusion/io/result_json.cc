@@ -160,6 +160,8 @@ nlohmann::json GeometricRecordToJson(const ImagePairResult& solved) {
   j["ransac_inliers"] = r.num_ransac_inliers;
   j["inliers"] = r.num_inliers;
   j["ransac"] = RansacReportToJson(r.ransac_report, r.num_ransac_inliers);
+  // Where the solver scaled its thresholds (imported matches in resized images).
+  if (solved.threshold_scale != 1.0) j["threshold_scale"] = JsonNumber(solved.threshold_scale);
   SetTimings(j, {{"match", solved.match_ms},
                  {"ransac", r.timings.ransac_ms},
                  {"refine", r.timings.refine_ms},

@@ -34,6 +34,17 @@ void GeometricPoseOptions::Check() const {
   sigma_correction.Check();
 }
 
+GeometricPoseOptions WithPixelThresholdsScaled(const GeometricPoseOptions& options, double scale) {
+  if (!(scale > 0.0) || !std::isfinite(scale))
+    throw std::invalid_argument("WithPixelThresholdsScaled: scale must be finite and positive");
+  GeometricPoseOptions o = options;
+  o.ransac.threshold_px *= scale;
+  o.min_reselect_threshold_px *= scale;
+  o.max_reselect_threshold_px *= scale;
+  o.ba.loss_scale_px *= scale;
+  return o;
+}
+
 namespace {
 
 // Triangulates the masked matches; clears the mask of those behind a camera, unless their

@@ -125,6 +125,11 @@ struct GeometricPoseResult {
   bool ok() const { return status == GeometricStatus::kSuccess; }
 };
 
+// `options` with every pixel threshold (RANSAC's, the re-selection bounds, the BA's robust loss)
+// multiplied by `scale`, the solver's pixels per pixel the thresholds are given in: a user's
+// thresholds are in original-image pixels, and SolveImagePair solves in resized ones.
+GeometricPoseOptions WithPixelThresholdsScaled(const GeometricPoseOptions& options, double scale);
+
 GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const Camera& camera0,
                                           const Camera& camera1,
                                           const GeometricPoseOptions& options);

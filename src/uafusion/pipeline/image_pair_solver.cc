@@ -1,5 +1,6 @@
 #include "uafusion/pipeline/image_pair_solver.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "uafusion/features/image_loading.h"
@@ -65,7 +66,10 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
     out.num_keypoints1 = sift.num_keypoints1;
   }
   out.match_ms = timer.ElapsedMs();
-  out.geometric = EstimateGeometricPose(out.matches, out.camera0, out.camera1, options.geometric);
+  if (imported) out.threshold_scale = std::sqrt(p0.scale * p1.scale);
+  out.geometric =
+      EstimateGeometricPose(out.matches, out.camera0, out.camera1,
+                            WithPixelThresholdsScaled(options.geometric, out.threshold_scale));
   return out;
 }
 

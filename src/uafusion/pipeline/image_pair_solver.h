@@ -15,7 +15,8 @@ namespace uafusion {
 struct ImagePairOptions {
   int max_side = 1024;             // resize so the longer image side is at most this (0: never)
   SiftMatcherOptions sift;         // used when no matches are given
-  GeometricPoseOptions geometric;  // RANSAC, BA and uncertainty
+  GeometricPoseOptions geometric;  // RANSAC, BA and uncertainty; its thresholds in the pixels the
+                                   // matches were measured in (ImagePairResult::threshold_scale)
 
   void Check() const;
 };
@@ -26,6 +27,11 @@ struct ImagePairResult {
   Camera camera0, camera1;        // intrinsics of the prepared images
   cv::Mat image0, image1;         // the prepared (rotated, resized) images the matches are in
   int num_keypoints0 = 0, num_keypoints1 = 0;
+  // The factor on every pixel threshold the solver used. Imported matches: the resize (prepared
+  // pixels per original pixel, both images' geometric mean), their noise being in original
+  // pixels. SIFT: 1, its keypoints being localized in the resized images (1 original pixel there
+  // cost DTU's 1600-pixel pairs 1.8 points of AUC@5; docs/results.md).
+  double threshold_scale = 1.0;
   double match_ms = 0.0;  // image preparation and SIFT (or import)
 };
 
