@@ -126,8 +126,9 @@ struct GeometricPoseResult {
 };
 
 // `options` with every pixel threshold (RANSAC's, the re-selection bounds, the BA's robust loss)
-// multiplied by `scale`, the solver's pixels per pixel the thresholds are given in: a user's
-// thresholds are in original-image pixels, and SolveImagePair solves in resized ones.
+// multiplied by `scale`, the solver's pixels per pixel the thresholds are given in: for imported
+// matches a user's thresholds are in original-image pixels, and SolveImagePair solves in resized
+// ones (ImagePairResult::threshold_scale).
 GeometricPoseOptions WithPixelThresholdsScaled(const GeometricPoseOptions& options, double scale);
 
 GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const Camera& camera0,
