@@ -57,7 +57,9 @@ double FitSigmaScaleBesideLabelSpread(const std::vector<double>& errors,
   if (MedianZSquared(errors, sigmas, hi, label_sigma) >= kMedianChiSquare1) return hi;
   for (int i = 0; i < 100; ++i) {
     const double mid = std::sqrt(lo * hi);
+    const bool stalled = mid == lo || mid == hi;  // at double precision: the last step that moves
     (MedianZSquared(errors, sigmas, mid, label_sigma) > kMedianChiSquare1 ? lo : hi) = mid;
+    if (stalled) break;
   }
   return std::sqrt(lo * hi);
 }
@@ -92,7 +94,9 @@ SigmaScaleAndLabelSpread FitSigmaScaleAndLabelSpread(const std::vector<double>& 
   if (hi == 0.0) hi = lo;  // never closed: the largest spread searched
   for (int i = 0; i < 60 && hi > lo; ++i) {
     const double mid = 0.5 * (lo + hi);
+    const bool stalled = mid == lo || mid == hi;  // as above
     (gap(mid) > 0.0 ? lo : hi) = mid;
+    if (stalled) break;
   }
   out.label_sigma = hi;
   out.scale = FitSigmaScaleBesideLabelSpread(errors, sigmas, out.label_sigma);

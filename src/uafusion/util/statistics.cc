@@ -13,9 +13,11 @@ double Mean(const std::vector<double>& v) {
 
 double Median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  // Selection, not a sort: the same two order statistics in linear time.
+  const size_t n = v.size(), k = n / 2;
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  if (n % 2) return v[k];
+  return 0.5 * (*std::max_element(v.begin(), v.begin() + k) + v[k]);
 }
 
 double MedianHigh(std::vector<double> v) {
