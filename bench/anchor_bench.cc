@@ -4,6 +4,7 @@
 // those matches with the original cameras, so its thresholds are in original-image pixels.
 //
 //   anchor_bench --set ../shared/data/sequences/dtu_scan24 [--set ...] [--ransac magsac,lo-ransac]
+//                [--per-pair out.jsonl]
 //
 // Prints per set and method: failures, mean / median R and t errors (degrees), AUC@5/10/20 of
 // max(err_R, err_t), median solver time, and against PoseLib the pairs worse by more than 2 deg
@@ -31,6 +32,10 @@ struct PairOutcome {
   bool ok = false;
   double err_R = 180.0, err_t = 180.0, ms = 0.0;
   int inliers = 0;
+  int ransac_inliers = 0;       // ours only: after RANSAC + cheirality
+  double ransac_err_R = 180.0;  // ours only: the RANSAC pose's errors, before refinement
+  double ransac_err_t = 180.0;
+  std::string status;  // ours only: GeometricStatus
   double Max() const { return std::max(err_R, err_t); }
 };
 
@@ -62,13 +67,20 @@ PairOutcome Solve(const PairRecord& r, const Correspondences& m, const Geometric
   out.ms = timer.ElapsedMs();
   out.ok = g.ok();
   out.inliers = g.num_inliers;
+  out.ransac_inliers = g.num_ransac_inliers;
+  out.status = ToString(g.status);
+  RelativePose truth;
+  truth.R = r.cam1_from_cam0.topLeftCorner<3, 3>();
+  truth.t = r.cam1_from_cam0.topRightCorner<3, 1>().normalized();
   if (out.ok) {
-    RelativePose truth;
-    truth.R = r.cam1_from_cam0.topLeftCorner<3, 3>();
-    truth.t = r.cam1_from_cam0.topRightCorner<3, 1>().normalized();
     const PoseErrors e = ComputePoseErrors(g.pose, truth);
     out.err_R = e.rot_deg;
     out.err_t = e.trans_deg;
+  }
+  if (g.num_ransac_inliers > 0) {
+    const PoseErrors e = ComputePoseErrors(g.ransac_pose, truth);
+    out.ransac_err_R = e.rot_deg;
+    out.ransac_err_t = e.trans_deg;
   }
   return out;
 }
@@ -98,6 +110,30 @@ void PrintRow(const std::string& set, const std::string& method, const std::vect
     std::printf(" | |\n");
 }
 
+// One JSON line per pair for --per-pair: ours beside PoseLib's, to trace the tails.
+void WritePerPair(std::ofstream& out, const std::string& set, const std::string& method,
+                  const std::vector<PairOutcome>& ours, const std::vector<PairOutcome>& poselib) {
+  for (size_t k = 0; k < ours.size(); ++k) {
+    const PairOutcome& o = ours[k];
+    nlohmann::json j = {{"set", set},
+                        {"method", method},
+                        {"pair", k},
+                        {"status", o.status},
+                        {"err_R", o.err_R},
+                        {"err_t", o.err_t},
+                        {"inliers", o.inliers},
+                        {"ransac_inliers", o.ransac_inliers},
+                        {"ransac_err_R", o.ransac_err_R},
+                        {"ransac_err_t", o.ransac_err_t},
+                        {"ms", o.ms}};
+    if (k < poselib.size())
+      j["poselib"] = {{"err_R", poselib[k].err_R},
+                      {"err_t", poselib[k].err_t},
+                      {"inliers", poselib[k].inliers}};
+    out << j.dump() << '\n';
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -114,7 +150,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--min-iterations", min_iterations, "lo-ransac: samples drawn at least")
       ->capture_default_str();
+  std::string per_pair_path;
+  app.add_option("--per-pair", per_pair_path,
+                 "Write one JSON line per pair and method (ours, the RANSAC pose's, PoseLib's)");
   CLI11_PARSE(app, argc, argv);
+  std::ofstream per_pair;
+  if (!per_pair_path.empty()) {
+    per_pair.open(per_pair_path);
+    if (!per_pair) {
+      std::fprintf(stderr, "anchor_bench: cannot write %s\n", per_pair_path.c_str());
+      return 1;
+    }
+  }
   std::printf(
       "| set | method | fail | R mean / median | t mean / median | AUC@5 / 10 / 20 | median ms | "
       "worse than PoseLib by > 2 deg | failed where PoseLib kept >= 8 |\n|---|---|---|---|---|---|"
@@ -151,6 +198,7 @@ int main(int argc, char** argv) {
         ours.push_back(matches ? Solve((*pairs)[k], *matches, o) : PairOutcome{});
       }
       PrintRow(name, "uafusion " + method, ours, &poselib);
+      if (per_pair.is_open()) WritePerPair(per_pair, name, method, ours, poselib);
     }
   }
   return 0;
