@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Per-method errors of an `uafusion eval --method geometric,dnn,fused` JSONL, over all pairs and
-over the pairs where geometry succeeded, with the share of each parameter's error within 1 and 2
+over the pairs where geometry succeeded (and there, how many pairs the fusion made worse or better
+than geometry by more than 1 degree), with the share of each parameter's error within 1 and 2
 sigma (also over the pairs where geometry failed, where the fused estimate is the network's).
 Standard library only (runs on Debian's /usr/bin/python3).
 
@@ -81,6 +82,11 @@ def main(paths):
                 continue
             for name, suffix in (("geometric", "g"), ("dnn", "d"), ("fused", "f")):
                 print(row("{} ({})".format(name, subset), rs, suffix))
+        if ok:
+            gap = [max(r["err_R_f"], r["err_t_f"]) - max(r["err_R_g"], r["err_t_g"]) for r in ok]
+            print("fused against geometric where geometry ok: max(err_R, err_t) worse by > 1 deg on"
+                  " {}, better by > 1 deg on {}, of {}".format(
+                      sum(d > 1.0 for d in gap), sum(d < -1.0 for d in gap), len(ok)))
         print("| sigma | pairs | " + " | ".join(NAMES) + " |  (within 1 sigma / 2 sigma, %)")
         print("|---|---|" + "---|" * 5)
         # Where geometry failed the fused estimate is the network's (lambda_g = 0).

@@ -134,6 +134,7 @@ int Run(CalibrateArgs& a) {
   // serves the geometric and the fused branch.
   a.calibration.gate = net->config().gate;
   a.calibration.gate.choose_minimum = false;
+  a.calibration.gate.own_minimum_sigma = false;
   if (net->config().uncertainty == UncertaintyMode::kNone)
     throw CommandError("calibrate: this model predicts no uncertainty (uncertainty=none)");
   if (net->calibration())

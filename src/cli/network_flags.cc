@@ -31,6 +31,11 @@ void AddMinimumFlag(CLI::App* sub, GateFlags* flags) {
                   "with the one the network makes likeliest) or reported (with the solver's own); "
                   "default: the model's")
       ->check(CLI::IsMember({"choose", "reported"}));
+  sub->add_option("--minimum-sigma", flags->minimum_sigma,
+                  "Where geometry has more than one likely minimum: own (fuse against that "
+                  "minimum's own sigma, then widen the fused sigma by the others) or mixture "
+                  "(against the mixture's spread about it); default: the model's")
+      ->check(CLI::IsMember({"own", "mixture"}));
 }
 
 #ifdef UAFUSION_WITH_TORCH
@@ -43,6 +48,7 @@ PoseNet LoadNetworkOrThrow(const std::string& path, const GateFlags& flags) {
   if (!flags.mode.empty()) gate.mode = *EnumFromString(kFusionGateNames, flags.mode);
   if (flags.probability > 0.0) gate.probability = flags.probability;
   if (!flags.minimum.empty()) gate.choose_minimum = flags.minimum == "choose";
+  if (!flags.minimum_sigma.empty()) gate.own_minimum_sigma = flags.minimum_sigma == "own";
   (*net)->set_gate(gate);
   return *net;
 }

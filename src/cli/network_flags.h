@@ -12,16 +12,18 @@
 
 namespace uafusion::cli {
 
-// --gate, --gate-probability and --geometric-minimum: override the model's fusion options
-// (fusion/fusion_gate_options.h).
+// --gate, --gate-probability, --geometric-minimum and --minimum-sigma: override the model's fusion
+// options (fusion/fusion_gate_options.h).
 struct GateFlags {
   std::string mode;          // none, pair or parameter; empty: the model's
   double probability = 0.0;  // in (0, 1); 0: the model's
   std::string minimum;  // choose or reported (geometry's minimum to fuse with); empty: the model's
+  std::string minimum_sigma;  // own or mixture (geometry's sigma there); empty: the model's
 };
 void AddGateFlags(CLI::App* sub, GateFlags* flags);
-// --geometric-minimum (fusion/minimum_choice.h), for pose and eval. calibrate fits with the
-// solver's own minimum: its samples keep one theta_g for the geometric and the fused branch.
+// --geometric-minimum and --minimum-sigma (fusion/minimum_choice.h), for pose and eval. calibrate
+// fits with the solver's own minimum: its samples keep one theta_g for the geometric and the fused
+// branch.
 void AddMinimumFlag(CLI::App* sub, GateFlags* flags);
 
 // $UAFUSION_MODEL, else models/uafusion_default.pt beside or above the executable's folder.

@@ -85,5 +85,33 @@ TEST(ChooseGeometricMinimum, OneMinimumIsItselfAndBadInputThrows) {
                std::invalid_argument);
 }
 
+TEST(WidenFusedByMixture, TheOtherMinimaComeBackIntoTheFusedSigma) {
+  const std::vector<WeightedMinimum> m = Twins(0.5);
+  PoseVector theta_f = m[0].theta;
+  theta_f[0] += 0.02;  // the fusion moved alpha a little off the reported minimum
+  const PoseVector lambda_f = Lambda(0.005);
+  const PoseVector widened = WidenFusedByMixture(m, 0, theta_f, lambda_f);
+  // alpha: 0.5 (0.005^2 + 0.02^2) + 0.5 (1e-4 + 0.38^2); the twin is 0.38 rad from theta_f.
+  EXPECT_NEAR(1.0 / widened[0], 0.5 * (2.5e-5 + 4e-4) + 0.5 * (1e-4 + 0.38 * 0.38), 1e-12);
+  // beta, where the twins agree: the fused variance and the twin's own, weighed by geometry.
+  EXPECT_NEAR(1.0 / widened[1], 0.5 * 2.5e-5 + 0.5 * 1e-4, 1e-15);
+  // yaw, where they disagree by 0.1 rad: the twin's spread is kept, only the reported minimum's
+  // own part narrows to the fused one.
+  EXPECT_NEAR(1.0 / widened[2], 0.5 * 2.5e-5 + 0.5 * (1e-4 + 0.01), 1e-12);
+}
+
+TEST(WidenFusedByMixture, ASureGeometryKeepsTheFusedSigma) {
+  std::vector<WeightedMinimum> m = Twins();
+  m[0].weight = 1.0;  // the twin has no weight
+  m[1].weight = 0.0;
+  const PoseVector lambda_f = Lambda(0.003);
+  const PoseVector widened = WidenFusedByMixture(m, 0, m[0].theta, lambda_f);
+  for (int p = 0; p < kNumPoseParams; ++p) EXPECT_NEAR(widened[p] / lambda_f[p], 1.0, 1e-12);
+  PoseVector none = lambda_f;
+  none[3] = 0.0;  // no information stays none
+  EXPECT_EQ(WidenFusedByMixture(m, 0, m[0].theta, none)[3], 0.0);
+  EXPECT_THROW(WidenFusedByMixture(m, 2, m[0].theta, lambda_f), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace uafusion

@@ -175,7 +175,8 @@ TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {
   NetConfig c = testing::TinyNet();
   c.uncertainty = UncertaintyMode::kMedian;
   c.median_log_lambda = {1, 2, 3, 4, 5};
-  c.gate.choose_minimum = true;  // a fusion option that is not the default travels with the file
+  c.gate.choose_minimum = true;  // fusion options that are not the default travel with the file
+  c.gate.own_minimum_sigma = false;
   torch::manual_seed(7);
   PoseNet net(c);
   net->eval();
@@ -185,6 +186,9 @@ TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {
   ASSERT_TRUE(loaded) << err;
   EXPECT_EQ(ToJson((*loaded)->config()), ToJson(c));
   EXPECT_TRUE((*loaded)->config().gate.choose_minimum);
+  EXPECT_FALSE((*loaded)->config().gate.own_minimum_sigma);
+  // A config without the key (every model saved before it) gets the default.
+  EXPECT_TRUE(NetConfigFromJson(nlohmann::json::object()).gate.own_minimum_sigma);
   torch::NoGradGuard no_grad;
   const PoseNetInput in = RandomInput(3, 12, c, 8);
   EXPECT_TRUE(torch::equal(net->forward(in).theta, (*loaded)->forward(in).theta));

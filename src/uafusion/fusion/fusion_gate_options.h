@@ -24,6 +24,12 @@ struct FusionGateOptions {
                                 // twin), fuse with the one the network makes likeliest
                                 // (minimum_choice.h); off: no gain with the shipped network
                                 // (docs/results.md), whose rotation cannot tell twins apart
+  bool own_minimum_sigma = true;  // where geometry has more than one likely minimum, fuse (and
+                                  // gate) against that minimum's own first-order sigma, and widen
+                                  // the fused sigma by the mixture's spread afterwards
+                                  // (minimum_choice.h); off: against the mixture's sigma, which
+                                  // lets the network pull the pose between the twins (measured
+                                  // worse, docs/results.md)
 
   double Threshold() const;  // the chi-square quantile the statistic is compared with
   void Check() const;        // throws std::invalid_argument

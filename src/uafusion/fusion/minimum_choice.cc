@@ -49,4 +49,17 @@ PoseVector InverseVariancesAbout(const std::vector<WeightedMinimum>& minima, siz
   return MixtureCovarianceAbout(minima, k).diagonal().cwiseInverse();
 }
 
+PoseVector WidenFusedByMixture(const std::vector<WeightedMinimum>& minima, size_t k,
+                               const PoseVector& theta_f, const PoseVector& lambda_f) {
+  if (k >= minima.size()) throw std::invalid_argument("WidenFusedByMixture: no such minimum");
+  PoseVector var = PoseVector::Zero();
+  for (size_t j = 0; j < minima.size(); ++j) {
+    const PoseVector d = ThetaDifference(theta_f, minima[j].theta);
+    const PoseVector own =
+        j == k ? PoseVector(lambda_f.cwiseInverse()) : PoseVector(minima[j].covariance.diagonal());
+    var += minima[j].weight * (own + d.cwiseAbs2());
+  }
+  return var.cwiseInverse();
+}
+
 }  // namespace uafusion

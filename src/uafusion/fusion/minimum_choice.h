@@ -36,4 +36,15 @@ MinimumChoice ChooseGeometricMinimum(const std::vector<WeightedMinimum>& minima,
 // the mixture's second moment about it (MixtureCovarianceAbout).
 PoseVector InverseVariancesAbout(const std::vector<WeightedMinimum>& minima, size_t k);
 
+// With FusionGateOptions::own_minimum_sigma the fusion runs against the k-th minimum under its own
+// first-order sigma, so a network the gate lets through cannot pull the pose to a point between
+// the twins that fits neither. Its fused inverse variances lambda_f (> 0) at theta_f are then
+// widened back by the others, under geometry's weights w (the network's word narrows nothing):
+//   var_p = w_k (1 / lambda_f,p + d_k,p^2) + sum_{j != k} w_j (Sigma_j,pp + d_j,p^2),
+//   d_j = theta_j - theta_f (ThetaDifference),
+// the mixture's second moment about theta_f with the k-th minimum's own covariance replaced by the
+// fused one. Returns 1 / var; a lambda_f of 0 (no information) stays 0.
+PoseVector WidenFusedByMixture(const std::vector<WeightedMinimum>& minima, size_t k,
+                               const PoseVector& theta_f, const PoseVector& lambda_f);
+
 }  // namespace uafusion

@@ -206,7 +206,8 @@ nlohmann::json NetworkRecordToJson(const ImagePairResult& solved, const NetworkE
   if (e.geometric_minima > 0)
     j["geometric_minimum"] = {{"index", e.geometric_minimum},
                               {"of", e.geometric_minima},
-                              {"probability", JsonNumber(e.geometric_minimum_share)}};
+                              {"probability", JsonNumber(e.geometric_minimum_share)},
+                              {"sigma", e.geometric_minimum_own_sigma ? "own" : "mixture"}};
   // lambda_g, lambda_d and lambda_f above are the calibrated ones when a calibration is in use.
   j["sigma_calibration"] = e.calibrated ? nlohmann::json{{"source", e.calibration_source},
                                                          {"fit_pairs", e.calibration_pairs}}

@@ -80,6 +80,9 @@ nlohmann::json ToJson(const NetConfig& c) {
   // recipe that rebuilds it byte for byte) is what it was before they existed.
   if (c.inlier_dropout != 0.0) j["inlier_dropout"] = c.inlier_dropout;
   if (c.gate.choose_minimum) j["choose_geometric_minimum"] = true;
+  // Written only where it is not the default, so that models saved before it existed keep their
+  // config (and their checksum) and get the default.
+  if (!c.gate.own_minimum_sigma) j["own_minimum_sigma"] = false;
   if (c.pose_solver != PoseSolver::kRegression) {
     j["pose_solver"] = ToString(c.pose_solver);
     j["inlier_threshold"] = c.inlier_threshold;
@@ -143,6 +146,8 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
         c.gate.probability = value.get<double>();
       else if (key == "choose_geometric_minimum")
         c.gate.choose_minimum = value.get<bool>();
+      else if (key == "own_minimum_sigma")
+        c.gate.own_minimum_sigma = value.get<bool>();
       else
         throw std::invalid_argument("unknown network config field '" + key + "'");
     } catch (const nlohmann::json::exception& e) {

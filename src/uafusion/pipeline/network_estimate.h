@@ -13,7 +13,8 @@ struct NetworkEstimate {
   PoseVector theta_d, lambda_d;  // the network alone
   PoseVector theta_f, lambda_f;  // fused with geometry (theta_d when the model does not fuse)
   PoseVector weight_g;           // geometry's share of each fused parameter, in [0, 1]
-  PoseVector lambda_g = PoseVector::Zero();  // the geometric inverse variances the fusion used
+  PoseVector lambda_g = PoseVector::Zero();  // geometry's inverse variances about the pose the
+                                             // fusion used (the mixture's, where it had twins)
   bool calibrated = false;  // the model's sigma calibration scaled lambda_g, lambda_d, lambda_f
   std::string calibration_source;  // when calibrated: the pairs `uafusion calibrate` fitted on
   int calibration_pairs = 0;       // ... and how many
@@ -29,7 +30,9 @@ struct NetworkEstimate {
   int geometric_minima = 0;   // geometry's likely minima where it had more than one (the
                               // planar twin), else 0
   int geometric_minimum = 0;  // which one the fusion used (0: the solver's own pose)
-  double geometric_minimum_share = 1.0;  // its probability given the network
+  double geometric_minimum_share = 1.0;  // its probability given the network (1: not chosen)
+  bool geometric_minimum_own_sigma = false;  // fused under that minimum's own sigma, the fused
+                                             // sigma widened by the others (minimum_choice.h)
   double ms = 0.0;  // network and fusion time
 };
 
