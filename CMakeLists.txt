@@ -70,7 +70,7 @@ include(cmake/UafusionLayers.cmake)
 #   util -> geometry -> features, solvers -> estimators, refine, uncertainty -> pipeline
 #        -> eval -> io -> data
 uafusion_add_layer(util PUBLIC_LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
-                   PRIVATE_LIBS OpenSSL::Crypto)
+                   PRIVATE_LIBS OpenSSL::Crypto PkgConfig::LIBZIP)
 uafusion_add_layer(geometry DEPS util)
 uafusion_add_layer(features DEPS geometry PUBLIC_LIBS ${OpenCV_LIBS}
                    PRIVATE_LIBS PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::TURBOJPEG)

@@ -11,6 +11,7 @@ set(UAFUSION_TESTS
   util/json_number_test
   util/child_process_test
   util/allocator_tuning_test
+  util/zip_archive_check_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test
@@ -56,11 +57,15 @@ foreach(t ${UAFUSION_TESTS})
   target_link_libraries(${name} PRIVATE uafusion::core GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
-# The npz test writes its own archives.
+# The npz and zip-check tests write their own archives.
 target_link_libraries(match_import_test PRIVATE PkgConfig::LIBZIP)
+target_link_libraries(zip_archive_check_test PRIVATE PkgConfig::LIBZIP)
 # The DeMoN test writes its own WebP and LZ4 payloads.
 target_link_libraries(demon_h5_test PRIVATE PkgConfig::LIBWEBP PkgConfig::LIBLZ4)
-target_compile_definitions(demon_h5_test PRIVATE UAFUSION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/io/data")
+# The HDF5 files that crashed or over-read inside libhdf5 (the fuzz targets found them).
+foreach(t demon_h5_test training_cache_test)
+  target_compile_definitions(${t} PRIVATE UAFUSION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/io/data")
+endforeach()
 
 # The CLI tests run the real binary.
 add_dependencies(cli_test uafusion)
@@ -85,6 +90,7 @@ if(UAFUSION_WITH_TORCH)
       uafusion_use_torch_pch(${name} ${torch_test_pch})
     endif()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
+    target_compile_definitions(${name} PRIVATE UAFUSION_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus")
   endforeach()
   add_dependencies(distributed_test uafusion)
   if(EXISTS "${PROJECT_SOURCE_DIR}/models/uafusion_default.pt")

@@ -1,11 +1,14 @@
 #include "uafusion/data/training_cache.h"
 
+#include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <opencv2/imgcodecs.hpp>
+#include <random>
 
 #include "render_util.h"
 #include "test_util.h"
@@ -81,6 +84,17 @@ void ExpectSame(const CachedPair& a, const CachedPair& b) {
   EXPECT_EQ(a.inlier, b.inlier);
   EXPECT_EQ(a.score, b.score);
   EXPECT_EQ(a.report, b.report);
+}
+
+// ExpectSame's verdict without failing the test.
+bool IsSame(const CachedPair& a, const CachedPair& b) {
+  ::testing::TestPartResultArray failures;
+  {
+    const ::testing::ScopedFakeTestPartResultReporter reporter(
+        ::testing::ScopedFakeTestPartResultReporter::INTERCEPT_ONLY_CURRENT_THREAD, &failures);
+    ExpectSame(a, b);
+  }
+  return failures.size() == 0;
 }
 
 TEST(TrainingCache, WriteReadRoundTripOnePairAtATime) {
@@ -179,8 +193,16 @@ TEST(TrainingCache, EveryDatasetOfTheSchemaIsWrittenAsDeclaredAndReadBack) {
       std::vector<hsize_t> chunk(1 + row_shape.size());
       ASSERT_EQ(H5Pget_chunk(plist.get(), int(chunk.size()), chunk.data()), int(chunk.size()));
       EXPECT_EQ(chunk[0], d.chunk_rows) << d.name;
-      EXPECT_EQ(H5Pget_nfilters(plist.get()) > 0, d.deflated) << d.name;
+      // shuffle and deflate where deflated, then Fletcher-32 on every chunk, last on write.
+      const int filters = H5Pget_nfilters(plist.get());
+      EXPECT_EQ(filters, d.deflated ? 3 : 1) << d.name;
+      unsigned flags = 0, config = 0;
+      size_t n = 0;
+      EXPECT_EQ(H5Pget_filter2(plist.get(), filters - 1, &flags, &n, nullptr, 0, nullptr, &config),
+                H5Z_FILTER_FLETCHER32)
+          << d.name;
     }
+    EXPECT_EQ(h5::SuperblockVersion(path), 3);  // metadata checksums
     std::vector<hsize_t> images{2, 12, 16, 3};
     EXPECT_EQ(h5::RowShape(h5::OpenDataset(f.get(), "images").get()), images);
     // No variable-length string anywhere (libhdf5 1.10 crashes reading a damaged one from the
@@ -319,6 +341,16 @@ TEST(TrainingCache, DamagedOrForeignFilesGetAMessage) {
   EXPECT_FALSE(TrainingCacheReader::Open(d / "m.h5", &err));
   EXPECT_NE(err.find("checksum mismatch (metadata_sha256)"), std::string::npos) << err;
   {
+    auto w = TrainingCacheWriter::Create(d / "n.h5", 16, 12, "rendered", 0, &err);
+    w->Append(MakePair(0, 1));
+  }
+  {
+    const h5::Handle f = h5::OpenFile(d / "n.h5", true);
+    ASSERT_GE(H5Adelete(f.get(), "metadata_sha256"), 0);
+  }
+  EXPECT_FALSE(TrainingCacheReader::Open(d / "n.h5", &err));  // no checksum is no cache
+  EXPECT_NE(err.find("checksum mismatch (metadata_sha256)"), std::string::npos) << err;
+  {
     const h5::Handle f = h5::OpenFile(d / "m.h5", true);
     h5::WriteIntAttribute(f.get(), "width", {int64_t(1) << 40});
   }
@@ -337,6 +369,62 @@ TEST(TrainingCache, DamagedOrForeignFilesGetAMessage) {
     EXPECT_TRUE(any_failed);
   }
   EXPECT_FALSE(err.empty());
+}
+
+// Every byte that libhdf5 parses or returns is under a checksum: a byte damaged anywhere in the
+// file makes the open or a row's read fail, or it was a byte no read uses, and the rows come back
+// whole. Never other rows without an error (a version-2 cache, without checksums, gave other rows
+// for some of these bytes and refused fewer than 100: most of its bytes went unchecked).
+TEST(TrainingCache, ADamagedByteIsARefusalOrAnUnusedByteNeverOtherRows) {
+  const fs::path d = Dir("flip");
+  const std::vector<CachedPair> pairs = {MakePair(0, 40), MakePair(1, 25)};
+  std::string err;
+  {
+    auto w = TrainingCacheWriter::Create(d / "c.h5", 16, 12, "unit", 1, &err);
+    ASSERT_TRUE(w) << err;
+    for (const CachedPair& p : pairs) ASSERT_TRUE(w->Append(p));
+  }
+  std::ifstream in(d / "c.h5", std::ios::binary);
+  const std::string whole((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<size_t> at(0, whole.size() - 1);
+  int refused = 0, unchanged = 0;
+  std::vector<size_t> other_rows;
+  for (int k = 0; k < 400; ++k) {
+    std::string damaged = whole;
+    const size_t i = at(rng);
+    damaged[i] = static_cast<char>(damaged[i] ^ 0x5a);
+    std::ofstream(d / "damaged.h5", std::ios::binary | std::ios::trunc) << damaged;
+    const auto r = TrainingCacheReader::Open(d / "damaged.h5", &err);
+    bool read = r.has_value(), same = read && r->size() == 2;
+    for (int64_t row = 0; read && same && row < 2; ++row) {
+      const auto p = r->Read(row, &err);
+      read = p.has_value();
+      same = read && IsSame(*p, pairs[row]);
+    }
+    if (!read)
+      ++refused;
+    else if (same)
+      ++unchanged;
+    else
+      other_rows.push_back(i);
+  }
+  EXPECT_TRUE(other_rows.empty()) << other_rows.size() << " damaged bytes gave other rows, the "
+                                  << "first at offset " << other_rows.front();
+  EXPECT_GT(refused, 100) << unchanged << " unchanged";
+}
+
+// The fuzz target's file that made libhdf5 1.10 read past a heap buffer (in H5VM_memcpyvv, under
+// H5Dread of a damaged deflated chunk) is a version-2 cache without checksums: refused from its
+// first bytes, before libhdf5 parses it (under AddressSanitizer, reading it was the fault).
+TEST(TrainingCache, TheCacheThatMadeLibhdf5OverReadIsRefusedBeforeLibhdf5ParsesIt) {
+  const std::string path = std::string(UAFUSION_TEST_DATA) + "/libhdf5_overread_cache_v2.h5";
+  ASSERT_EQ(h5::SuperblockVersion(path), 0);
+  std::string err;
+  const auto r = TrainingCacheReader::Open(path, &err);
+  for (int64_t row = 0; r && row < r->size(); ++row) r->Read(row, &err);
+  EXPECT_FALSE(r.has_value());
+  EXPECT_NE(err.find("its HDF5 format carries no checksums"), std::string::npos) << err;
 }
 
 // Four rendered pairs and one that cannot succeed (a flat image), as a pairs file.

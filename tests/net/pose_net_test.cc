@@ -164,8 +164,43 @@ TEST(ModelIo, OneFlippedParameterByteIsRefused) {
                              std::filesystem::copy_options::overwrite_existing);
   ASSERT_TRUE(testing::FlipBitOfStoredParameter(dir / "flipped.pt", *net, 33));
   EXPECT_FALSE(LoadModel((dir / "flipped.pt").string(), &err));
-  EXPECT_NE(err.find("checksum mismatch"), std::string::npos) << err;
+  EXPECT_NE(err.find("CRC error"), std::string::npos) << err;    // the zip entry's, first
   EXPECT_TRUE(LoadModel((dir / "m.pt").string(), &err)) << err;  // the intact file loads
+  // A whole archive (its CRC-32s right) whose parameters are not those its SHA-256 was taken of.
+  {
+    torch::manual_seed(10);
+    PoseNet other(testing::TinyNet());
+    torch::serialize::OutputArchive archive;
+    other->save(archive);
+    archive.write("uafusion_config", c10::IValue(ToJson(other->config()).dump()));
+    archive.write("uafusion_sha256", c10::IValue(StoredModelDigest((dir / "m.pt").string())));
+    archive.save_to((dir / "swapped.pt").string());
+  }
+  EXPECT_FALSE(LoadModel((dir / "swapped.pt").string(), &err));
+  EXPECT_NE(err.find("checksum mismatch (uafusion_sha256)"), std::string::npos) << err;
+}
+
+// What the model fuzz target found: tiny.pt (its seed) with 15 bytes changed (`cmp -l`) made
+// LibTorch's TorchScript type parser die of SIGSEGV while it read the archive, before any check of
+// ours ran. The zip structure and CRC-32s are now checked first: libzip finds the local headers
+// disagreeing with the directory, and the load is a one-line refusal.
+TEST(ModelIo, TheArchiveThatCrashedLibTorchsTypeParserIsRefused) {
+  std::ifstream in(std::string(UAFUSION_FUZZ_CORPUS) + "/model/tiny.pt", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_EQ(bytes.size(), 272378u) << "the fuzz seed changed: the offsets below are its";
+  const std::pair<size_t, unsigned char> kChanged[] = {
+      {47971, 0265},  {188169, 0140}, {200645, 0213}, {200646, 0235}, {200647, 0212},
+      {200648, 0235}, {200649, 0227}, {200650, 0353}, {200651, 0234}, {200652, 0227},
+      {203553, 0205}, {227235, 0123}, {233657, 0176}, {269856, 0241}, {269857, 0310}};
+  for (const auto& [at, value] : kChanged) bytes[at] = static_cast<char>(value);
+  const std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                     ("uafusion_typeparser_" + std::to_string(getpid()) + ".pt");
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  std::string err;
+  EXPECT_FALSE(LoadModel(path.string(), &err));
+  EXPECT_NE(err.find("damaged, or not a LibTorch archive"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+  std::filesystem::remove(path);
 }
 
 TEST(ModelIo, SaveLoadGivesIdenticalOutputsAndBadFilesAMessage) {

@@ -277,7 +277,7 @@ TEST(Trainer, DamagedCheckpointIsRefusedOnResume) {
   o.stop_after_epochs = 0;
   o.resume = true;
   EXPECT_FALSE(Train(o, nullptr, &err));
-  EXPECT_NE(err.find("checksum mismatch"), std::string::npos) << err;
+  EXPECT_NE(err.find("CRC error"), std::string::npos) << err;  // the zip entry's, first
 }
 
 TEST(Trainer, ResumeRestoresTheWholeEpochRecordAlsoFromAnOldCheckpoint) {

@@ -369,7 +369,7 @@ std::optional<TrainingCacheWriter> TrainingCacheWriter::Create(const std::string
   if (width < 8 || height < 8 || deflate < 0 || deflate > 9)
     throw std::invalid_argument("TrainingCacheWriter: width/height >= 8 and deflate in [0, 9]");
   auto impl = std::make_unique<Impl>();
-  impl->file = h5::CreateFile(path);
+  impl->file = h5::CreateFile(path, /*checksummed=*/true);
   if (!impl->file.valid()) {
     *error = path + ": cannot create";
     return std::nullopt;
@@ -481,10 +481,28 @@ bool ReadAttributes(hid_t f, const std::string& path, int* width, int* height, s
   *width = static_cast<int>((*w)[0]);
   *height = static_cast<int>((*h)[0]);
   *source = h5::ReadStringAttribute(f, "source").value_or("");
-  // Caches written before the checksum have none and are read as they are.
   const auto digest = h5::ReadStringAttribute(f, "metadata_sha256");
-  if (digest && *digest != MetadataDigest(*width, *height, *source)) {
+  if (!digest || *digest != MetadataDigest(*width, *height, *source)) {
     *error = path + ": checksum mismatch (metadata_sha256): the cache's metadata is damaged";
+    return false;
+  }
+  return true;
+}
+
+// Whether the file is in the checksummed HDF5 format, from its first bytes, before libhdf5
+// parses any of it: in the earliest format nothing is checksummed, and libhdf5 1.10 over-reads
+// the heap on some damaged chunks of such a file (the fuzz target found one).
+bool HasChecksummedFormat(const std::string& path, std::string* error) {
+  const std::optional<int> superblock = h5::SuperblockVersion(path);
+  if (!superblock) {
+    *error = path + ": not a readable HDF5 file (missing, truncated or damaged)";
+    return false;
+  }
+  if (*superblock < 2) {
+    *error = path + ": not a uafusion training cache of version " +
+             std::to_string(kTrainingCacheVersion) +
+             " (its HDF5 format carries no checksums: an older cache, or another file); run "
+             "uafusion prepare again";
     return false;
   }
   return true;
@@ -493,7 +511,7 @@ bool ReadAttributes(hid_t f, const std::string& path, int* width, int* height, s
 }  // namespace
 
 // Every dataset of the schema, present, of one length per kind of row and of the schema's row
-// shape (so that a row read fills its buffer exactly).
+// shape (so that a row read fills its buffer exactly), with checksummed chunks.
 bool TrainingCacheReader::Impl::OpenDatasets(std::string* error) {
   schema = TrainingCacheSchema(width, height);
   for (const CacheDataset& d : schema) datasets.push_back(h5::OpenDataset(file.get(), d.name));
@@ -511,6 +529,10 @@ bool TrainingCacheReader::Impl::OpenDatasets(std::string* error) {
       *error = path + ": training cache datasets differ in length (an interrupted write?)";
       return false;
     }
+    if (!h5::HasChunkChecksums(h)) {
+      *error = path + ": " + d.name + " dataset has no chunk checksums (not written by uafusion)";
+      return false;
+    }
     if (h5::RowShape(h) != std::vector<hsize_t>(d.row_shape.begin(), d.row_shape.end())) {
       *error = path + ": " + d.name + " dataset does not match " +
                (i == kImages ? "width/height" : "the cache schema");
@@ -524,6 +546,7 @@ std::optional<TrainingCacheReader> TrainingCacheReader::Open(const std::string& 
                                                              std::string* error) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
+  if (!HasChecksummedFormat(path, error)) return std::nullopt;
   impl->file = h5::OpenFile(path, false);
   if (!impl->file.valid()) {
     *error = path + ": not a readable HDF5 file (missing, truncated or damaged)";

@@ -44,7 +44,9 @@
 namespace uafusion {
 
 // 2: fixed-length names and attributes (1 had variable-length strings) and metadata_sha256.
-inline constexpr int kTrainingCacheVersion = 2;
+// 3: the checksummed HDF5 format (h5::CreateFile's checksummed) and Fletcher-32 on every chunk,
+//    so that libhdf5 checks every byte it parses or returns: a damaged cache is refused.
+inline constexpr int kTrainingCacheVersion = 3;
 // The longest image name a cache stores, bytes.
 inline constexpr size_t kMaxCachedNameBytes = 1024;
 // Whether a cache can store this image name: at most kMaxCachedNameBytes, no NUL. A longer one is

@@ -1,6 +1,8 @@
 #include "uafusion/io/hdf5_file.h"
 
 #include <algorithm>
+#include <cstring>
+#include <fstream>
 #include <mutex>
 
 namespace uafusion::h5 {
@@ -103,9 +105,21 @@ Handle OpenFile(const std::string& path, bool writable) {
                 H5Fclose);
 }
 
-Handle CreateFile(const std::string& path) {
+Handle CreateFile(const std::string& path, bool checksummed) {
   QuietErrors();
-  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  const Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  // V110 at both ends, not LATEST: the format stays the one libhdf5 1.10 and h5py read.
+  if (checksummed && H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110) < 0)
+    return {};
+  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+}
+
+std::optional<int> SuperblockVersion(const std::string& path) {
+  static constexpr char kSignature[] = "\x89HDF\r\n\x1a\n";
+  char head[9];
+  std::ifstream in(path, std::ios::binary);
+  if (!in.read(head, sizeof head) || std::memcmp(head, kSignature, 8) != 0) return std::nullopt;
+  return static_cast<unsigned char>(head[8]);
 }
 
 bool Exists(hid_t loc, const std::string& path) {
@@ -265,6 +279,7 @@ Handle CreateExtendible(hid_t loc, const std::string& path, hid_t type,
     H5Pset_shuffle(dcpl.get());
     H5Pset_deflate(dcpl.get(), deflate);
   }
+  H5Pset_fletcher32(dcpl.get());  // last on write, so first on read: checked before inflating
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   H5Pset_create_intermediate_group(lcpl.get(), 1);
   return Handle(
@@ -293,6 +308,14 @@ Handle CreateRows(hid_t loc, const std::string& path, const std::vector<hsize_t>
 hsize_t NumRows(hid_t dataset) {
   const std::vector<hsize_t> dims = Shape(dataset);
   return dims.empty() ? 0 : dims[0];
+}
+
+bool HasChunkChecksums(hid_t dataset) {
+  const Handle dcpl(H5Dget_create_plist(dataset), H5Pclose);
+  unsigned flags = 0;
+  size_t n = 0;
+  return dcpl.valid() && H5Pget_filter_by_id2(dcpl.get(), H5Z_FILTER_FLETCHER32, &flags, &n,
+                                              nullptr, 0, nullptr, nullptr) >= 0;
 }
 
 std::vector<hsize_t> RowShape(hid_t dataset) {

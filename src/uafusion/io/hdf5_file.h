@@ -41,7 +41,14 @@ void QuietErrors();
 
 // Files. Invalid handle on failure (not HDF5, missing, no permission).
 Handle OpenFile(const std::string& path, bool writable);
-Handle CreateFile(const std::string& path);  // truncates
+// Truncates. checksummed: the HDF5 1.10 file format (superblock 3, object header 2, chunk
+// indexes with checksums), in which libhdf5 verifies a checksum of every piece of metadata before
+// it parses it; else the earliest format (superblock 0, no checksums; what h5py writes too).
+Handle CreateFile(const std::string& path, bool checksummed = false);
+// The superblock version of an HDF5 file whose signature is at offset 0, read from its first 9
+// bytes without libhdf5; nullopt when the file is not that (missing, short, another format).
+// Versions 2 and 3 carry metadata checksums.
+std::optional<int> SuperblockVersion(const std::string& path);
 
 bool Exists(hid_t loc, const std::string& path);  // every link on the path exists
 Handle OpenGroup(hid_t loc, const std::string& path);
@@ -75,11 +82,13 @@ template <typename T>
 bool WriteAll(hid_t loc, const std::string& path, const std::vector<hsize_t>& dims, const T* data);
 
 // Extendible datasets: shape [rows, row_shape...], chunked by chunk_rows rows, deflated at
-// `deflate` (0: none).
+// `deflate` (0: none), each chunk stored with a Fletcher-32 checksum that libhdf5 verifies before
+// it inflates or copies the chunk (a damaged chunk is a failed read, not wrong rows).
 template <typename T>
 Handle CreateRows(hid_t loc, const std::string& path, const std::vector<hsize_t>& row_shape,
                   hsize_t chunk_rows, int deflate);
 hsize_t NumRows(hid_t dataset);
+bool HasChunkChecksums(hid_t dataset);         // its filter pipeline holds Fletcher-32
 std::vector<hsize_t> RowShape(hid_t dataset);  // the shape after the first dimension
 template <typename T>
 bool AppendRows(hid_t dataset, const T* data, hsize_t rows);

@@ -6,6 +6,7 @@
 
 #include "uafusion/util/atomic_file.h"
 #include "uafusion/util/sha256.h"
+#include "uafusion/util/zip_archive_check.h"
 
 namespace uafusion {
 
@@ -81,13 +82,26 @@ bool VerifyDigest(torch::serialize::InputArchive& archive, PoseNet& net, const s
 }
 }  // namespace
 
+bool OpenCheckedArchive(const std::string& path, torch::serialize::InputArchive* archive,
+                        std::string* error) {
+  const std::string problem = ZipArchiveProblem(path, /*stored_only=*/true);
+  if (!problem.empty()) {
+    *error = path + ": damaged, or not a LibTorch archive (" + problem + ")";
+    return false;
+  }
+  try {
+    archive->load_from(path);
+  } catch (const std::exception&) {
+    *error = path + ": not a LibTorch archive (is it a uafusion model?)";
+    return false;
+  }
+  return true;
+}
+
 std::string StoredModelDigest(const std::string& path) {
   torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const std::exception&) {
-    return "";
-  }
+  std::string error;
+  if (!OpenCheckedArchive(path, &archive, &error)) return "";
   c10::IValue stored;
   return archive.try_read("uafusion_sha256", stored) && stored.isString() ? stored.toStringRef()
                                                                            : std::string();
@@ -99,12 +113,7 @@ std::optional<PoseNet> LoadModel(const std::string& path, std::string* error) {
     return std::nullopt;
   }
   torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path);
-  } catch (const std::exception&) {
-    *error = path + ": not a LibTorch archive (is it a uafusion model?)";
-    return std::nullopt;
-  }
+  if (!OpenCheckedArchive(path, &archive, error)) return std::nullopt;
   c10::IValue config_value;
   if (!archive.try_read("uafusion_config", config_value) || !config_value.isString()) {
     *error = path + ": no uafusion_config in the archive (not a uafusion model)";

@@ -17,6 +17,12 @@ namespace uafusion {
 bool WriteArchiveBytes(torch::serialize::OutputArchive& archive, const std::string& path,
                        std::string* error);
 
+// Opens the LibTorch archive at path once its zip structure and every entry's CRC-32 check out
+// (util/zip_archive_check.h), so that LibTorch never parses damaged bytes; false with *error
+// naming the file. Model files and checkpoints are read through it.
+bool OpenCheckedArchive(const std::string& path, torch::serialize::InputArchive* archive,
+                        std::string* error);
+
 // false with *error on a write failure.
 bool SaveModel(PoseNet& net, const std::string& path, std::string* error);
 

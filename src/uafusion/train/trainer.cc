@@ -239,7 +239,7 @@ bool LoadCheckpoint(const std::string& path, const NetConfig& config, PoseNet& n
                     torch::optim::Adam& adam, TrainResult* result, int* start_epoch,
                     std::string* error) {
   torch::serialize::InputArchive archive, model, optim;
-  archive.load_from(path);
+  if (!OpenCheckedArchive(path, &archive, error)) return false;
   c10::IValue state_value;
   archive.read("state", state_value);
   const nlohmann::json state = nlohmann::json::parse(state_value.toStringRef());
