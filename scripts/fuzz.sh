@@ -75,7 +75,7 @@ where_crashed() {
     [ -e "$c" ] || continue
     first=$(ASAN_OPTIONS=$asan "$dir/tests/fuzz/fuzz_$t" "$c" 2>&1 |
       awk -v src="$PWD/" '/^ *#[0-9]+ / && (/libhdf5/ || index($0, src "src/") || index($0, src "tests/")) \
-        { sub(/^ *#[0-9]+ 0x[0-9a-f]+ in /, ""); sub(/ \(BuildId.*/, ""); print; exit }')
+        { sub(/^ *#[0-9]+ 0x[0-9a-f]+ (in )?/, ""); sub(/ \(BuildId.*/, ""); print; exit }')
     echo "  $(basename "$c"): first frame ${first:-none (no stack: it did not crash again)}"
     [[ $first == *libhdf5* ]] || ok=1
   done

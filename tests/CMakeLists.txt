@@ -110,7 +110,7 @@ target_link_libraries(layering_own_probe PRIVATE uafusion::geometry)
 add_test(NAME Layers.UpwardIncludeDoesNotCompile
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_upward_probe)
 set_tests_properties(Layers.UpwardIncludeDoesNotCompile PROPERTIES
-  PASS_REGULAR_EXPRESSION "uafusion/pipeline/geometric_pose.h: No such file or directory"
+  PASS_REGULAR_EXPRESSION "uafusion/pipeline/geometric_pose.h(: No such file or directory|' file not found)"
   RESOURCE_LOCK build_tree)
 add_test(NAME Layers.OwnLayersCompile
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_own_probe)

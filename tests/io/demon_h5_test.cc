@@ -1,6 +1,7 @@
 #include "uafusion/io/demon_h5.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <lz4.h>
 #include <webp/encode.h>
 
@@ -183,6 +184,44 @@ TEST(DemonH5, HugeClaimedSizesAreErrors) {
   EXPECT_FALSE(ReadDemonImage(path, "a/frames/t0/v1", &err));
   EXPECT_FALSE(ReadDemonDepth(path, "a/frames/t0/v0", &err));
   EXPECT_NE(err.find("extents (at most 16383)"), std::string::npos) << err;
+}
+
+// The element type is the file's word too. Here a camera stored as 256 MB floats: before the check
+// it read as converted garbage (refused later as "not a rotation"); now it is no camera.
+TEST(DemonH5, AClaimedHugeElementTypeIsAnErrorNotAnAllocation) {
+  const fs::path path = TempFile("huge_type.h5");
+  {
+    const h5::Handle f = h5::CreateFile(path);
+    WriteView(f.get(), "a/frames/t0/v0", 0);
+    WriteView(f.get(), "a/frames/t0/v1", 1);
+    const h5::Handle view = h5::OpenGroup(f.get(), "a/frames/t0/v1");
+    ASSERT_GE(H5Ldelete(view.get(), "camera", H5P_DEFAULT), 0);
+    const h5::Handle type(H5Tcopy(H5T_NATIVE_DOUBLE), H5Tclose);
+    ASSERT_GE(H5Tset_size(type.get(), size_t(1) << 28), 0);  // never written: the file stays small
+    const hsize_t dims[1] = {17};
+    const h5::Handle space(H5Screate_simple(1, dims, nullptr), H5Sclose);
+    const h5::Handle ds(H5Dcreate2(view.get(), "camera", type.get(), space.get(), H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT),
+                        H5Dclose);
+    ASSERT_TRUE(ds.valid());
+  }
+  ASSERT_LT(fs::file_size(path), 1u << 20);
+  std::string err;
+  EXPECT_FALSE(ReadDemonH5(path, &err));
+  EXPECT_NE(err.find("sample 'a' view 1: no readable camera dataset"), std::string::npos) << err;
+}
+
+// The fuzz target's file whose damaged camera type made libhdf5 ask for a 4 GB malloc inside
+// H5Dread (the release build took 56 s and 4.3 GB before refusing the file): refused at once.
+TEST(DemonH5, TheFileThatMadeLibhdf5Allocate4GbIsRefusedWithoutIt) {
+  const std::string path = std::string(UAFUSION_TEST_DATA) + "/libhdf5_4gb_malloc_demon.h5";
+  rusage before{}, after{};
+  getrusage(RUSAGE_SELF, &before);
+  std::string err;
+  EXPECT_FALSE(ReadDemonH5(path, &err));
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_NE(err.find("no readable camera dataset"), std::string::npos) << err;
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256 * 1024) << "KiB more at the peak";
 }
 
 }  // namespace

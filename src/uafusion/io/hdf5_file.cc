@@ -168,10 +168,18 @@ std::optional<std::vector<T>> ReadAll(hid_t loc, const std::string& path,
   if (!ds.valid()) return std::nullopt;
   const std::vector<hsize_t> shape = Shape(ds.get());
   if (shape.empty()) return std::nullopt;
-  // The shape is the file's word: a damaged or hostile one may claim more than memory holds.
+  // The shape is the file's word: a damaged or hostile one may claim more than memory holds. So
+  // is the stored element type: libhdf5 sizes its conversion buffer by it, and a damaged one
+  // claimed 4 GB elements (a 4 GB malloc inside H5Dread, found by the demon_h5 fuzz target).
+  const Handle type(H5Dget_type(ds.get()), H5Tclose);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  const size_t stored = H5Tget_size(type.get());
+  if ((type_class != H5T_INTEGER && type_class != H5T_FLOAT) || stored == 0 || stored > 16)
+    return std::nullopt;
+  const hsize_t element = std::max<hsize_t>(sizeof(T), stored);
   hsize_t n = 1;
   for (hsize_t d : shape) {
-    if (d != 0 && n > kMaxReadAllBytes / sizeof(T) / d) return std::nullopt;
+    if (d != 0 && n > kMaxReadAllBytes / element / d) return std::nullopt;
     n *= d;
   }
   std::vector<T> out(n);

@@ -64,7 +64,8 @@ inline constexpr hssize_t kMaxAttributeElements = hssize_t(1) << 20;
 inline constexpr size_t kMaxStringAttributeBytes = size_t(1) << 20;
 
 // The whole of a small dataset, converted to T; *dims gets its shape. nullopt when it is missing,
-// unreadable or larger than kMaxReadAllBytes.
+// unreadable, not stored as integers or floats of at most 16 bytes, or larger than
+// kMaxReadAllBytes (counted at the larger of T and the stored element).
 template <typename T>
 std::optional<std::vector<T>> ReadAll(hid_t loc, const std::string& path,
                                       std::vector<hsize_t>* dims = nullptr);
