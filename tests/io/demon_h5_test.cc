@@ -1,8 +1,8 @@
 #include "uafusion/io/demon_h5.h"
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 #include <lz4.h>
+#include <sys/resource.h>
 #include <webp/encode.h>
 
 #include <Eigen/Geometry>
