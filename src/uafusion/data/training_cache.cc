@@ -462,7 +462,7 @@ bool ReadAttributes(hid_t f, const std::string& path, int* width, int* height, s
     *error = path + ": training cache version " +
              (version && !version->empty() ? std::to_string((*version)[0]) : "?") +
              ", this build reads version " + std::to_string(kTrainingCacheVersion) +
-             "; run uafusion prepare again";
+             "; remove it and run uafusion prepare again";
     return false;
   }
   if (!format || *format != kFormat) {
@@ -501,8 +501,8 @@ bool HasChecksummedFormat(const std::string& path, std::string* error) {
   if (*superblock < 2) {
     *error = path + ": not a uafusion training cache of version " +
              std::to_string(kTrainingCacheVersion) +
-             " (its HDF5 format carries no checksums: an older cache, or another file); run "
-             "uafusion prepare again";
+             " (its HDF5 format carries no checksums: an older cache, or another file); remove "
+             "it and run uafusion prepare again";
     return false;
   }
   return true;
