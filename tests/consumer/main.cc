@@ -29,8 +29,12 @@ int main() {
   std::normal_distribution<double> noise(0.0, 0.5);
   Correspondences matches;
   for (int i = 0; i < 300; ++i) {
-    const Eigen::Vector3d x0(2 * u(rng), 2 * u(rng), 6 + 2 * u(rng));
-    const Eigen::Vector2d n0(noise(rng), noise(rng)), n1(noise(rng), noise(rng));
+    // One draw a statement, the last coordinate first: the order GCC gave the arguments of
+    // Vector3d(u(rng), u(rng), u(rng)), which C++ leaves unspecified (clang goes the other way).
+    const double z = 6 + 2 * u(rng), y = 2 * u(rng), x = 2 * u(rng);
+    const double n0y = noise(rng), n0x = noise(rng), n1y = noise(rng), n1x = noise(rng);
+    const Eigen::Vector3d x0(x, y, z);
+    const Eigen::Vector2d n0(n0x, n0y), n1(n1x, n1y);
     matches.Add(camera.Project(x0) + n0, camera.Project(truth.R * x0 + truth.t) + n1);
   }
   PrintPose(matches, camera);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "uafusion/util/random.h"
+
 namespace uafusion {
 namespace {
 
@@ -14,7 +16,7 @@ std::vector<Eigen::Vector4f> RandomPoints(int n, uint64_t seed) {
   std::vector<Eigen::Vector4f> px(n);
   for (auto& p : px) {
     p << u(rng), u(rng), 0, 0;
-    p.tail<2>() = p.head<2>() + Eigen::Vector2f(u(rng), u(rng)) * 0.05f;
+    p.tail<2>() = p.head<2>() + DrawLastFirst<2>([&] { return u(rng); }) * 0.05f;
   }
   return px;
 }

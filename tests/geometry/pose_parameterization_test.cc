@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <random>
 
+#include "uafusion/util/random.h"
+
 namespace uafusion {
 namespace {
 
@@ -87,7 +89,7 @@ TEST(PoseParameterization, ThetaRoundTrip) {
   for (int i = 0; i < 1000; ++i) {
     RelativePose p;
     p.R = RotationFromEuler(EulerAngles{M_PI * u(rng), 0.49 * M_PI * u(rng), M_PI * u(rng)});
-    p.t = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    p.t = DrawLastFirst<3>([&] { return u(rng); }).normalized();
     const RelativePose q = PoseFromTheta(ThetaFromPose(p));
     ASSERT_TRUE(q.R.isApprox(p.R, 1e-12));
     ASSERT_TRUE(q.t.isApprox(p.t, 1e-12));

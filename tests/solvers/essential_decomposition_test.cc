@@ -9,6 +9,7 @@
 #include <random>
 
 #include "uafusion/geometry/skew.h"
+#include "uafusion/util/random.h"
 
 namespace uafusion {
 namespace {
@@ -22,11 +23,13 @@ Scene RandomScene(uint64_t seed, int n = 8) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Scene s;
-  s.truth.R = Eigen::AngleAxisd(0.4 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized())
-                  .toRotationMatrix();
-  s.truth.t = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+  // The axis before the angle, and each vector's last coordinate first: see util/random.h.
+  const Eigen::Vector3d axis = DrawLastFirst<3>([&] { return u(rng); }).normalized();
+  s.truth.R = Eigen::AngleAxisd(0.4 * u(rng), axis).toRotationMatrix();
+  s.truth.t = DrawLastFirst<3>([&] { return u(rng); }).normalized();
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d X(2.0 * u(rng), 2.0 * u(rng), 6.0 + 2.0 * u(rng));
+    const double z = 6.0 + 2.0 * u(rng), y = 2.0 * u(rng);
+    const Eigen::Vector3d X(2.0 * u(rng), y, z);
     const Eigen::Vector3d Y = s.truth.R * X + s.truth.t;
     s.x0.push_back(X / X.z());
     s.x1.push_back(Y / Y.z());

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "uafusion/geometry/skew.h"
+#include "uafusion/util/random.h"
 
 namespace uafusion {
 namespace {
@@ -22,13 +23,17 @@ struct Sample {
 Sample RandomSample(uint64_t seed, bool planar = false, double baseline = 1.0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+  // Each vector's last coordinate drawn first: see util/random.h.
+  const Eigen::Vector3d axis = DrawLastFirst<3>([&] { return u(rng); }).normalized();
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.3 * u(rng), axis).toRotationMatrix();
-  const Eigen::Vector3d t = baseline * Eigen::Vector3d(u(rng), u(rng), 0.3 * u(rng)).normalized();
+  const double tz = 0.3 * u(rng), ty = u(rng);
+  const Eigen::Vector3d t = baseline * Eigen::Vector3d(u(rng), ty, tz).normalized();
   Sample s;
-  const Eigen::Vector3d normal = Eigen::Vector3d(0.2 * u(rng), 0.2 * u(rng), 1.0).normalized();
+  const double ny = 0.2 * u(rng);
+  const Eigen::Vector3d normal = Eigen::Vector3d(0.2 * u(rng), ny, 1.0).normalized();
   for (int k = 0; k < 5; ++k) {
-    Eigen::Vector3d X(2.0 * u(rng), 2.0 * u(rng), 8.0 + 4.0 * u(rng));
+    const double z = 8.0 + 4.0 * u(rng), y = 2.0 * u(rng);
+    Eigen::Vector3d X(2.0 * u(rng), y, z);
     if (planar) X *= 8.0 / normal.dot(X);  // onto the plane normal . X = 8
     s.x0[k] = X / X.z();
     const Eigen::Vector3d Y = R * X + t;

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 
 #include "torch_util.h"
@@ -222,16 +223,20 @@ TEST(Trainer, EpochResultJsonRoundTripsEveryField) {
   EXPECT_THROW(EpochResult::FromJson(j), nlohmann::json::exception);
 }
 
-// A checkpoint as builds before best_selection_loss wrote it: the same with best_val_loss.
-void RenameBestLossKey(const std::string& path, const TrainOptions& o) {
+// The checkpoint at `path` written again, its record changed by `edit`: with the SHA-256 it had
+// (keep_digest: a rewrite whose zip is whole, every CRC-32 right), or with none, as builds before
+// the checksum wrote it.
+void RewriteCheckpoint(const std::string& path, const TrainOptions& o,
+                       const std::function<void(nlohmann::json&)>& edit, bool keep_digest) {
   torch::serialize::InputArchive in, model_in, optim_in;
   in.load_from(path);
-  c10::IValue state_value;
+  c10::IValue state_value, digest;
   in.read("state", state_value);
   nlohmann::json state = nlohmann::json::parse(state_value.toStringRef());
-  ASSERT_TRUE(state.contains("best_selection_loss"));
-  state["best_val_loss"] = state["best_selection_loss"];
-  state.erase("best_selection_loss");
+  edit(state);
+  if (keep_digest) {
+    ASSERT_TRUE(in.try_read("uafusion_sha256", digest));
+  }
   in.read("model", model_in);
   in.read("optimizer", optim_in);
   PoseNet net(o.net);
@@ -245,11 +250,22 @@ void RenameBestLossKey(const std::string& path, const TrainOptions& o) {
   out.write("model", model_out);
   out.write("optimizer", optim_out);
   out.write("state", c10::IValue(state.dump()));
+  if (keep_digest) out.write("uafusion_sha256", digest);
   out.save_to(path);
 }
 
-// One bit flipped in a stored parameter of the checkpoint: resuming refuses it (its checksum)
-// instead of continuing from other weights.
+// A checkpoint as builds before best_selection_loss wrote it: the same with best_val_loss.
+void RenameBestLossKey(const std::string& path, const TrainOptions& o) {
+  RewriteCheckpoint(
+      path, o,
+      [](nlohmann::json& state) {
+        ASSERT_TRUE(state.contains("best_selection_loss"));
+        state["best_val_loss"] = state["best_selection_loss"];
+        state.erase("best_selection_loss");
+      },
+      false);
+}
+
 // A log line that cannot be written (here log.jsonl is a folder; a full disk reads the same) stops
 // the run with a message instead of training on without its record.
 TEST(Trainer, ALogItCannotWriteStopsTheRun) {
@@ -262,22 +278,54 @@ TEST(Trainer, ALogItCannotWriteStopsTheRun) {
   EXPECT_NE(err.find("the training log (Is a directory)"), std::string::npos) << err;
 }
 
-TEST(Trainer, DamagedCheckpointIsRefusedOnResume) {
-  const fs::path d = Dir("damaged");
-  const std::string cache = testing::WriteSyntheticCache(d / "c.h5", 8);
-  TrainOptions o = Tiny(d / "run", cache);
+// A run of two epochs stopped after the first, its checkpoint written; the options resume it.
+TrainOptions StoppedAfterOneEpoch(const fs::path& d) {
+  TrainOptions o = Tiny(d / "run", testing::WriteSyntheticCache(d / "c.h5", 8));
   o.epochs = 2;
   o.stop_after_epochs = 1;
   std::string err;
-  ASSERT_TRUE(Train(o, nullptr, &err)) << err;
+  EXPECT_TRUE(Train(o, nullptr, &err)) << err;
+  o.stop_after_epochs = 0;
+  o.resume = true;
+  return o;
+}
+
+// One bit flipped in a stored parameter of the checkpoint: resuming refuses it (its checksum)
+// instead of continuing from other weights.
+TEST(Trainer, DamagedCheckpointIsRefusedOnResume) {
+  const fs::path d = Dir("damaged");
+  const TrainOptions o = StoppedAfterOneEpoch(d);
+  std::string err;
   // After one epoch the best model is the checkpoint's network.
   auto model = LoadModel((d / "run/model.pt").string(), &err);
   ASSERT_TRUE(model) << err;
   ASSERT_TRUE(testing::FlipBitOfStoredParameter(d / "run/checkpoint.pt", **model, 17));
-  o.stop_after_epochs = 0;
-  o.resume = true;
   EXPECT_FALSE(Train(o, nullptr, &err));
   EXPECT_NE(err.find("CRC error"), std::string::npos) << err;  // the zip entry's, first
+}
+
+// A record changed under a whole zip (so no CRC-32 catches it), its SHA-256 kept: the checkpoint's
+// own checksum refuses it. The same rewrite with the record unchanged resumes, so the refusal is
+// the change's.
+TEST(Trainer, ACheckpointWhoseRecordIsNotWhatItsSha256CoversIsRefused) {
+  const fs::path d = Dir("digest");
+  const TrainOptions o = StoppedAfterOneEpoch(d);
+  const fs::path checkpoint = d / "run/checkpoint.pt", intact = d / "intact.pt";
+  fs::copy_file(checkpoint, intact, fs::copy_options::overwrite_existing);
+  const auto halve_first_loss = [](nlohmann::json& state) {
+    auto& loss = state.at("epochs").at(0).at("train_loss");
+    loss = 0.5 * loss.get<double>();
+  };
+  RewriteCheckpoint(checkpoint.string(), o, halve_first_loss, true);
+  std::string err;
+  EXPECT_FALSE(Train(o, nullptr, &err));
+  EXPECT_NE(err.find("checksum mismatch (uafusion_sha256)"), std::string::npos) << err;
+  fs::copy_file(intact, checkpoint, fs::copy_options::overwrite_existing);
+  RewriteCheckpoint(
+      checkpoint.string(), o, [](nlohmann::json&) {}, true);
+  const auto resumed = Train(o, nullptr, &err);
+  ASSERT_TRUE(resumed) << err;
+  EXPECT_EQ(resumed->epochs.size(), 2u);
 }
 
 TEST(Trainer, ResumeRestoresTheWholeEpochRecordAlsoFromAnOldCheckpoint) {

@@ -18,9 +18,13 @@ TEST(ReprojectionJacobian, MatchesCentralFiniteDifferencesAndCeresAutodiff) {
     PoseVector theta;
     theta << 0.2 + 2.7 * (0.5 + 0.5 * u(rng)), M_PI * u(rng), 0.3 * u(rng), 0.3 * u(rng),
         0.3 * u(rng);
-    const Eigen::Vector3d X(u(rng), u(rng), 5 + 2 * u(rng));
-    const Eigen::Vector2d x0(300 + 50 * u(rng), 200 + 50 * u(rng)),
-        x1(310 + 50 * u(rng), 210 + 50 * u(rng));
+    // Each vector's last coordinate drawn first: see util/random.h.
+    const double z = 5 + 2 * u(rng), y = u(rng);
+    const Eigen::Vector3d X(u(rng), y, z);
+    const double y0 = 200 + 50 * u(rng);
+    const Eigen::Vector2d x0(300 + 50 * u(rng), y0);
+    const double y1 = 210 + 50 * u(rng);
+    const Eigen::Vector2d x1(310 + 50 * u(rng), y1);
     const PointJacobian J = ReprojectionJacobian(c0, c1, theta, X, x0, x1);
 
     // Central differences on the functor itself.

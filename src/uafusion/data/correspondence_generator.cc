@@ -180,9 +180,11 @@ void DrawMotion(const CorrespondenceSceneOptions& o, std::mt19937_64& rng, doubl
   const double max_turn = std::min(o.max_handheld_rotation_deg, 0.5 * narrow_fov);
   const double small = o.max_small_rotation_deg;
   switch (g->motion) {
-    case CorrespondenceMotion::kHandheld:
-      SetPose(RandomRotation(rng, max_turn), RandomUnitVector(rng), g);
+    case CorrespondenceMotion::kHandheld: {
+      const Eigen::Vector3d c1 = RandomUnitVector(rng);  // before R: see util/random.h
+      SetPose(RandomRotation(rng, max_turn), c1, g);
       break;
+    }
     case CorrespondenceMotion::kForward: {
       const Eigen::Matrix3d R = RotationFromEuler(EulerAngles{
           Uniform(rng, -o.max_forward_yaw_deg, o.max_forward_yaw_deg) * kDegToRad,
@@ -201,7 +203,8 @@ void DrawMotion(const CorrespondenceSceneOptions& o, std::mt19937_64& rng, doubl
     }
     case CorrespondenceMotion::kRotation: {
       const double b = LogUniform(rng, o.min_rotation_baseline, o.max_rotation_baseline);
-      SetPose(RandomRotation(rng, max_turn), b * g->near * RandomUnitVector(rng), g);
+      const Eigen::Vector3d c1 = b * g->near * RandomUnitVector(rng);  // before R, as above
+      SetPose(RandomRotation(rng, max_turn), c1, g);
       break;
     }
   }
@@ -218,8 +221,10 @@ void DrawScene(const CorrespondenceSceneOptions& o, std::mt19937_64& rng, const 
   g->plane_d = g->plane_n.z() * g->near * std::pow(g->far / g->near, Uniform(rng, 0.2, 0.8));
   g->clusters.clear();
   const int k = std::uniform_int_distribution<int>(1, o.max_clusters)(rng);
-  for (int i = 0; i < k; ++i)
-    g->clusters.emplace_back(Uniform(rng, 0, v0.width - 1), Uniform(rng, 0, v0.height - 1));
+  for (int i = 0; i < k; ++i) {
+    const double y = Uniform(rng, 0, v0.height - 1);  // y before x: see util/random.h
+    g->clusters.emplace_back(Uniform(rng, 0, v0.width - 1), y);
+  }
   g->cluster_sigma_px = o.cluster_radius * std::hypot(v0.width, v0.height);
   g->clustered_share = Uniform(rng, 0.0, o.max_clustered_share);
 }
@@ -235,7 +240,7 @@ Eigen::Vector2d DrawKeypoint(const Geometry& g, const View& v0, std::mt19937_64&
     const Eigen::Vector2d c =
         g.clusters[std::uniform_int_distribution<size_t>(0, g.clusters.size() - 1)(rng)];
     for (int tries = 0; tries < 4; ++tries) {
-      const Eigen::Vector2d px = c + Eigen::Vector2d(spread(rng), spread(rng));
+      const Eigen::Vector2d px = c + DrawLastFirst<2>([&] { return spread(rng); });
       if (InImage(px, v0)) return px;
     }
   }
@@ -319,7 +324,8 @@ std::vector<Match> DrawRepeatedTexture(const CorrespondenceSceneOptions& o, cons
 void AddRandomOutliers(const Geometry& g, const View& v0, const View& v1, size_t total,
                        std::mt19937_64& rng, std::vector<Match>* matches) {
   while (matches->size() < total) {
-    const Eigen::Vector2d x1(Uniform(rng, 0, v1.width - 1), Uniform(rng, 0, v1.height - 1));
+    const double y1 = Uniform(rng, 0, v1.height - 1);  // y before x: see util/random.h
+    const Eigen::Vector2d x1(Uniform(rng, 0, v1.width - 1), y1);
     matches->push_back({DrawKeypoint(g, v0, rng), x1, Eigen::Vector3d::Zero(), false, false});
   }
 }
@@ -376,7 +382,8 @@ void Finish(std::vector<Match> m, double noise_px, double spread, std::mt19937_6
   for (const Match& x : m) {
     const double sigma =
         x.noisy ? noise_px * std::clamp(std::exp(spread * g(rng)), 1.0 / 3.0, 3.0) : 0.0;
-    const Eigen::Vector2d e0(g(rng), g(rng)), e1(g(rng), g(rng));
+    const Eigen::Vector2d e0 = DrawLastFirst<2>([&] { return g(rng); });
+    const Eigen::Vector2d e1 = DrawLastFirst<2>([&] { return g(rng); });
     s->matches.Add(x.x0 + sigma * e0, x.x1 + sigma * e1, 1.0);
     s->is_inlier.push_back(x.inlier);
     s->point_noise_px.push_back(sigma);

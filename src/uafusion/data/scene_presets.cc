@@ -106,7 +106,8 @@ void AddFloatingShapes(SceneRenderer* s, TextureSource& ts) {
   s->AddBox({{-20, -20, -20}, {20, 20, 20}, true, RandomTexture(ts, 2, 4)});
   const int n = 6 + static_cast<int>(rng() % 5);
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d c(Uniform(rng, -2.5, 2.5), Uniform(rng, -1.8, 1.8), Uniform(rng, 2.5, 9));
+    const double cz = Uniform(rng, 2.5, 9), cy = Uniform(rng, -1.8, 1.8);  // see util/random.h
+    const Eigen::Vector3d c(Uniform(rng, -2.5, 2.5), cy, cz);
     const uint64_t kind = rng() % 3;
     if (kind == 0) {
       s->AddSphere({c, Uniform(rng, 0.3, 1.0), RandomTexture(ts, 3, 8)});
@@ -114,8 +115,7 @@ void AddFloatingShapes(SceneRenderer* s, TextureSource& ts) {
       const double r = Uniform(rng, 0.2, 0.7), h = Uniform(rng, 0.3, 1.0);
       s->AddCylinder({{c.x(), c.z()}, r, c.y() - h, c.y() + h, RandomTexture(ts, 3, 8)});
     } else {
-      const Eigen::Vector3d h(Uniform(rng, 0.2, 0.9), Uniform(rng, 0.2, 0.9),
-                              Uniform(rng, 0.2, 0.9));
+      const Eigen::Vector3d h = DrawLastFirst<3>([&] { return Uniform(rng, 0.2, 0.9); });
       s->AddBox({c - h, c + h, false, RandomTexture(ts, 3, 8)});
     }
   }
@@ -129,6 +129,14 @@ void AddPlane(SceneRenderer* s, TextureSource& ts, double depth) {
   t.richness = std::max(t.richness, 0.6);
   s->AddBox({{-30, -30, depth}, {30, 30, depth + 0.5}, false, t});
   s->SetLight({0.0, -1.0, 0.5 * depth});
+}
+
+// A rotation about a random axis by the angle `draw_angle()` gives, the axis drawn first (see
+// util/random.h).
+template <class DrawAngle>
+Eigen::Matrix3d AxisFirstRotation(Rng& rng, DrawAngle&& draw_angle) {
+  const Eigen::Vector3d axis = RandomUnitVector(rng);
+  return Eigen::AngleAxisd(draw_angle(), axis).toRotationMatrix();
 }
 
 // The orientation of a camera at c looking at the object cluster's centre, y down.
@@ -151,9 +159,12 @@ void PlaceScene(ScenePreset preset, TextureSource& ts, SceneRenderer* scene, Eig
     case ScenePreset::kIndoor:
       AddRoom(scene, ts);
       *c0 = {Uniform(rng, -1.2, 1.2), Uniform(rng, -0.3, 0.3), Uniform(rng, -2.4, -1.6)};
-      *world_from_cam0 = (Eigen::AngleAxisd(Uniform(rng, -0.4, 0.4), Eigen::Vector3d::UnitY()) *
-                          Eigen::AngleAxisd(Uniform(rng, -0.15, 0.15), Eigen::Vector3d::UnitX()))
-                             .toRotationMatrix();
+      {
+        const double pitch = Uniform(rng, -0.15, 0.15), yaw = Uniform(rng, -0.4, 0.4);
+        *world_from_cam0 = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()))
+                               .toRotationMatrix();
+      }
       if (*baseline == 0) *baseline = Uniform(rng, 0.1, 0.4);
       if (*max_rot == 0) *max_rot = 10;
       break;
@@ -173,16 +184,14 @@ void PlaceScene(ScenePreset preset, TextureSource& ts, SceneRenderer* scene, Eig
     case ScenePreset::kShapes:
       AddFloatingShapes(scene, ts);
       *c0 = Eigen::Vector3d::Zero();
-      *world_from_cam0 =
-          Eigen::AngleAxisd(Uniform(rng, -0.1, 0.1), RandomUnitVector(rng)).toRotationMatrix();
+      *world_from_cam0 = AxisFirstRotation(rng, [&] { return Uniform(rng, -0.1, 0.1); });
       if (*baseline == 0) *baseline = Uniform(rng, 0.3, 0.8);
       if (*max_rot == 0) *max_rot = 15;
       break;
     case ScenePreset::kPlanar:
       AddPlane(scene, ts, Uniform(rng, 3, 6));
       *c0 = Eigen::Vector3d::Zero();
-      *world_from_cam0 =
-          Eigen::AngleAxisd(Uniform(rng, 0.0, 0.35), RandomUnitVector(rng)).toRotationMatrix();
+      *world_from_cam0 = AxisFirstRotation(rng, [&] { return Uniform(rng, 0.0, 0.35); });
       if (*baseline == 0) *baseline = Uniform(rng, 0.3, 0.8);
       if (*max_rot == 0) *max_rot = 10;
       break;
@@ -198,9 +207,10 @@ Eigen::Vector3d MotionDirection(CameraMotion motion, Rng& rng, double* baseline,
       return RandomUnitVector(rng);
     case CameraMotion::kForward:
       return (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnitVector(rng)).normalized();
-    case CameraMotion::kSideways:
-      return ((rng() % 2 ? 1.0 : -1.0) * Eigen::Vector3d::UnitX() + 0.1 * RandomUnitVector(rng))
-          .normalized();
+    case CameraMotion::kSideways: {
+      const Eigen::Vector3d wobble = 0.1 * RandomUnitVector(rng);  // first: see util/random.h
+      return ((rng() % 2 ? 1.0 : -1.0) * Eigen::Vector3d::UnitX() + wobble).normalized();
+    }
     case CameraMotion::kRotation:
       *baseline /= 50.0;
       *rot_scale = 1.5;
@@ -230,12 +240,12 @@ SyntheticViewPair MakeViewPair(ScenePreset preset, CameraMotion motion, uint64_t
   const bool orbit = preset == ScenePreset::kObject && motion == CameraMotion::kGeneral;
   if (orbit) {
     // Orbit: move along the ring and turn back towards the centre.
-    dir = Eigen::Vector3d(1, 0, 0.15 * Uniform(rng, -1, 1)).normalized() * (rng() % 2 ? 1.0 : -1.0);
+    const double side = rng() % 2 ? 1.0 : -1.0;  // before z: see util/random.h
+    dir = Eigen::Vector3d(1, 0, 0.15 * Uniform(rng, -1, 1)).normalized() * side;
   }
   const Eigen::Vector3d c1 = c0 + baseline * (world_from_cam0 * dir);
   Eigen::Matrix3d rel =
-      Eigen::AngleAxisd(Uniform(rng, 0, rot_scale * max_rot) * M_PI / 180.0, RandomUnitVector(rng))
-          .toRotationMatrix();
+      AxisFirstRotation(rng, [&] { return Uniform(rng, 0, rot_scale * max_rot) * M_PI / 180.0; });
   if (orbit) rel = world_from_cam0.transpose() * LookingAtCluster(c1);  // look back at it
   const Eigen::Matrix3d world_from_cam1 = world_from_cam0 * rel;
   p.R0 = world_from_cam0.transpose();

@@ -22,8 +22,6 @@ void SyntheticTwoViewOptions::Check() const {
     throw std::invalid_argument("SyntheticTwoViewOptions: planar_fraction must be in [0, 1]");
 }
 
-namespace {}  // namespace
-
 SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   o.Check();
   std::mt19937_64 rng(o.seed);
@@ -74,7 +72,8 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
 
   int made = 0;
   for (int tries = 0; made < n_in && tries < 1000 * o.num_points; ++tries) {
-    const Eigen::Vector2d px(U(rng) * (o.width - 1), U(rng) * (o.height - 1));
+    const double y = U(rng) * (o.height - 1);  // y before x: see util/random.h
+    const Eigen::Vector2d px(U(rng) * (o.width - 1), y);
     const Eigen::Vector3d ray =
         Eigen::Vector3d(p.camera0.Normalize(px).x(), p.camera0.Normalize(px).y(), 1.0);
     double depth;
@@ -91,8 +90,8 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
     const Eigen::Vector2d px1 = p.camera1.Project(Y);
     if (px1.x() < 0 || px1.y() < 0 || px1.x() > o.width - 1 || px1.y() > o.height - 1) continue;
     const int k = order[made++];
-    p.matches.x0[k] = px + o.noise_px * Eigen::Vector2d(G(rng), G(rng));
-    p.matches.x1[k] = px1 + o.noise_px * Eigen::Vector2d(G(rng), G(rng));
+    p.matches.x0[k] = px + o.noise_px * DrawLastFirst<2>([&] { return G(rng); });
+    p.matches.x1[k] = px1 + o.noise_px * DrawLastFirst<2>([&] { return G(rng); });
     p.is_inlier[k] = true;
     p.points[k] = X;
   }
@@ -112,8 +111,8 @@ Correspondences RedrawNoise(const SyntheticTwoView& p, double noise_px, uint64_t
   for (size_t i = 0; i < c.size(); ++i) {
     if (!p.is_inlier[i]) continue;
     const Eigen::Vector3d Y = p.cam1_from_cam0.R * p.points[i] + p.t_metric;
-    c.x0[i] = p.camera0.Project(p.points[i]) + Eigen::Vector2d(G(rng), G(rng));
-    c.x1[i] = p.camera1.Project(Y) + Eigen::Vector2d(G(rng), G(rng));
+    c.x0[i] = p.camera0.Project(p.points[i]) + DrawLastFirst<2>([&] { return G(rng); });
+    c.x1[i] = p.camera1.Project(Y) + DrawLastFirst<2>([&] { return G(rng); });
   }
   return c;
 }
