@@ -18,6 +18,8 @@ inline double Uniform(std::mt19937_64& rng, double lo, double hi) {
 // (first to last): one seed was not one scene. Every draw here and in data/ now has a statement of
 // its own, and where one value takes several draws they come in the order GCC gave them, so that
 // every scene, test and documented number made before (all with GCC) stays exactly as it was.
+// scripts/seeded_draws.sh checks both. (The distributions are the standard library's: libstdc++,
+// which clang uses too on Debian; libc++'s draw other numbers from the same engine.)
 
 // A vector of N draws, its last coordinate drawn first (the order above):
 // DrawLastFirst<2>([&] { return g(rng); }) is what Vector2d(g(rng), g(rng)) was under GCC.
