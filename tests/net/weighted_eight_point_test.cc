@@ -30,8 +30,8 @@ Problem MakeProblem(int n, int outliers, uint64_t seed) {
   p.points = torch::zeros({1, n, 4}, torch::kFloat64);
   p.inlier = torch::ones({1, n}, torch::kBool);
   for (int i = 0; i < n; ++i) {
-    const double z = 5.0 + 2 * u(rng),
-                 y = 1.5 * u(rng);  // last coordinate first: see util/random.h
+    // The last coordinate drawn first: see util/random.h.
+    const double z = 5.0 + 2 * u(rng), y = 1.5 * u(rng);
     const Eigen::Vector3d X(2 * u(rng), y, z);
     const Eigen::Vector3d X1 = pose.R * X + 0.5 * pose.t;
     double x1 = X1.x() / X1.z(), y1 = X1.y() / X1.z();

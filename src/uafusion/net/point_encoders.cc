@@ -2,21 +2,13 @@
 
 #include <cmath>
 
+#include "uafusion/net/mlp.h"
+
 namespace uafusion {
 
 namespace nn = torch::nn;
 
 namespace {
-
-nn::Sequential Mlp(std::initializer_list<int> sizes) {
-  nn::Sequential s;
-  const std::vector<int> v(sizes);
-  for (size_t i = 0; i + 1 < v.size(); ++i) {
-    s->push_back(nn::Linear(v[i], v[i + 1]));
-    if (i + 2 < v.size()) s->push_back(nn::ReLU());
-  }
-  return s;
-}
 
 // Mean of x [B, N, D] over the valid rows of mask [B, N]; zero where a pair has none.
 torch::Tensor MaskedMean(const torch::Tensor& x, const torch::Tensor& mask) {

@@ -1,6 +1,7 @@
 #include "uafusion/net/pose_net.h"
 
 #include "uafusion/fusion/bayes_fusion.h"
+#include "uafusion/net/mlp.h"
 #include "uafusion/net/weighted_eight_point.h"
 
 namespace uafusion {
@@ -18,6 +19,9 @@ torch::Tensor UnitTFromAlphaBeta(const torch::Tensor& ab) {
   return torch::stack({torch::cos(a), torch::sin(a) * torch::cos(b), torch::sin(a) * torch::sin(b)},
                       -1);
 }
+
+// The heads' seeded initialization, last layer first (net/mlp.h says why).
+constexpr LayerInitOrder kHeadInit = LayerInitOrder::kLastToFirst;
 
 PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
   c.Check();
@@ -42,26 +46,21 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
   }
   if (c.eight_point_head()) {
     // Each correspondence's own features beside the pair's pooled ones (its context).
-    weight_head_ = register_module(
-        "weight_head", nn::Sequential(nn::Linear(c.gnn_dim + features, c.head_hidden), nn::ReLU(),
-                                      nn::Linear(c.head_hidden, 1)));
+    weight_head_ =
+        register_module("weight_head", Mlp({c.gnn_dim + features, c.head_hidden, 1}, kHeadInit));
   }
   if (c.regression_head()) {
     const int out = c.translation == TranslationOutput::kVector ? 6 : 5;
     pose_head_ =
-        register_module("pose_head", nn::Sequential(nn::Linear(features, c.head_hidden), nn::ReLU(),
-                                                    nn::Linear(c.head_hidden, c.head_hidden),
-                                                    nn::ReLU(), nn::Linear(c.head_hidden, out)));
+        register_module("pose_head", Mlp({features, c.head_hidden, c.head_hidden, out}, kHeadInit));
   }
   const int uncertainty_features = features + (c.geometry_input ? kGeometryFeatures : 0) +
                                    (weight_head_ ? kEightPointFeatures : 0);
   // Five log inverse variances, or ten with both heads (the regression's, then the fit's).
   const int uncertainty_outputs = pose_head_ && weight_head_ ? 10 : 5;
-  uncertainty_head_ =
-      register_module("uncertainty_head",
-                      nn::Sequential(nn::Linear(uncertainty_features, c.head_hidden), nn::ReLU(),
-                                     nn::Linear(c.head_hidden, c.head_hidden), nn::ReLU(),
-                                     nn::Linear(c.head_hidden, uncertainty_outputs)));
+  uncertainty_head_ = register_module(
+      "uncertainty_head",
+      Mlp({uncertainty_features, c.head_hidden, c.head_hidden, uncertainty_outputs}, kHeadInit));
   if (pose_head_ && c.translation == TranslationOutput::kVector) {
     // Start near forward motion (t = +z) rather than at a random direction.
     torch::NoGradGuard no_grad;
