@@ -4,9 +4,9 @@
 // 4 seeds, both views rendered at 48 x 36). scripts/seeded_draws.sh builds it with GCC and with
 // clang and compares; kept so that a change to a generator can be checked to move no number.
 #include <cstdio>
-#include <cstring>
 #include <exception>
 
+#include "seeded_hash.h"
 #include "uafusion/data/correspondence_generator.h"
 #include "uafusion/data/scene_presets.h"
 #include "uafusion/data/synthetic_two_view.h"
@@ -16,31 +16,14 @@ using namespace uafusion;
 
 namespace {
 
-// FNV-1a over the bytes of every number added.
-struct Hash {
-  uint64_t h = 1469598103934665603ull;
-  void Add(double x) {
-    uint64_t b;
-    std::memcpy(&b, &x, 8);
-    for (int i = 0; i < 8; ++i) {
-      h ^= (b >> (8 * i)) & 255;
-      h *= 1099511628211ull;
-    }
-  }
-  template <class Matrix>
-  void AddAll(const Matrix& m) {
-    for (int i = 0; i < m.size(); ++i) Add(m.data()[i]);
-  }
-};
-
 void DumpUnitVectors() {
-  Hash h;
+  SeededHash h;
   std::mt19937_64 rng(7);
   for (int k = 0; k < 1000; ++k) h.AddAll(RandomUnitVector(rng));
   std::printf("unit %016lx\n", h.h);
 }
 
-void AddSyntheticTwoView(const SyntheticTwoViewOptions& o, Hash* h) {
+void AddSyntheticTwoView(const SyntheticTwoViewOptions& o, SeededHash* h) {
   try {
     const SyntheticTwoView p = MakeSyntheticTwoView(o);
     h->AddAll(p.cam1_from_cam0.R);
@@ -65,7 +48,7 @@ void AddSyntheticTwoView(const SyntheticTwoViewOptions& o, Hash* h) {
 void DumpSyntheticTwoViews() {
   for (int motion = 0; motion < 4; ++motion) {
     for (double planar : {0.0, 0.5, 1.0}) {
-      Hash h;
+      SeededHash h;
       for (uint64_t seed = 0; seed < 30; ++seed) {
         SyntheticTwoViewOptions o;
         o.seed = seed;
@@ -80,7 +63,7 @@ void DumpSyntheticTwoViews() {
   }
 }
 
-void AddCorrespondenceSample(const CorrespondenceSample& s, Hash* h) {
+void AddCorrespondenceSample(const CorrespondenceSample& s, SeededHash* h) {
   for (double x : {double(s.motion), s.fov0_deg, s.fov1_deg, s.planar_share, s.noise_px,
                    s.outlier_ratio, double(s.num_matches), double(s.drawn_matches),
                    double(s.geometry_draws), s.near_depth, s.far_depth})
@@ -108,14 +91,14 @@ void DumpCorrespondenceSamples() {
       o.general_scene_probability = 0.8;
       o.planar_scene_probability = 0.1;
     }
-    Hash h;
+    SeededHash h;
     for (uint64_t seed = 0; seed < 150; ++seed)
       AddCorrespondenceSample(DrawCorrespondenceSample(o, seed * 7919 + variant), &h);
     std::printf("correspondence variant %d %016lx\n", variant, h.h);
   }
 }
 
-void AddViewPair(const SyntheticViewPair& p, int width, int height, Hash* h) {
+void AddViewPair(const SyntheticViewPair& p, int width, int height, SeededHash* h) {
   for (const Eigen::Matrix3d& R : {p.R0, p.R1}) h->AddAll(R);
   for (const Eigen::Vector3d& t : {p.t0, p.t1}) h->AddAll(t);
   for (double x : {p.baseline, p.rotation_deg, p.camera.fx, p.camera.cx}) h->Add(x);
@@ -141,7 +124,7 @@ void DumpViewPairs() {
   o.height = 36;
   for (int preset = 0; preset < 4; ++preset) {
     for (int motion = 0; motion < 4; ++motion) {
-      Hash h;
+      SeededHash h;
       for (uint64_t seed = 0; seed < 4; ++seed) {
         const SyntheticViewPair p = MakeViewPair(static_cast<ScenePreset>(preset),
                                                  static_cast<CameraMotion>(motion), seed, o);

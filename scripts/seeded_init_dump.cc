@@ -5,8 +5,8 @@
 #include <torch/torch.h>
 
 #include <cstdio>
-#include <cstring>
 
+#include "seeded_hash.h"
 #include "uafusion/net/pose_net.h"
 
 using namespace uafusion;
@@ -33,19 +33,12 @@ int main() {
   for (int k = 0; k < 4; ++k) {
     torch::manual_seed(2);
     PoseNet net(Config(k));
-    uint64_t h = 1469598103934665603ull;  // FNV-1a over the bytes of every parameter
+    SeededHash h;
     for (const auto& p : net->named_parameters()) {
       const torch::Tensor t = p.value().contiguous().to(torch::kFloat64);
       const double* d = t.data_ptr<double>();
-      for (int64_t i = 0; i < t.numel(); ++i) {
-        uint64_t b;
-        std::memcpy(&b, d + i, 8);
-        for (int j = 0; j < 8; ++j) {
-          h ^= (b >> (8 * j)) & 255;
-          h *= 1099511628211ull;
-        }
-      }
+      for (int64_t i = 0; i < t.numel(); ++i) h.Add(d[i]);
     }
-    std::printf("network config %d: %zu tensors %016lx\n", k, net->named_parameters().size(), h);
+    std::printf("network config %d: %zu tensors %016lx\n", k, net->named_parameters().size(), h.h);
   }
 }
