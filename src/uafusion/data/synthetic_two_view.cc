@@ -22,6 +22,25 @@ void SyntheticTwoViewOptions::Check() const {
     throw std::invalid_argument("SyntheticTwoViewOptions: planar_fraction must be in [0, 1]");
 }
 
+namespace {
+
+// Camera 1's centre in camera 0's frame, in units of the baseline, for the motion type.
+Eigen::Vector3d DrawCameraCentre(SyntheticMotion motion, std::mt19937_64& rng) {
+  switch (motion) {
+    case SyntheticMotion::kGeneral:
+      return RandomUnitVector(rng);
+    case SyntheticMotion::kForward:
+      return (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnitVector(rng)).normalized();
+    case SyntheticMotion::kSideways:
+      return (Eigen::Vector3d::UnitX() + 0.1 * RandomUnitVector(rng)).normalized();
+    case SyntheticMotion::kRotationOnly:
+      return 0.02 * RandomUnitVector(rng);
+  }
+  throw std::invalid_argument("MakeSyntheticTwoView: unknown motion");
+}
+
+}  // namespace
+
 SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   o.Check();
   std::mt19937_64 rng(o.seed);
@@ -34,21 +53,7 @@ SyntheticTwoView MakeSyntheticTwoView(const SyntheticTwoViewOptions& o) {
   // camera 0's frame (camera centre c1), then t = -R c1.
   const double angle = U(rng) * o.max_rotation_deg * M_PI / 180.0;
   const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, RandomUnitVector(rng)).toRotationMatrix();
-  Eigen::Vector3d c1;
-  switch (o.motion) {
-    case SyntheticMotion::kGeneral:
-      c1 = RandomUnitVector(rng);
-      break;
-    case SyntheticMotion::kForward:
-      c1 = (Eigen::Vector3d::UnitZ() + 0.1 * RandomUnitVector(rng)).normalized();
-      break;
-    case SyntheticMotion::kSideways:
-      c1 = (Eigen::Vector3d::UnitX() + 0.1 * RandomUnitVector(rng)).normalized();
-      break;
-    case SyntheticMotion::kRotationOnly:
-      c1 = 0.02 * RandomUnitVector(rng);
-      break;
-  }
+  const Eigen::Vector3d c1 = DrawCameraCentre(o.motion, rng);
   p.cam1_from_cam0.R = R;
   const Eigen::Vector3d t = -R * c1;
   p.cam1_from_cam0.t = t.normalized();
