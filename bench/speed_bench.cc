@@ -4,7 +4,9 @@
 //   ceres::Covariance (SPARSE_QR) on the same problem at the same optimum;
 //   the whole pipeline vs OpenCV findEssentialMat + recoverPose alone;
 //   our LO-RANSAC (estimators/lo_ransac.h) + recoverPose vs OpenCV's RANSAC and MAGSAC++, and the
-//   pipeline with it.
+//   pipeline with it;
+//   our BA solver (refine/two_view_lm.h, the default) vs Ceres' DENSE_SCHUR on the same problem
+//   from the same start, and the pipeline with Ceres' BA.
 // Ratios to the baselines are printed after the table.
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
@@ -50,15 +52,19 @@ void BM_Ransac(benchmark::State& state) {
         EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
-void BM_BundleAdjustment(benchmark::State& state) {
+void BundleAdjustment(benchmark::State& state, BaSolver solver) {
   const Fixture& f = Get(state.range(0));
   // Start from the RANSAC pose with the refined points: one BA as the pipeline's last round runs
   // it.
   const PoseVector start = ThetaFromPose(f.solved.ransac_pose);
+  TwoViewBAOptions o;
+  o.solver = solver;
   for (auto _ : state)
-    benchmark::DoNotOptimize(RefineTwoView(f.inliers, f.problem.camera0, f.problem.camera1, start,
-                                           f.solved.points, TwoViewBAOptions{}));
+    benchmark::DoNotOptimize(
+        RefineTwoView(f.inliers, f.problem.camera0, f.problem.camera1, start, f.solved.points, o));
 }
+void BM_BundleAdjustment(benchmark::State& s) { BundleAdjustment(s, BaSolver::kSchurLm); }
+void BM_BundleAdjustmentCeres(benchmark::State& s) { BundleAdjustment(s, BaSolver::kCeres); }
 
 void Uncertainty(benchmark::State& state, PointElimination e) {
   const Fixture& f = Get(state.range(0));
@@ -96,12 +102,22 @@ void BM_CeresCovariance(benchmark::State& state) {
   }
 }
 
-void BM_Pipeline(benchmark::State& state) {
+void Pipeline(benchmark::State& state, const GeometricPoseOptions& o) {
   const Fixture& f = Get(state.range(0));
-  const GeometricPoseOptions o;
   for (auto _ : state)
     benchmark::DoNotOptimize(
         EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
+}
+void BM_Pipeline(benchmark::State& s) { Pipeline(s, GeometricPoseOptions{}); }
+void BM_PipelineLoRansac(benchmark::State& s) {
+  GeometricPoseOptions o;
+  o.ransac.method = RansacMethod::kLoRansac;
+  Pipeline(s, o);
+}
+void BM_PipelineCeresBa(benchmark::State& s) {
+  GeometricPoseOptions o;
+  o.ba.solver = BaSolver::kCeres;
+  Pipeline(s, o);
 }
 
 void BM_LoRansac(benchmark::State& state) {
@@ -111,15 +127,6 @@ void BM_LoRansac(benchmark::State& state) {
   for (auto _ : state)
     benchmark::DoNotOptimize(
         EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
-}
-
-void BM_PipelineLoRansac(benchmark::State& state) {
-  const Fixture& f = Get(state.range(0));
-  GeometricPoseOptions o;
-  o.ransac.method = RansacMethod::kLoRansac;
-  for (auto _ : state)
-    benchmark::DoNotOptimize(
-        EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
 void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
@@ -133,6 +140,7 @@ void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
 #define UAF_SIZES ->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_Ransac) UAF_SIZES;
 BENCHMARK(BM_BundleAdjustment) UAF_SIZES;
+BENCHMARK(BM_BundleAdjustmentCeres) UAF_SIZES;
 BENCHMARK(BM_UncertaintyQR) UAF_SIZES;
 BENCHMARK(BM_UncertaintyNormalEquations) UAF_SIZES;
 BENCHMARK(BM_CeresCovariance) UAF_SIZES;
@@ -140,6 +148,7 @@ BENCHMARK(BM_Pipeline) UAF_SIZES;
 BENCHMARK(BM_OpenCvFindEssentialRecoverPose) UAF_SIZES;
 BENCHMARK(BM_LoRansac) UAF_SIZES;
 BENCHMARK(BM_PipelineLoRansac) UAF_SIZES;
+BENCHMARK(BM_PipelineCeresBa) UAF_SIZES;
 
 // Keeps each run's time per iteration so that ratios can be printed at the end.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -173,6 +182,12 @@ class RatioReporter : public benchmark::ConsoleReporter {
           "%.1fx | pipeline with lo-ransac %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose\n",
           n, at("BM_LoRansac"), cv / at("BM_LoRansac"), at("BM_Ransac") / at("BM_LoRansac"),
           at("BM_PipelineLoRansac"), at("BM_PipelineLoRansac") / cv);
+      const double ba = at("BM_BundleAdjustment");
+      std::printf(
+          "n=%4d  BA (ours) %.2f ms: Ceres / ours %.1fx | pipeline with Ceres' BA %.1f ms = %.2fx "
+          "OpenCV findEssentialMat+recoverPose; with ours / with Ceres' %.2fx\n",
+          n, ba, at("BM_BundleAdjustmentCeres") / ba, at("BM_PipelineCeresBa"),
+          at("BM_PipelineCeresBa") / cv, at("BM_Pipeline") / at("BM_PipelineCeresBa"));
     }
   }
 

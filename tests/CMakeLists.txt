@@ -15,6 +15,7 @@ set(UAFUSION_TESTS
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test
+  geometry/reprojection_jacobian_test
   features/match_import_test
   features/sift_matcher_test
   features/image_loading_test
@@ -24,8 +25,8 @@ set(UAFUSION_TESTS
   estimators/lo_ransac_test
   estimators/homography_test
   refine/two_view_ba_test
+  refine/two_view_lm_test
   refine/planar_two_view_ba_test
-  uncertainty/reprojection_jacobian_test
   uncertainty/pose_uncertainty_test
   uncertainty/planar_pose_uncertainty_test
   uncertainty/mode_mixture_test

@@ -66,6 +66,9 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
                   "RANSAC inlier threshold, pixels (of the original images for imported matches)")
       ->capture_default_str();
   app->add_option("--ba-loss", f->loss, "none | huber | cauchy | soft_l1")->capture_default_str();
+  app->add_option("--ba-solver", f->ba_solver,
+                  "schur_lm (ours, the default) | ceres (Ceres' DENSE_SCHUR): the same optimum")
+      ->capture_default_str();
   app->add_option("--ba-max-iterations", o->geometric.ba.max_iterations, "BA iteration cap")
       ->capture_default_str();
   app->add_flag("--no-reselect", f->no_reselect,
@@ -96,6 +99,9 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   const auto loss = RobustLossFromString(f.loss);
   if (!loss) throw CLI::ValidationError("--ba-loss", "unknown loss '" + f.loss + "'");
   o->geometric.ba.loss = *loss;
+  const auto solver = BaSolverFromString(f.ba_solver);
+  if (!solver) throw CLI::ValidationError("--ba-solver", "unknown solver '" + f.ba_solver + "'");
+  o->geometric.ba.solver = *solver;
   if (f.no_reselect) o->geometric.reselect_iterations = 0;
   if (f.no_planar_model) o->geometric.planar_model = false;
   o->geometric.uncertainty.scale_by_residual_variance = !f.unscaled;

@@ -13,6 +13,7 @@ namespace uafusion::cli {
 struct PipelineFlags {
   std::string ransac = "magsac";
   std::string loss = "none";
+  std::string ba_solver = "schur_lm";
   bool no_reselect = false;
   bool no_planar_model = false;
   bool unscaled = false;

@@ -180,6 +180,13 @@ const std::map<std::string, Setter>& OptionSetters() {
          if (!l) throw py::value_error("options: unknown ba_loss '" + name + "'");
          o->geometric.ba.loss = *l;
        }},
+      {"ba_solver",
+       [](auto v, auto o, auto, auto) {
+         const std::string name = py::str(v);
+         const auto b = BaSolverFromString(name);
+         if (!b) throw py::value_error("options: unknown ba_solver '" + name + "'");
+         o->geometric.ba.solver = *b;
+       }},
       {"ba_max_iterations",
        [](auto v, auto o, auto, auto) { o->geometric.ba.max_iterations = v.template cast<int>(); }},
       {"reselect",

@@ -259,6 +259,79 @@ TEST(GeometricPose, ReselectionNeverTurnsASucceededRoundIntoAFailure) {
   EXPECT_LE(lost_on + 4, lost_off);
 }
 
+// General, partly planar, planar, few-inlier, far and near-pure-rotation scenes: what the two
+// comparisons below run on.
+std::vector<SyntheticTwoView> MixedScenes() {
+  std::vector<SyntheticTwoView> out;
+  for (uint64_t k = 0; k < 8; ++k) {
+    SyntheticTwoViewOptions general = Standard(k), plane = Standard(500 + k), few = FewInliers(k),
+                            far = Standard(100 + k), rotation = Standard(200 + k);
+    general.planar_fraction = k % 2 ? 0.5 : 0.0;
+    plane.planar_fraction = 1.0;
+    few.planar_fraction = k % 2 ? 1.0 : 0.0;
+    far.min_depth = 40.0;
+    far.max_depth = 120.0;
+    rotation.motion = SyntheticMotion::kRotationOnly;
+    for (const SyntheticTwoViewOptions& o : {general, plane, few, far, rotation})
+      out.push_back(MakeSyntheticTwoView(o));
+  }
+  return out;
+}
+
+// The planar test before re-selection draws at most planar_test_iterations homography samples,
+// not the 500 of the final h_ratio: it decides the same, so no pose moves.
+TEST(GeometricPose, TheCappedPlanarTestChangesNoPose) {
+  GeometricPoseOptions capped, full;
+  full.planar_test_iterations = 500;
+  int planar_taken = 0;
+  for (const SyntheticTwoView& p : MixedScenes()) {
+    const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, capped);
+    const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, full);
+    ASSERT_EQ(a.status, b.status);
+    EXPECT_EQ(a.theta, b.theta);
+    EXPECT_EQ(a.inlier_mask, b.inlier_mask);
+    EXPECT_EQ(a.h_ratio, b.h_ratio);
+    planar_taken += a.planar_model_taken;
+  }
+  EXPECT_GE(planar_taken, 6);  // the planar path ran
+}
+
+// The whole pipeline with the project's BA solver and with Ceres': the same pairs succeed, and
+// away from low parallax with the same inliers and the same pose to well below any noise. With
+// low parallax the translation is barely observable, so the two stop at different points of a
+// flat valley (both within the function tolerance), and re-selection may then keep other
+// borderline matches: a few such pairs may differ, by what their sigma allows.
+TEST(GeometricPose, BothBaSolversGiveTheSamePoses) {
+  GeometricPoseOptions ours, ceres;
+  ceres.ba.solver = BaSolver::kCeres;
+  int compared = 0, low_parallax = 0, low_parallax_differ = 0;
+  for (const SyntheticTwoView& p : MixedScenes()) {
+    const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, ours);
+    const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, ceres);
+    ASSERT_EQ(a.status, b.status) << a.message << " / " << b.message;
+    if (!a.ok()) continue;
+    // The plane model's BA (refine/planar_two_view_ba.h) is Ceres' in both.
+    EXPECT_EQ(a.ba_report.solver, a.planar_model_taken ? "ceres" : "schur_lm");
+    EXPECT_EQ(b.ba_report.solver, "ceres");
+    const PoseErrors gap = ComputePoseErrors(a.pose, b.pose);
+    const bool same = a.num_inliers == b.num_inliers && gap.rot_deg < 1e-4 && gap.trans_deg < 1e-3;
+    if (a.configuration == TwoViewConfiguration::kLowParallax) {
+      ++low_parallax;
+      low_parallax_differ += !same;
+      continue;
+    }
+    ++compared;
+    EXPECT_TRUE(same) << "inliers " << a.num_inliers << " / " << b.num_inliers << ", R "
+                      << gap.rot_deg << " deg, t " << gap.trans_deg << " deg apart";
+    EXPECT_NEAR(a.uncertainty.inverse_variances.maxCoeff(),
+                b.uncertainty.inverse_variances.maxCoeff(),
+                1e-4 * b.uncertainty.inverse_variances.maxCoeff());
+  }
+  EXPECT_GE(compared, 20);
+  EXPECT_GE(low_parallax, 8) << low_parallax_differ;
+  EXPECT_LE(low_parallax_differ, low_parallax / 6) << low_parallax;
+}
+
 TEST(GeometricPose, InvalidOptionsThrow) {
   GeometricPoseOptions o;
   o.min_inliers = 3;

@@ -160,6 +160,18 @@ def test_keyword_options_equal_the_options_dict():
     assert not np.array_equal(a["theta"], c["theta"])  # the options did change the fit
 
 
+def test_both_ba_solvers_give_the_same_pose():
+    s = make_scene(9, outliers=0.2)
+    ours = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ba_solver="schur_lm")
+    ceres = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ba_solver="ceres")
+    default = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None)
+    np.testing.assert_array_equal(ours["theta"], default["theta"])
+    np.testing.assert_allclose(ours["theta"], ceres["theta"], atol=1e-6)
+    assert ours["num_inliers"] == ceres["num_inliers"]
+    with pytest.raises(ValueError, match="unknown ba_solver 'dense_qr'"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ba_solver="dense_qr")
+
+
 def test_bad_options_raise_with_the_checks_message():
     s = make_scene(6)
     with pytest.raises(ValueError, match=r"scores\[2\] is not finite"):

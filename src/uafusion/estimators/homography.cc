@@ -21,7 +21,7 @@ std::vector<bool> HomographyInlierMask(const Correspondences& matches,
 }
 
 double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& mask,
-                             double threshold_px, Eigen::Matrix3d* H_px) {
+                             double threshold_px, Eigen::Matrix3d* H_px, int max_iterations) {
   std::vector<cv::Point2f> a, b;
   for (size_t i = 0; i < m.size(); ++i)
     if (mask[i]) {
@@ -30,7 +30,7 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
     }
   if (a.size() < 4) return 0.0;
   cv::Mat hmask;
-  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold_px, hmask, 500, 0.99);
+  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold_px, hmask, max_iterations, 0.99);
   if (H.empty()) return 0.0;
   cv::cv2eigen(H, *H_px);
   // OpenCV's mask is that of the best minimal sample's homography, which it then refines on

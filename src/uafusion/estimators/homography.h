@@ -19,11 +19,13 @@ std::vector<bool> HomographyInlierMask(const Correspondences& matches,
                                        const std::vector<bool>& mask, const Eigen::Matrix3d& H_px,
                                        double threshold_px);
 
-// The share of the masked matches that one homography (OpenCV RANSAC, 500 iterations, confidence
-// 0.99) fits within threshold_px of transfer error, with that homography in pixels in *H_px.
-// 0 (and *H_px untouched) with fewer than 4 masked matches or no fit.
+// The share of the masked matches that one homography (OpenCV RANSAC, at most max_iterations
+// samples, confidence 0.99) fits within threshold_px of transfer error, with that homography in
+// pixels in *H_px. 0 (and *H_px untouched) with fewer than 4 masked matches or no fit. OpenCV's
+// sampler restarts from one seed on every call, so a lower cap changes nothing where the
+// adaptive stopping rule ends the search first.
 double HomographyInlierRatio(const Correspondences& matches, const std::vector<bool>& mask,
-                             double threshold_px, Eigen::Matrix3d* H_px);
+                             double threshold_px, Eigen::Matrix3d* H_px, int max_iterations = 500);
 
 // The decompositions of a pixel homography from image 0 to image 1 into cam1_from_cam0 poses with
 // unit t (cv::decomposeHomographyMat on K1^-1 H K0), in OpenCV's order; those whose translation

@@ -62,7 +62,8 @@ nlohmann::json UncertaintyToJson(const PoseUncertainty& u) {
 }
 
 nlohmann::json BundleAdjustmentToJson(const TwoViewBAReport& b) {
-  return {{"converged", b.converged},
+  return {{"solver", b.solver},
+          {"converged", b.converged},
           {"termination", b.termination},
           {"iterations", b.iterations},
           {"initial_cost", JsonNumber(b.initial_cost)},

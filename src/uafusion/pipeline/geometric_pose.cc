@@ -31,6 +31,8 @@ void GeometricPoseOptions::Check() const {
   if (!(min_reselect_threshold_px > 0.0 && max_reselect_threshold_px >= min_reselect_threshold_px))
     throw std::invalid_argument("GeometricPoseOptions: bad re-selection threshold bounds");
   if (min_inliers < 6) throw std::invalid_argument("GeometricPoseOptions: min_inliers < 6");
+  if (planar_test_iterations < 1)
+    throw std::invalid_argument("GeometricPoseOptions: planar_test_iterations < 1");
   sigma_correction.Check();
 }
 
@@ -144,7 +146,8 @@ void SettlePlanarTwin(const Correspondences& matches, const Camera& c0, const Ca
       TriangulateMasked(matches, c0, c1, s->pose, s->noise_parallax_deg, &m0, nullptr);
   Eigen::Matrix3d H0 = Eigen::Matrix3d::Identity();
   const double thr0 = std::max(o.min_reselect_threshold_px, std::sqrt(2.0) * o.ransac.threshold_px);
-  if (Count(m0) < o.min_inliers || HomographyInlierRatio(matches, m0, thr0, &H0) < o.planar_h_ratio)
+  if (Count(m0) < o.min_inliers ||
+      HomographyInlierRatio(matches, m0, thr0, &H0, o.planar_test_iterations) < o.planar_h_ratio)
     return;
   const Correspondences in0 = matches.Select(m0);
   const TwoViewBAResult ba0 = RefineTwoView(in0, c0, c1, s->theta, pts, o.ba);

@@ -67,6 +67,10 @@ struct GeometricPoseOptions {
   int min_inliers = 8;                     // fewer final inliers is a failure
   double planar_h_ratio = 0.8;             // configuration: planar at or above this H inlier ratio
                                            // (COLMAP's max_H_inlier_ratio)
+  int planar_test_iterations = 100;  // homography samples of the test whether RANSAC's inliers are
+                                     // planar (before re-selection): a plane's 70-96% stop
+                                     // OpenCV's rule at 0.99 within ~20; a general scene would
+                                     // draw all 500 of the final h_ratio's for nothing
   double low_parallax_deg = 1.0;           // configuration: low parallax below this median angle
   bool keep_low_parallax_behind = false;   // keep points behind a camera whose parallax is
                                            // below the noise. Off: on planar scenes it admits

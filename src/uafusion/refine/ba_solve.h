@@ -14,6 +14,10 @@ double ResidualRms(const std::vector<Eigen::Vector4d>& residuals);
 // nullptr for RobustLoss::kNone (Ceres' convention); the problem takes ownership.
 ceres::LossFunction* MakeLoss(RobustLoss loss, double scale);
 
+// (alpha, beta, yaw, pitch, roll) of a solver's raw rotation (yaw, pitch, roll) and translation
+// (alpha, beta) in the canonical chart of pose_parameterization.h.
+PoseVector CanonicalTheta(const double rotation[3], const double translation[2]);
+
 // Solves a two-view problem whose pose blocks are rotation (yaw, pitch, roll) and translation
 // (alpha, beta): Levenberg-Marquardt with the points eliminated first (DENSE_SCHUR), silent.
 // Returns theta in the canonical chart and fills everything of *report but the RMS errors.

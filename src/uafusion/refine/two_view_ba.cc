@@ -7,6 +7,7 @@
 
 #include "uafusion/refine/ba_solve.h"
 #include "uafusion/refine/reprojection_cost.h"
+#include "uafusion/refine/two_view_lm.h"
 
 namespace uafusion {
 
@@ -16,6 +17,12 @@ std::optional<RobustLoss> RobustLossFromString(const std::string& name) {
 }
 
 std::string ToString(RobustLoss loss) { return EnumToString(kRobustLossNames, loss); }
+
+std::optional<BaSolver> BaSolverFromString(const std::string& name) {
+  return EnumFromString(kBaSolverNames, name);
+}
+
+std::string ToString(BaSolver solver) { return EnumToString(kBaSolverNames, solver); }
 
 void TwoViewBAOptions::Check() const {
   if (!(loss_scale_px > 0.0)) throw std::invalid_argument("TwoViewBAOptions: loss_scale_px <= 0");
@@ -59,20 +66,9 @@ ceres::Solver::Options MakeSolverOptions(const TwoViewBAOptions& options) {
   return solver;
 }
 
-PoseVector CanonicalTheta(const double rot[3], const double tr[2]) {
-  const TranslationAngles ta = CanonicalTranslationAngles(tr[0], tr[1]);
-  PoseVector theta;
-  theta << ta.alpha, ta.beta, WrapAngle(rot[0]), rot[1], WrapAngle(rot[2]);
-  // Pitch past +-pi/2 is the same rotation in another chart: re-extract to stay canonical.
-  if (std::abs(rot[1]) > M_PI_2) {
-    const EulerAngles e = EulerFromRotation(RotationFromEuler<double>(rot[0], rot[1], rot[2]));
-    theta.tail<3>() << e.yaw, e.pitch, e.roll;
-  }
-  return theta;
-}
-
 void FillReport(const ceres::Solver::Summary& summary, const PoseVector& theta, double time_ms,
                 TwoViewBAReport* rep) {
+  rep->solver = ToString(BaSolver::kCeres);
   rep->time_ms = time_ms;
   rep->termination = ceres::TerminationTypeToString(summary.termination_type);
   rep->message = summary.message;
@@ -84,6 +80,18 @@ void FillReport(const ceres::Solver::Summary& summary, const PoseVector& theta, 
 }
 
 }  // namespace
+
+PoseVector CanonicalTheta(const double rot[3], const double tr[2]) {
+  const TranslationAngles ta = CanonicalTranslationAngles(tr[0], tr[1]);
+  PoseVector theta;
+  theta << ta.alpha, ta.beta, WrapAngle(rot[0]), rot[1], WrapAngle(rot[2]);
+  // Pitch past +-pi/2 is the same rotation in another chart: re-extract to stay canonical.
+  if (std::abs(rot[1]) > M_PI_2) {
+    const EulerAngles e = EulerFromRotation(RotationFromEuler<double>(rot[0], rot[1], rot[2]));
+    theta.tail<3>() << e.yaw, e.pitch, e.roll;
+  }
+  return theta;
+}
 
 PoseVector SolveTwoViewProblem(const TwoViewBAOptions& options, const double rot[3],
                                const double tr[2], ceres::Problem* problem,
@@ -112,6 +120,28 @@ std::vector<Eigen::Vector4d> ReprojectionResiduals(const Correspondences& matche
   return out;
 }
 
+namespace {
+
+TwoViewBAResult SolveWithCeres(const Correspondences& matches, const Camera& camera0,
+                               const Camera& camera1, const PoseVector& theta_init,
+                               const std::vector<Eigen::Vector3d>& points_init,
+                               const TwoViewBAOptions& options) {
+  TwoViewBAResult result;
+  double rot[3] = {theta_init[kYaw], theta_init[kPitch], theta_init[kRoll]};
+  double tr[2] = {theta_init[kAlpha], theta_init[kBeta]};
+  result.points = points_init;
+  ceres::Problem problem;
+  for (size_t i = 0; i < matches.size(); ++i) {
+    problem.AddResidualBlock(
+        TwoViewReprojectionCost::Create(camera0, camera1, matches.x0[i], matches.x1[i]),
+        MakeLoss(options.loss, options.loss_scale_px), rot, tr, result.points[i].data());
+  }
+  result.theta = SolveTwoViewProblem(options, rot, tr, &problem, &result.report);
+  return result;
+}
+
+}  // namespace
+
 TwoViewBAResult RefineTwoView(const Correspondences& matches, const Camera& camera0,
                               const Camera& camera1, const PoseVector& theta_init,
                               const std::vector<Eigen::Vector3d>& points_init,
@@ -119,23 +149,13 @@ TwoViewBAResult RefineTwoView(const Correspondences& matches, const Camera& came
   options.Check();
   if (points_init.size() != matches.size())
     throw std::invalid_argument("RefineTwoView: one point per correspondence is required");
-  TwoViewBAResult result;
-  double rot[3] = {theta_init[kYaw], theta_init[kPitch], theta_init[kRoll]};
-  double tr[2] = {theta_init[kAlpha], theta_init[kBeta]};
-  result.points = points_init;
-
-  ceres::Problem problem;
-  for (size_t i = 0; i < matches.size(); ++i) {
-    problem.AddResidualBlock(
-        TwoViewReprojectionCost::Create(camera0, camera1, matches.x0[i], matches.x1[i]),
-        MakeLoss(options.loss, options.loss_scale_px), rot, tr, result.points[i].data());
-  }
+  TwoViewBAResult result =
+      options.solver == BaSolver::kSchurLm
+          ? SolveTwoViewLm(matches, camera0, camera1, theta_init, points_init, options)
+          : SolveWithCeres(matches, camera0, camera1, theta_init, points_init, options);
   result.report.initial_rms_px =
       ResidualRms(ReprojectionResiduals(matches, camera0, camera1, theta_init, points_init));
-
-  auto& rep = result.report;
-  result.theta = SolveTwoViewProblem(options, rot, tr, &problem, &rep);
-  rep.final_rms_px =
+  result.report.final_rms_px =
       ResidualRms(ReprojectionResiduals(matches, camera0, camera1, result.theta, result.points));
   return result;
 }

@@ -22,28 +22,40 @@ inline constexpr EnumTable<RobustLoss, 4> kRobustLossNames = {{{RobustLoss::kNon
 std::optional<RobustLoss> RobustLossFromString(const std::string& name);
 std::string ToString(RobustLoss loss);
 
+// Which solver minimises the BA cost; both reach the same optimum (tests/refine/two_view_lm_test).
+enum class BaSolver {
+  kSchurLm,  // the project's Levenberg-Marquardt with the points eliminated (two_view_lm.h)
+  kCeres,    // Ceres' DENSE_SCHUR Levenberg-Marquardt with autodiff: the reference
+};
+inline constexpr EnumTable<BaSolver, 2> kBaSolverNames = {
+    {{BaSolver::kSchurLm, "schur_lm"}, {BaSolver::kCeres, "ceres"}}};
+std::optional<BaSolver> BaSolverFromString(const std::string& name);
+std::string ToString(BaSolver solver);
+
 struct TwoViewBAOptions {
+  BaSolver solver = BaSolver::kSchurLm;  // schur_lm: several times faster than Ceres, same optimum
   RobustLoss loss = RobustLoss::kNone;  // robust loss on each point's 4 residuals
   double loss_scale_px = 2.0;           // where the robust loss starts to bend, pixels
   int max_iterations = 200;             // Levenberg-Marquardt iteration cap (low parallax is slow)
-  double function_tolerance = 1e-10;    // Ceres relative cost-change stop
-  double gradient_tolerance = 1e-12;    // Ceres gradient stop
-  double parameter_tolerance = 1e-10;   // Ceres relative step stop
-  int num_threads = 1;                  // Ceres threads
+  double function_tolerance = 1e-10;    // relative cost-change stop (Ceres' meaning, both solvers)
+  double gradient_tolerance = 1e-12;    // gradient max-norm stop (ditto)
+  double parameter_tolerance = 1e-10;   // relative step stop (ditto)
+  int num_threads = 1;                  // Ceres threads (schur_lm runs on one)
 
   void Check() const;
 };
 
 struct TwoViewBAReport {
-  bool converged = false;     // Ceres stopped on a tolerance, not on the iteration cap or a failure
-  std::string termination;    // Ceres termination type
-  std::string message;        // Ceres message
+  std::string solver;         // which solver ran: ToString(BaSolver)
+  bool converged = false;     // stopped on a tolerance, not on the iteration cap or a failure
+  std::string termination;    // Ceres' termination type names, whichever solver ran
+  std::string message;        // the solver's message
   int iterations = 0;         // Levenberg-Marquardt iterations
   double initial_cost = 0.0;  // 0.5 * sum of squared residuals, pixels^2
   double final_cost = 0.0;    // same, at the optimum
   double initial_rms_px = 0.0;  // RMS reprojection error over all residuals before BA
   double final_rms_px = 0.0;    // after BA
-  double time_ms = 0.0;         // Ceres solve time
+  double time_ms = 0.0;         // solve time
 };
 
 struct TwoViewBAResult {

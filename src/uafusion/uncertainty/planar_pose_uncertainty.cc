@@ -6,8 +6,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "uafusion/geometry/reprojection_jacobian.h"
 #include "uafusion/uncertainty/information_inverse.h"
-#include "uafusion/uncertainty/reprojection_jacobian.h"
 
 namespace uafusion {
 

@@ -5,8 +5,8 @@
 #include <Eigen/QR>
 #include <stdexcept>
 
+#include "uafusion/geometry/reprojection_jacobian.h"
 #include "uafusion/uncertainty/information_inverse.h"
-#include "uafusion/uncertainty/reprojection_jacobian.h"
 
 namespace uafusion {
 

@@ -1,4 +1,4 @@
-#include "uafusion/uncertainty/reprojection_jacobian.h"
+#include "uafusion/geometry/reprojection_jacobian.h"
 
 #include <cmath>
 

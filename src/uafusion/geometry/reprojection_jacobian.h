@@ -1,5 +1,7 @@
-// Analytic Jacobian of TwoViewReprojectionCost (refine/reprojection_cost.h), for the uncertainty:
-// it is needed at one point only, where autodiff through Ceres would cost several times more.
+// Analytic Jacobian of the two-view reprojection residuals (refine/reprojection_cost.h's
+// TwoViewReprojectionCost, checked against it in tests/geometry), for the project's own BA
+// (refine/two_view_lm.h) and the uncertainty (uncertainty/): autodiff through Ceres would cost
+// several times more.
 #pragma once
 
 #include <Eigen/Core>
