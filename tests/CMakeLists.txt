@@ -75,8 +75,9 @@ target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion
 
 # The network, fusion and training tests, when LibTorch is there.
 if(UAFUSION_WITH_TORCH)
-  foreach(t net/pose_net_test net/weighted_eight_point_test fusion/bayes_fusion_test fusion/fusion_gate_test
-            fusion/corrected_fusion_test fusion/minimum_choice_test train/trainer_test train/distributed_test
+  foreach(t net/pose_net_test net/weighted_eight_point_test net/mlp_test fusion/bayes_fusion_test
+            fusion/fusion_gate_test fusion/corrected_fusion_test fusion/minimum_choice_test
+            train/trainer_test train/distributed_test
             train/attention_study_test train/sigma_calibration_fit_test train/inference_test)
     get_filename_component(name ${t} NAME)
     add_executable(${name} ${t}.cc)
