@@ -1,4 +1,4 @@
-#include "uafusion/refine/two_view_lm.h"
+#include "uafusion/refine/two_view_ba.h"
 
 #include <ceres/loss_function.h>
 #include <gtest/gtest.h>

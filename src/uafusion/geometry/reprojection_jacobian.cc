@@ -53,13 +53,21 @@ ReprojectionJacobianEvaluator::ReprojectionJacobianEvaluator(const Camera& camer
   dt_beta_ << 0.0, -std::sin(a) * std::sin(b), std::sin(a) * std::cos(b);
 }
 
+Eigen::Vector4d ReprojectionJacobianEvaluator::Residual(const Eigen::Vector3d& X,
+                                                        const Eigen::Vector2d& x0,
+                                                        const Eigen::Vector2d& x1) const {
+  Eigen::Vector4d r;
+  r.head<2>() = c0_.Project(X) - x0;
+  r.tail<2>() = c1_.Project(R_ * X + t_) - x1;
+  return r;
+}
+
 PointJacobian ReprojectionJacobianEvaluator::operator()(const Eigen::Vector3d& X,
                                                         const Eigen::Vector2d& x0,
                                                         const Eigen::Vector2d& x1) const {
   const Eigen::Vector3d Y = R_ * X + t_;
   PointJacobian J;
-  J.residual.head<2>() = c0_.Project(X) - x0;
-  J.residual.tail<2>() = c1_.Project(Y) - x1;
+  J.residual = Residual(X, x0, x1);
   const Eigen::Matrix<double, 2, 3> P0 = ProjectionJacobian(c0_, X);
   const Eigen::Matrix<double, 2, 3> P1 = ProjectionJacobian(c1_, Y);
   Eigen::Matrix<double, 3, 5> dY;

@@ -26,6 +26,9 @@ class ReprojectionJacobianEvaluator {
                                 const PoseVector& theta);
   PointJacobian operator()(const Eigen::Vector3d& X, const Eigen::Vector2d& x0,
                            const Eigen::Vector2d& x1) const;
+  // The residuals alone (x0, y0, x1, y1 in pixels), for a cost without the Jacobian.
+  Eigen::Vector4d Residual(const Eigen::Vector3d& X, const Eigen::Vector2d& x0,
+                           const Eigen::Vector2d& x1) const;
 
  private:
   Camera c0_, c1_;

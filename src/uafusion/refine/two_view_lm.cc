@@ -76,15 +76,10 @@ struct Problem {
 
 // 0.5 * sum of rho(|r_i|^2); infinity where a residual is not finite (Ceres' failed evaluation).
 double Cost(const Problem& p, const Parameters& x) {
-  const Eigen::Matrix3d R =
-      RotationFromEuler<double>(x.theta[kYaw], x.theta[kPitch], x.theta[kRoll]);
-  const Eigen::Vector3d t = UnitTranslationFromAngles<double>(x.theta[kAlpha], x.theta[kBeta]);
+  const ReprojectionJacobianEvaluator evaluate(p.c0, p.c1, x.theta);
   double cost = 0.0;
   for (size_t i = 0; i < x.points.size(); ++i) {
-    const Eigen::Vector3d& X = x.points[i];
-    Eigen::Vector4d r;
-    r.head<2>() = p.c0.Project(X) - p.matches.x0[i];
-    r.tail<2>() = p.c1.Project(R * X + t) - p.matches.x1[i];
+    const Eigen::Vector4d r = evaluate.Residual(x.points[i], p.matches.x0[i], p.matches.x1[i]);
     cost += 0.5 * EvaluateRobustLoss(p.options.loss, p.options.loss_scale_px, r.squaredNorm()).rho;
   }
   return std::isfinite(cost) ? cost : std::numeric_limits<double>::infinity();

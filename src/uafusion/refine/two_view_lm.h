@@ -6,7 +6,8 @@
 // cap), so it stops where Ceres stops and reaches the same optimum (tests/refine). Written by hand
 // for speed: on a problem of 5 + 3n unknowns Ceres' general machinery (autodiff, preprocessing,
 // block-sparse storage) costs several times the arithmetic (bench/speed_bench's
-// BM_BundleAdjustment rows against BM_BundleAdjustmentCeres).
+// BM_BundleAdjustment rows against BM_BundleAdjustmentCeres). Internal to refine/, like
+// ba_solve.h: call RefineTwoView, which checks the options and that there is a point per match.
 #pragma once
 
 #include <vector>
@@ -15,8 +16,8 @@
 
 namespace uafusion {
 
-// The same contract as RefineTwoView with options.solver == BaSolver::kCeres; the report's
-// termination uses Ceres' names (CONVERGENCE, NO_CONVERGENCE, FAILURE).
+// The same contract as RefineTwoView with options.solver == BaSolver::kCeres, on inputs it has
+// checked; the report's termination uses Ceres' names (CONVERGENCE, NO_CONVERGENCE, FAILURE).
 TwoViewBAResult SolveTwoViewLm(const Correspondences& matches, const Camera& camera0,
                                const Camera& camera1, const PoseVector& theta_init,
                                const std::vector<Eigen::Vector3d>& points_init,
