@@ -13,14 +13,18 @@ mkdir -p "$WORK" && cd "$WORK"
 "$BIN" synth --out train --pairs 2400 --preset mix --motion mix --seed 1000 --width 320 --height 240 --no-depth --quiet
 "$BIN" synth --out val --pairs 300 --preset mix --motion mix --seed 2000 --width 320 --height 240 --no-depth --quiet
 "$BIN" synth --out test --pairs 400 --preset mix --motion mix --seed 3000 --width 320 --height 240 --no-depth --quiet
-"$BIN" prepare --pairs train/pairs_with_gt.txt --out train.h5 --width 128 --height 96 --quiet
-"$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 --quiet
-"$BIN" prepare --pairs test/pairs_with_gt.txt --out test.h5 --width 128 --height 96 --quiet  # for ablate
+# The shipped model's caches were built with Ceres' BA (the default before 2026-12-18) and when a
+# BA at its iteration cap failed the pair: these flags keep them, and so the model, byte for byte
+# (with today's defaults 7 of the 400 test pairs' geometry differs, all at low parallax).
+OLD_BA="--ba-solver ceres --unconverged-ba-fails"
+"$BIN" prepare --pairs train/pairs_with_gt.txt --out train.h5 --width 128 --height 96 $OLD_BA --quiet
+"$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 $OLD_BA --quiet
+"$BIN" prepare --pairs test/pairs_with_gt.txt --out test.h5 --width 128 --height 96 $OLD_BA --quiet  # for ablate
 "$BIN" train --train train.h5 --val val.h5 --out run --config "$CONFIG"
 # The network's sigma, calibrated on the validation pairs (half fitted, half reported): its scale
 # alone; geometry's sigma has its own correction (models/geometric_sigma.json).
 "$BIN" calibrate --pairs val/pairs_with_gt.txt --branches dnn --model run/model.pt \
-  --out run/model_calibrated.pt --quiet
+  --out run/model_calibrated.pt $OLD_BA --quiet
 "$BIN" eval --pairs test/pairs_with_gt.txt --method geometric,dnn,fused --model run/model_calibrated.pt \
   --group-by preset --out test.jsonl --report-md test.md --report-csv test.csv --quiet
 echo "model: $WORK/run/model_calibrated.pt (copy it to models/uafusion_default.pt to ship it)"

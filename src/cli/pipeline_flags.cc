@@ -76,6 +76,9 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_flag("--keep-last-valid-round", o->geometric.keep_last_valid_round,
                 "Where re-selection ends with too few inliers or an unconverged BA, keep the last "
                 "round that had neither (default: such a pair fails)");
+  app->add_flag("--unconverged-ba-fails", o->geometric.unconverged_ba_fails,
+                "A BA that hits its iteration cap fails the pair (default: its last iterate is "
+                "the pose, with its sigma, as Ceres' IsSolutionUsable)");
   app->add_flag("--no-planar-model", f->no_planar_model,
                 "Free-point BA everywhere (default: the plane model where GRIC prefers it)");
   app->add_flag(

@@ -197,9 +197,9 @@ void AddAblateCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--out", a->train.out, "Output folder: one folder a variant, ablation.md/csv")
       ->required();
   sub->add_option("--config", a->train.config, "JSON config of the base model and schedule");
-  sub->add_option("--only", a->only,
-                  "Comma-separated variant keys: ours, aleatoric, no_uncertainty, median, "
-                  "no_attention, discontinuity, no_resnet, no_gnn, pointnet");
+  std::string keys;  // from the table itself, so the help never misses a variant
+  for (const AblationVariant& v : Table3Variants()) keys += (keys.empty() ? "" : ", ") + v.key;
+  sub->add_option("--only", a->only, "Comma-separated variant keys: " + keys);
   sub->add_option("--net", a->train.net_overrides, "Base network override key=value");
   sub->add_option("--epochs", a->train.epochs, "Epochs a variant");
   sub->add_option("--batch-size", a->train.batch_size, "Pairs per step");
@@ -228,7 +228,7 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   sub->add_flag("--resume", a->resume, "Continue from OUT/checkpoint.pt");
   sub->add_option("--init", a->init_model,
                   "Start from this model's weights (fine-tuning; the same network config, but for "
-                  "pose_solver, whose new head starts fresh)");
+                  "pose_solver and pose_from_geometry, whose new heads start fresh)");
   sub->add_option("--rank", a->rank, "This process's rank (data-parallel training)");
   sub->add_option("--world-size", a->world_size, "Number of training processes");
   sub->add_option("--rendezvous", a->rendezvous,

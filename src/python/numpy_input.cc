@@ -189,6 +189,10 @@ const std::map<std::string, Setter>& OptionSetters() {
        }},
       {"ba_max_iterations",
        [](auto v, auto o, auto, auto) { o->geometric.ba.max_iterations = v.template cast<int>(); }},
+      {"unconverged_ba_fails",
+       [](auto v, auto o, auto, auto) {
+         o->geometric.unconverged_ba_fails = v.template cast<bool>();
+       }},
       {"reselect",
        [](auto v, auto o, auto, auto) {
          if (!v.template cast<bool>()) o->geometric.reselect_iterations = 0;

@@ -287,9 +287,14 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
   ExpectOneLineError(
       Cli("geometric " + img0 + " " + img1 + " " + kK + " --matches '" + same.string() + "'"),
       "no pose");
-  ExpectOneLineError(
-      Cli("geometric " + img0 + " " + img1 + " " + kK + " --ba-max-iterations 1 --no-reselect"),
-      "did not converge");
+  // A BA at its iteration cap gives its pose (its BA record says so); with the flag it fails.
+  const std::string capped =
+      "geometric " + img0 + " " + img1 + " " + kK + " --ba-max-iterations 1 --no-reselect";
+  const CliRun usable = Cli(capped + " --json");
+  EXPECT_EQ(usable.rc, 0) << usable.err;
+  EXPECT_NE(usable.out.find("\"termination\": \"NO_CONVERGENCE\""), std::string::npos)
+      << usable.out;
+  ExpectOneLineError(Cli(capped + " --unconverged-ba-fails"), "did not converge");
   const fs::path pairs = Tmp("bad") / "pairs.txt";
   std::ofstream(pairs) << "# ok\na.png b.png 0 0 1 2\n";
   ExpectOneLineError(Cli("eval --pairs '" + pairs.string() + "'"), "pairs.txt:2:");

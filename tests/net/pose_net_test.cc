@@ -116,6 +116,48 @@ TEST(PoseBatch, InlierDropoutHidesGeometryInTrainingOnly) {
       torch::equal(half.input.points.slice(2, 0, 4), all_hidden.input.points.slice(2, 0, 4)));
 }
 
+// pose_from_geometry: the branch starts as theta_g where geometry gave a pose (the step is zero at
+// initialization), is the regression where geometry failed or training hides it, and its step
+// is trained.
+TEST(PoseNet, PoseFromGeometryStartsAtThetaGAndRegressesWithoutIt) {
+  NetConfig plain = testing::TinyNet();
+  NetConfig c = plain;
+  c.pose_from_geometry = true;
+  torch::manual_seed(4);
+  PoseNet net(c);
+  torch::manual_seed(4);
+  PoseNet without(plain);
+  net->eval();
+  without->eval();
+  const std::vector<CachedPair> pairs = {testing::SyntheticCachedPair(1),
+                                         testing::SyntheticCachedPair(3)};  // 3: geometry failed
+  const PoseBatch b = MakePoseBatch(pairs, c, nullptr);
+  ASSERT_EQ(b.input.geometric_pose.sizes(), (std::vector<int64_t>{2, kGeometricPoseFeatures}));
+  EXPECT_EQ(b.input.geometric_pose[0][6].item<float>(), 1.0f);
+  EXPECT_EQ(b.input.geometric_pose[1][6].item<float>(), 0.0f);
+  const PoseNetOutput o = net->forward(b.input);
+  for (int j = 0; j < 5; ++j)
+    EXPECT_NEAR(o.theta[0][j].item<double>(), pairs[0].theta_g[j], 1e-5) << j;
+  // Built last, the new head leaves the other modules' seeded initialization as it was.
+  const PoseNetOutput r = without->forward(MakePoseBatch(pairs, plain, nullptr).input);
+  EXPECT_TRUE(torch::allclose(o.theta[1], r.theta[1], 1e-5, 1e-6));
+  EXPECT_FALSE(torch::allclose(o.theta[0], r.theta[0], 1e-3, 1e-3));
+  // Hidden in training (inlier_dropout 1), geometry is not used.
+  c.inlier_dropout = 1.0;
+  const std::vector<uint64_t> seeds = {1, 2};
+  EXPECT_EQ(MakePoseBatch(pairs, c, &seeds).input.geometric_pose.select(1, 6).sum().item<float>(),
+            0.0f);
+  // The step's last layer gets a gradient from an error of the corrected pose.
+  net->train();
+  net->zero_grad();
+  (net->forward(b.input).theta[0] - 1.0).pow(2).sum().backward();
+  double g = 0;
+  for (const auto& p : net->named_parameters())
+    if (p.key().rfind("correction_head", 0) == 0 && p.value().grad().defined())
+      g += p.value().grad().abs().sum().item<double>();
+  EXPECT_GT(g, 0.0);
+}
+
 TEST(PoseNet, TranslationAnglesFollowTheConventions) {
   torch::manual_seed(6);
   const torch::Tensor t = torch::nn::functional::normalize(

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 #include "uafusion/data/synthetic_two_view.h"
 #include "uafusion/eval/pose_metrics.h"
@@ -96,7 +98,9 @@ TEST(GeometricPose, PureOutliersGiveNoConfidentPose) {
   }
 }
 
-TEST(GeometricPose, BaIterationCapIsAFailure) {
+// A BA stopped by its iteration cap (Ceres' NO_CONVERGENCE) gives its last iterate with its
+// sigma, as Ceres' IsSolutionUsable says; with unconverged_ba_fails the pair fails as before.
+TEST(GeometricPose, BaIterationCapGivesTheLastIterateUnlessToldToFail) {
   const SyntheticTwoView p = MakeSyntheticTwoView(Standard(2));
   GeometricPoseOptions o;
   o.ba.max_iterations = 1;
@@ -104,9 +108,44 @@ TEST(GeometricPose, BaIterationCapIsAFailure) {
   o.ba.parameter_tolerance = 1e-16;
   o.ba.gradient_tolerance = 1e-16;
   o.reselect_iterations = 0;
+  const auto usable = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+  ASSERT_TRUE(usable.ok()) << usable.message;
+  EXPECT_FALSE(usable.ba_report.converged);
+  EXPECT_EQ(usable.ba_report.termination, "NO_CONVERGENCE");
+  EXPECT_LT(usable.ba_report.final_cost, usable.ba_report.initial_cost);
+  EXPECT_TRUE(usable.uncertainty.valid);
+  const PoseErrors e = ComputePoseErrors(usable.pose, p.cam1_from_cam0);
+  EXPECT_LT(e.rot_deg, 1.0);
+  EXPECT_LT(e.trans_deg, 5.0);
+  o.unconverged_ba_fails = true;
   const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
   EXPECT_EQ(r.status, GeometricStatus::kBaNotConverged);
   EXPECT_NE(r.message.find("did not converge"), std::string::npos);
+}
+
+// Near-pure rotations, where the points drift off to infinity and the BA often ends at its cap:
+// every pair gives a pose with its sigma, and its rotation is right (the translation's direction
+// is barely observable; the sigma correction is what widens its sigma, docs/results.md).
+TEST(GeometricPose, NearPureRotationsGiveAPoseWithTheirRotation) {
+  int capped = 0;
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    SyntheticTwoViewOptions so = Standard(200 + seed);
+    so.motion = SyntheticMotion::kRotationOnly;
+    so.min_depth = 150.0;  // baselines of the rendered sets' near-pure rotations
+    so.max_depth = 400.0;
+    const SyntheticTwoView p = MakeSyntheticTwoView(so);
+    GeometricPoseOptions o;
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+    ASSERT_TRUE(r.ok()) << "seed " << seed << ": " << r.message;
+    capped += !r.ba_report.converged;
+    EXPECT_LT(ComputePoseErrors(r.pose, p.cam1_from_cam0).rot_deg, 0.5) << "seed " << seed;
+    EXPECT_TRUE(r.uncertainty.valid) << "seed " << seed;
+    o.unconverged_ba_fails = true;
+    const auto strict = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+    EXPECT_EQ(strict.ok(), r.ba_report.converged) << "seed " << seed;
+  }
+  std::printf("%d of 12 near-pure rotations ended at the BA's iteration cap\n", capped);
+  EXPECT_GE(capped, 1);  // the case this test is for (seed 200 + k, deterministic)
 }
 
 TEST(GeometricPose, ConfigurationFlagsPlanarAndLowParallax) {
@@ -248,6 +287,7 @@ TEST(GeometricPose, ReselectionNeverTurnsASucceededRoundIntoAFailure) {
     GeometricPoseOptions on, off;
     on.keep_last_valid_round = true;
     off.keep_last_valid_round = false;
+    on.unconverged_ba_fails = off.unconverged_ba_fails = true;  // a capped BA loses the pair
     const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, on);
     const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
     lost_on += !a.ok() && a.status != GeometricStatus::kRansacFailed;

@@ -172,6 +172,18 @@ def test_both_ba_solvers_give_the_same_pose():
         uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ba_solver="dense_qr")
 
 
+def test_a_capped_ba_gives_its_pose_unless_told_to_fail():
+    s = make_scene(9, outliers=0.2)
+    full = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None)
+    capped = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ba_max_iterations=1)
+    assert capped is not None
+    R = np.asarray(capped["cam1_from_cam0"]["R"]) @ np.asarray(full["cam1_from_cam0"]["R"]).T
+    assert np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))) < 1.0
+    strict = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ba_max_iterations=1,
+                                             unconverged_ba_fails=True)
+    assert strict is None
+
+
 def test_bad_options_raise_with_the_checks_message():
     s = make_scene(6)
     with pytest.raises(ValueError, match=r"scores\[2\] is not finite"):

@@ -49,6 +49,7 @@ TEST(Trainer, EveryAblationTrainsOneStep) {
       {"no_gnn", [](NetConfig& c) { c.point_encoder = PointEncoder::kNone; }},
       {"pointnet", [](NetConfig& c) { c.point_encoder = PointEncoder::kPointNet; }},
       {"geometry_input", [](NetConfig& c) { c.geometry_input = true; }},
+      {"pose_from_geometry", [](NetConfig& c) { c.pose_from_geometry = true; }},
       {"weighted_eight_point",
        [](NetConfig& c) {
          c.use_resnet = false;

@@ -69,8 +69,8 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     points0, points1: N x 2 float32 or float64 arrays (any strides; read in place), pixels of
     image 0 and image 1. camera0, camera1: pinhole cameras (see the module's help; camera1 None
     means camera0). options: a dict of the CLI's flags (max_side, max_features, ratio, ransac,
-    threshold_px, confidence, ba_loss, ba_solver, ba_max_iterations, reselect, planar_model,
-    unscaled, sigma_correction, min_inliers), or the same as keyword arguments. scores: optional length-N match
+    threshold_px, confidence, ba_loss, ba_solver, ba_max_iterations, unconverged_ba_fails,
+    reselect, planar_model, unscaled, sigma_correction, min_inliers), or the same as keyword arguments. scores: optional length-N match
     confidences (higher is better).
 
     Returns None when there is no pose (estimate_relative_pose_result says why), else a dict:

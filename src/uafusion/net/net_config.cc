@@ -53,6 +53,9 @@ void NetConfig::Check() const {
   need(essential_loss_weight >= 0.0 && essential_loss_weight <= 1e3,
        "essential_loss_weight in [0, 1000]");
   need(gate.probability > 0.0 && gate.probability < 1.0, "gate_probability in (0, 1)");
+  need(!pose_from_geometry ||
+           (pose_solver == PoseSolver::kRegression && translation == TranslationOutput::kVector),
+       "pose_from_geometry needs pose_solver regression and translation vector");
 }
 
 nlohmann::json ToJson(const NetConfig& c) {
@@ -83,6 +86,7 @@ nlohmann::json ToJson(const NetConfig& c) {
   // Written only where it is not the default, so that models saved before it existed keep their
   // config (and their checksum) and get the default.
   if (!c.gate.own_minimum_sigma) j["own_minimum_sigma"] = false;
+  if (c.pose_from_geometry) j["pose_from_geometry"] = true;
   if (c.pose_solver != PoseSolver::kRegression) {
     j["pose_solver"] = ToString(c.pose_solver);
     j["inlier_threshold"] = c.inlier_threshold;
@@ -122,6 +126,8 @@ NetConfig NetConfigFromJson(const nlohmann::json& j, const NetConfig& base) {
         c.head_hidden = JsonInteger<int>(value, key);
       else if (key == "geometry_input")
         c.geometry_input = value.get<bool>();
+      else if (key == "pose_from_geometry")
+        c.pose_from_geometry = value.get<bool>();
       else if (key == "uncertainty")
         c.uncertainty = EnumFrom(key, value.get<std::string>(), kUncertaintyModeNames);
       else if (key == "translation")

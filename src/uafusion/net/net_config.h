@@ -81,6 +81,9 @@ struct NetConfig {
   int head_hidden = 256;        // hidden width of the pose and uncertainty MLPs
   bool geometry_input = false;  // beyond the paper: the uncertainty branch also reads the solver's
                                 // log lambda_g, success and inlier statistics (PoseNetInput)
+  bool pose_from_geometry = false;  // beyond the paper: where geometry gave a pose, the pose branch
+                                    // corrects theta_g (a learned step, zero at initialization)
+                                    // instead of regressing a pose from nothing; else regression
   UncertaintyMode uncertainty = UncertaintyMode::kFused;
   TranslationOutput translation = TranslationOutput::kVector;
   PoseSolver pose_solver = PoseSolver::kRegression;  // the eight-point heads need a GNN encoder
@@ -97,6 +100,8 @@ struct NetConfig {
   int point_channels() const { return inlier_input ? 5 : 4; }
   bool regression_head() const { return pose_solver != PoseSolver::kWeightedEightPoint; }
   bool eight_point_head() const { return pose_solver != PoseSolver::kRegression; }
+  // The network's output depends on theta_g or lambda_g, so it runs again for another minimum.
+  bool reads_geometry() const { return geometry_input || pose_from_geometry; }
   void Check() const;  // throws std::invalid_argument
 };
 

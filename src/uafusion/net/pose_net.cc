@@ -68,6 +68,19 @@ PoseNetImpl::PoseNetImpl(const NetConfig& c) : config_(c) {
     last->bias.zero_();
     last->bias[2] = 1.0;
   }
+  // Built last, so that the other modules draw the same seeded initialization as without it.
+  if (c.pose_from_geometry) {
+    correction_head_ = register_module(
+        "correction_head",
+        Mlp({features + kGeometricPoseFeatures + (c.geometry_input ? kGeometryFeatures : 0),
+             c.head_hidden, c.head_hidden, 6},
+            kHeadInit));
+    // A zero step at first: the branch starts as theta_g itself and learns what to change.
+    torch::NoGradGuard no_grad;
+    auto last = correction_head_[4]->as<nn::Linear>();
+    last->weight.zero_();
+    last->bias.zero_();
+  }
 }
 
 PoseNetOutput PoseNetImpl::forward(const PoseNetInput& in, bool want_attention) {
@@ -83,6 +96,7 @@ PoseNetOutput PoseNetImpl::forward(const PoseNetInput& in, bool want_attention) 
   if (weight_head_) SolveEightPoint(in, f, point_features, &out);
   const torch::Tensor theta_8 = out.theta;
   if (pose_head_) RegressPose(f, &out);
+  if (correction_head_) CorrectGeometricPose(in, f, &out);
   // Log inverse variances around a prior of 1/(0.1 rad)^2, so training starts at a sane scale.
   std::vector<torch::Tensor> fu = {f};
   if (config_.geometry_input) fu.push_back(in.geometry);
@@ -124,6 +138,20 @@ void PoseNetImpl::RegressPose(const torch::Tensor& f, PoseNetOutput* out) {
     euler = raw.slice(1, 2, 5);
   }
   out->theta = torch::cat({alpha_beta, euler}, 1);
+}
+
+void PoseNetImpl::CorrectGeometricPose(const PoseNetInput& in, const torch::Tensor& f,
+                                       PoseNetOutput* out) {
+  const torch::Tensor& g = in.geometric_pose;
+  std::vector<torch::Tensor> fc = {f, g};
+  if (config_.geometry_input) fc.push_back(in.geometry);
+  const torch::Tensor step = correction_head_->forward(torch::cat(fc, 1));
+  torch::Tensor t = g.slice(1, 0, 3) + step.slice(1, 0, 3);
+  t = t / t.norm(2, 1, true).clamp_min(1e-8);
+  const torch::Tensor euler = g.slice(1, 3, 6) + step.slice(1, 3, 6);
+  const torch::Tensor used = g.select(1, 6).gt(0.5).unsqueeze(1);
+  out->t = torch::where(used, t, out->t);
+  out->theta = torch::where(used, torch::cat({AlphaBetaFromUnitT(t), euler}, 1), out->theta);
 }
 
 void PoseNetImpl::SolveEightPoint(const PoseNetInput& in, const torch::Tensor& f,

@@ -22,9 +22,15 @@ inline constexpr int kGeometryFeatures = 8;
 // the weights) / 5 and log(the weighted mean squared Sampson distance under E) / 10.
 inline constexpr int kEightPointFeatures = 2;
 
+// What the pose branch reads of theta_g with NetConfig::pose_from_geometry: its unit t, its
+// (yaw, pitch, roll) in radians, and 1 where it is used (geometry gave a pose and training does
+// not hide it); forward motion and 0 elsewhere, so that the corrected branch stays finite.
+inline constexpr int kGeometricPoseFeatures = 7;
+
 struct PoseNetInput {
   torch::Tensor images;    // [B, 6, H, W] float, normalized; undefined without use_resnet
   torch::Tensor geometry;  // [B, kGeometryFeatures] float, with geometry_input; else undefined
+  torch::Tensor geometric_pose;  // [B, kGeometricPoseFeatures], with pose_from_geometry
   torch::Tensor points;    // [B, N, C] float: K-normalized x0 y0 x1 y1 (and the inlier flag)
   torch::Tensor mask;      // [B, N] bool, true for a real correspondence
 };
@@ -67,10 +73,14 @@ class PoseNetImpl : public torch::nn::Module {
   PointNet pointnet_{nullptr};
   torch::nn::Sequential pose_head_{nullptr}, uncertainty_head_{nullptr};
   torch::nn::Sequential weight_head_{nullptr};  // kWeightedEightPoint: a logit a correspondence
+  torch::nn::Sequential correction_head_{nullptr};  // pose_from_geometry: the step from theta_g
 
   // The pose branch's theta (and t) from the pooled features f, by regression or by the weighted
   // eight-point head from the GNN's per-correspondence features.
   void RegressPose(const torch::Tensor& f, PoseNetOutput* out);
+  // pose_from_geometry: where the input's geometric pose is used, out's pose becomes theta_g
+  // moved by the correction head (t_g + dt, normalized; the Euler angles + d).
+  void CorrectGeometricPose(const PoseNetInput& in, const torch::Tensor& f, PoseNetOutput* out);
   void SolveEightPoint(const PoseNetInput& in, const torch::Tensor& f,
                        const torch::Tensor& point_features, PoseNetOutput* out);
   // kBoth: out's regression pose and the eight-point theta_8, with the uncertainty branch's ten

@@ -125,6 +125,13 @@ std::optional<TwoViewBAResult> BestPlanarAlternative(
   return best;
 }
 
+// Ceres' IsSolutionUsable: a BA stopped by its iteration cap still lowered the cost from where
+// it started, and its sigma (from the Jacobian there) says how well the pose is known.
+bool UsableBa(const TwoViewBAReport& r, const GeometricPoseOptions& o) {
+  return r.converged || (!o.unconverged_ba_fails && r.termination == "NO_CONVERGENCE" &&
+                         std::isfinite(r.final_cost));
+}
+
 // The refinement's working state: the inlier set, the pose, and the last BA on exactly that set.
 struct Refinement {
   std::vector<bool> mask;
@@ -177,7 +184,7 @@ void ReselectAndRefine(const Correspondences& matches, const Camera& c0, const C
     s->theta = s->ba.theta;
     s->pose = PoseFromTheta(s->theta);
     s->rounds = round;
-    valid = s->ba.report.converged;
+    valid = UsableBa(s->ba.report, o);
     if (o.keep_last_valid_round && valid) last_valid = *s;
     if (round == o.reselect_iterations) break;
     const int n = Count(s->mask);
@@ -307,7 +314,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   const bool enough = TakeRefinement(s, options, &res);
   res.timings.refine_ms = timer.ElapsedMs();
   if (!enough) return res;
-  if (!s.ba.report.converged)
+  if (!UsableBa(s.ba.report, options))
     return Failure(res, GeometricStatus::kBaNotConverged,
                    "bundle adjustment did not converge (" + s.ba.report.termination + " after " +
                        std::to_string(s.ba.report.iterations) + " iterations)");

@@ -23,7 +23,7 @@ enum class GeometricStatus {
   kTooFewMatches,   // fewer than 5 correspondences in
   kRansacFailed,    // no essential matrix, or every hypothesis rejected
   kTooFewInliers,   // fewer than min_inliers survive re-selection and cheirality
-  kBaNotConverged,  // Ceres hit its iteration cap or failed
+  kBaNotConverged,  // the BA failed (or, with unconverged_ba_fails, hit its iteration cap)
 };
 // The names in JSON and in the training cache's documentation; the cache stores the integer.
 inline constexpr EnumTable<GeometricStatus, 5> kGeometricStatusNames = {
@@ -62,6 +62,10 @@ struct GeometricPoseOptions {
                                        // unconverged BA, give back the last round that had
                                        // neither. Off: on rendered pairs the poses it gives have
                                        // t 2-77 deg off (low parallax; docs/results.md)
+  bool unconverged_ba_fails = false;   // a BA stopped by its iteration cap (Ceres' NO_CONVERGENCE,
+                                       // which Ceres calls usable) fails the pair; off: its last
+                                       // iterate is the pose, with its sigma (near-pure rotation,
+                                       // where points drift off slowly: R known, t's sigma wide)
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
   double max_reselect_threshold_px = 8.0;  // ... and never grows above this
   int min_inliers = 8;                     // fewer final inliers is a failure

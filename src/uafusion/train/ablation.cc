@@ -33,6 +33,9 @@ std::vector<AblationVariant> Table3Variants() {
       // Beyond the paper: the solver's statistics as inputs of the uncertainty branch.
       {"Geometry-aware uncertainty", "geometry_input",
        [](NetConfig& c) { c.geometry_input = true; }},
+      // Beyond the paper: the pose branch corrects theta_g where geometry gave a pose.
+      {"Pose corrected from geometry", "pose_from_geometry",
+       [](NetConfig& c) { c.pose_from_geometry = true; }},
       // Beyond the paper: the consistency gate (fusion/fusion_gate.h), ours is "pair".
       {"Plain Bayes fusion (no gate)", "no_gate",
        [](NetConfig& c) { c.gate.mode = FusionGate::kNone; }, true},

@@ -60,6 +60,18 @@ torch::Tensor GeometryFeatures(const NetworkInput& p) {
   return torch::tensor(std::vector<float>(g.begin(), g.end()), torch::kFloat32);
 }
 
+// NetConfig::pose_from_geometry's input of one pair (net/pose_net.h, kGeometricPoseFeatures):
+// theta_g's unit t (the conventions of geometry/pose_parameterization.h) and Euler angles.
+torch::Tensor GeometricPoseFeatures(const NetworkInput& p, bool hidden) {
+  if (hidden || !p.geometry_ok())
+    return torch::tensor({0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f}, torch::kFloat32);
+  const PoseVector& g = p.theta_g;
+  return torch::tensor({std::cos(g[0]), std::sin(g[0]) * std::cos(g[1]),
+                        std::sin(g[0]) * std::sin(g[1]), g[2], g[3], g[4], 1.0},
+                       torch::kFloat64)
+      .to(torch::kFloat32);
+}
+
 }  // namespace
 
 PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const NetConfig& c,
@@ -78,7 +90,7 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
                             std::uniform_real_distribution<double>(0, 1)(rng) < c.inlier_dropout);
   }
   PoseBatch b;
-  std::vector<torch::Tensor> images, theta_g, log_lambda_g, geometry;
+  std::vector<torch::Tensor> images, theta_g, log_lambda_g, geometry, geometric_pose;
   b.input.points = torch::zeros({B, N, C});
   b.input.mask = torch::zeros({B, N}, torch::kBool);
   b.geometry_ok = torch::zeros({B}, torch::kBool);
@@ -92,6 +104,7 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
     if (c.geometry_input)
       geometry.push_back(hide_geometry[i] ? torch::zeros({kGeometryFeatures})
                                           : GeometryFeatures(p));
+    if (c.pose_from_geometry) geometric_pose.push_back(GeometricPoseFeatures(p, hide_geometry[i]));
     for (size_t k = 0; k < chosen[i].size(); ++k) {
       const int m = chosen[i][k];
       for (int j = 0; j < 4; ++j) points[i][k][j] = p.normalized[m][j];
@@ -108,6 +121,7 @@ PoseBatch MakePoseBatch(const std::vector<const NetworkInput*>& inputs, const Ne
   }
   if (c.use_resnet) b.input.images = torch::stack(images);
   if (c.geometry_input) b.input.geometry = torch::stack(geometry);
+  if (c.pose_from_geometry) b.input.geometric_pose = torch::stack(geometric_pose);
   b.theta_g = torch::stack(theta_g);
   b.log_lambda_g = torch::stack(log_lambda_g);
   return b;

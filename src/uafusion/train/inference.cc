@@ -68,7 +68,7 @@ PoseStep RunOne(PoseNet& net, const NetworkInput& input) {
 // s, fused with `moved` (the same pair, another of geometry's minima): the network runs again
 // only where it reads theta_g.
 void FuseWithMoved(PoseNet& net, const NetworkInput& moved, PoseStep* s) {
-  if (net->config().geometry_input)
+  if (net->config().reads_geometry())
     *s = RunOne(net, moved);
   else
     FuseStepWith(net, MakePoseBatch({&moved}, net->config(), nullptr), s);

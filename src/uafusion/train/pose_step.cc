@@ -19,6 +19,10 @@ torch::Tensor StepLoss(const NetConfig& c, const PoseStep& s, const PoseBatch& b
   if (c.pose_solver == PoseSolver::kBoth)
     loss = loss + GaussianNll(s.net.theta_regression, s.net.log_lambda_regression, b.theta_gt) +
            GaussianNll(s.net.theta_eight_point, s.net.log_lambda_eight_point, b.theta_gt);
+  // A pose corrected from theta_g reaches the fused loss only through the network's weight, so
+  // the correction is trained on its own error too.
+  if (c.pose_from_geometry && c.uncertainty != UncertaintyMode::kAleatoric)
+    loss = loss + PoseLoss(s.net.theta, b.theta_gt, w);
   if (c.eight_point_head())
     loss = loss + EightPointLoss(s.net.weight_logits, b.input.mask, b.input.points, s.net.essential,
                                  b.theta_gt, c.inlier_threshold, c.essential_loss_weight);

@@ -25,7 +25,7 @@ PoseStep RunPoseStep(PoseNet& net, const PoseBatch& batch, double rotation_weigh
 
 // The fusion of s's network pose with the geometry of `batch`, a batch of the same pairs with
 // another theta_g and lambda_g: RunPoseStep's fusion without running the network again, for a
-// network that does not read theta_g (NetConfig::geometry_input off). No loss.
+// network that does not read theta_g (NetConfig::reads_geometry() false). No loss.
 void FuseStepWith(PoseNet& net, const PoseBatch& batch, PoseStep* s);
 
 }  // namespace uafusion

@@ -445,8 +445,9 @@ PoseNet SeededNet(const NetConfig& config, uint64_t seed) {
 }
 
 // Copies the weights of the model at path into net (fine-tuning); false with *error when it does
-// not load or its architecture differs from net's. Only pose_solver may differ: then a tensor of
-// the same name and shape is copied and the rest (a head the model lacks) start fresh.
+// not load or its architecture differs from net's. Only pose_solver and pose_from_geometry may
+// differ: then a tensor of the same name and shape is copied and the rest (a head the model lacks)
+// start fresh.
 bool InitFromModel(const std::string& path, PoseNet& net, TrainResult* result, std::string* error) {
   std::optional<PoseNet> init = LoadModel(path, error);
   if (!init) return false;
@@ -457,6 +458,7 @@ bool InitFromModel(const std::string& path, PoseNet& net, TrainResult* result, s
   a.inlier_threshold = b.inlier_threshold;
   a.essential_loss_weight = b.essential_loss_weight;
   a.pose_solver = b.pose_solver;
+  a.pose_from_geometry = b.pose_from_geometry;
   if (ToJson(a) != ToJson(b)) {
     *error = path + ": its network config differs from the training config: " + ToJson(a).dump() +
              " against " + ToJson(b).dump();
