@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "uafusion/fusion/bayes_fusion.h"
+#include "uafusion/geometry/pose_parameterization.h"
 
 namespace uafusion {
 
@@ -66,9 +67,8 @@ torch::Tensor GeometricPoseFeatures(const NetworkInput& p, bool hidden) {
   if (hidden || !p.geometry_ok())
     return torch::tensor({0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 0.0f}, torch::kFloat32);
   const PoseVector& g = p.theta_g;
-  return torch::tensor({std::cos(g[0]), std::sin(g[0]) * std::cos(g[1]),
-                        std::sin(g[0]) * std::sin(g[1]), g[2], g[3], g[4], 1.0},
-                       torch::kFloat64)
+  const Eigen::Vector3d t = UnitTranslationFromAngles<double>(g[kAlpha], g[kBeta]);
+  return torch::tensor({t.x(), t.y(), t.z(), g[kYaw], g[kPitch], g[kRoll], 1.0}, torch::kFloat64)
       .to(torch::kFloat32);
 }
 
