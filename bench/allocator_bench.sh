@@ -50,3 +50,18 @@ for setting in "" "--keep-freed-memory"; do
 done
 GLIBC_TUNABLES=glibc.malloc.hugetlb=1 "$build/bench/sift_memory_bench" \
   "$demo/pair00000_0.png" "$demo/pair00000_1.png" | sed 's/^/  huge pages, /'
+# The first call of a process (what `uafusion pose` pays) with the memory kept, without and with
+# the heap prefaulted (util/allocator_tuning.h: PrefaultHeap), alternating in one run; the
+# prefault's own time is in its first call. Medians of 2 * rounds + 1 processes each.
+first() {  # the first call's milliseconds
+  "$build/bench/sift_memory_bench" "$demo/pair00000_0.png" "$demo/pair00000_1.png" --calls 1 \
+    --keep-freed-memory "$@" | sed -E 's/.*: ([0-9.]+) ms.*/\1/'
+}
+plain=() pre=()
+for ((r = 0; r < 2 * rounds + 1; ++r)); do
+  plain+=("$(first)")
+  pre+=("$(first --prefault)")
+done
+mp=$(median "${plain[@]}") mq=$(median "${pre[@]}")
+echo "SIFT matching of the bundled pair, first call of a process (medians of $((2 * rounds + 1))):"
+awk -v p="$mp" -v q="$mq" -v all="${pre[*]}" 'BEGIN {printf "  memory kept %.1f ms, and heap prefaulted %.1f ms (each: %s): %.2fx faster\n", p, q, all, p / q}'

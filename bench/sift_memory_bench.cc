@@ -2,12 +2,15 @@
 // faults of freshly mapped memory (its image pyramid is tens of MB). The first call faults every
 // page in; later ones do again wherever glibc gave the freed blocks back to the kernel.
 //
-//   sift_memory_bench IMG0 IMG1 [--calls 4] [--keep-freed-memory]
+//   sift_memory_bench IMG0 IMG1 [--calls 4] [--keep-freed-memory [--prefault]]
 //
-// --keep-freed-memory: what the CLI does at start-up (util/allocator_tuning.h). Huge pages can
+// --keep-freed-memory: what the CLI does at start-up (util/allocator_tuning.h). --prefault: and
+// what the pipeline then does before the first SIFT (PrefaultHeap of SiftWorkingSetBytes),
+// counted in the first call's time. Huge pages can
 // only be asked for from the environment (GLIBC_TUNABLES=glibc.malloc.hugetlb=1);
 // bench/allocator_bench.sh runs all three settings.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
@@ -21,12 +24,18 @@ int main(int argc, char** argv) {
   CLI::App app{"SIFT matching time, call after call in one process"};
   std::string img0, img1;
   int calls = 4;
-  bool keep = false;
+  bool keep = false, prefault = false;
   app.add_option("img0", img0, "First image")->required();
   app.add_option("img1", img1, "Second image")->required();
   app.add_option("--calls", calls, "Calls in this process")->capture_default_str();
   app.add_flag("--keep-freed-memory", keep, "Keep freed memory in the heap, as the CLI does");
+  app.add_flag("--prefault", prefault,
+               "And prefault the heap before the first call, as the pipeline then does");
   CLI11_PARSE(app, argc, argv);
+  if (prefault && !keep) {
+    std::fprintf(stderr, "sift_memory_bench: --prefault needs --keep-freed-memory\n");
+    return 2;
+  }
   if (keep && !KeepFreedMemoryForReuse()) {
     std::fprintf(stderr, "sift_memory_bench: this allocator takes no mallopt\n");
     return 2;
@@ -36,9 +45,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "sift_memory_bench: cannot read the images\n");
     return 2;
   }
-  std::printf("%s:", keep ? "memory kept" : "glibc defaults");
+  std::printf("%s:", prefault ? "memory kept, heap prefaulted"
+                     : keep   ? "memory kept"
+                              : "glibc defaults");
   for (int k = 0; k < calls; ++k) {
     const Timer timer;
+    if (prefault && k == 0)
+      PrefaultHeap(
+          std::max(SiftWorkingSetBytes(a.cols, a.rows), SiftWorkingSetBytes(b.cols, b.rows)));
     const SiftMatchResult r = MatchSift(a, b, SiftMatcherOptions{});
     std::printf(" %.1f ms%s", timer.ElapsedMs(), k == 0 ? " (first)," : "");
     if (r.matches.empty()) std::printf(" (no matches)");

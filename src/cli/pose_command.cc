@@ -90,8 +90,9 @@ void PrintGeometricOnly(const PoseArgs& a, const ImagePairResult& r, const std::
   std::cout << "note: " << fallback << "\n";
   NotePlanarTwin(g, 0);
   PrintGeometric(g);
-  std::cout << fmt::format("inliers {}  time ms: match {:.1f} geometric {:.1f}\n", g.num_inliers,
-                           r.match_ms, g.timings.total_ms());
+  std::cout << fmt::format("inliers {}  time ms: match {:.1f} geometric {:.1f} total {:.1f}\n",
+                           g.num_inliers, r.match_ms, g.timings.total_ms(),
+                           r.match_ms + g.timings.total_ms());
 }
 
 #ifdef UAFUSION_WITH_TORCH
@@ -157,8 +158,10 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
             << "fused covariance (rad^2) = diag(" << cov.substr(1)
             << "): the fusion is per parameter, so off-diagonal terms are 0\n";
   std::cout << fmt::format(
-      "sigma in degrees; inliers {}  time ms: match {:.1f} geometric {:.1f} network {:.1f}\n",
-      g.num_inliers, r.match_ms, g.timings.total_ms(), e.ms);
+      "sigma in degrees; inliers {}  time ms: match {:.1f} geometric {:.1f} network {:.1f} total "
+      "{:.1f}\n",
+      g.num_inliers, r.match_ms, g.timings.total_ms(), e.ms,
+      r.match_ms + g.timings.total_ms() + e.ms);
 }
 #endif
 

@@ -48,6 +48,14 @@ std::vector<RatioMatch> RatioMatches(const cv::BFMatcher& matcher, const cv::Mat
 
 }  // namespace
 
+size_t SiftWorkingSetBytes(int width, int height) {
+  if (width <= 0 || height <= 0) return 0;
+  const size_t pixels = static_cast<size_t>(width) * static_cast<size_t>(height);
+  constexpr size_t kFloat = sizeof(float), kImagesPerOctave = 6 + 5;
+  const size_t scale_space = 4 * pixels * kFloat * kImagesPerOctave * 4 / 3;
+  return scale_space + pixels * (1 + 4 * kFloat);
+}
+
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
                           const SiftMatcherOptions& options) {
   options.Check();

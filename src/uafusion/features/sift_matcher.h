@@ -1,6 +1,7 @@
 // OpenCV SIFT features matched with Lowe's ratio test and a mutual nearest-neighbour check.
 #pragma once
 
+#include <cstddef>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -27,6 +28,12 @@ struct SiftMatchResult {
   std::vector<int> match_of0;  // per keypoint of image 0: its match's index in keypoints1, or -1
                                // (SuperGlue's `matches`); matches follows this order
 };
+
+// The memory OpenCV's SIFT works in for one image of width x height pixels, in bytes: its scale
+// space starts at the image doubled, in float, with 6 Gaussian and 5 difference-of-Gaussian images
+// an octave (3 layers), and each octave a quarter of the one before: 16 w h * 4 bytes * 11 * 4/3,
+// plus the grey and doubled inputs. What PrefaultHeap (util/allocator_tuning.h) is given.
+size_t SiftWorkingSetBytes(int width, int height);
 
 // Images may be colour or grey, 8-bit.
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,

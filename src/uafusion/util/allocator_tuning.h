@@ -7,6 +7,8 @@
 // allocator, so the Python module does not call it.
 #pragma once
 
+#include <cstddef>
+
 namespace uafusion {
 
 // mallopt: blocks up to 32 MiB (glibc's largest mmap threshold) come from the heap, and freed
@@ -14,5 +16,17 @@ namespace uafusion {
 // (or another C library is in use); the process then runs as before. The environment variable
 // UAFUSION_DEFAULT_MALLOC=1 leaves the allocator alone (for measuring the difference).
 bool KeepFreedMemoryForReuse();
+
+// The first pair of a process still touches every page of its pyramid for the first time, one
+// fault at a time (on this VM ~7 us a 4 KiB page, and more for the hypervisor's own page tables,
+// which the guest counts as user time: the first 640x480 SIFT took 186 ms against 30 ms later).
+// This grows the heap by `bytes` in one step instead: the span is asked for transparent huge pages
+// (madvise, where the kernel offers them) and populated in one call (MADV_POPULATE_WRITE, Linux
+// 5.14), then freed, so the next allocations reuse memory that is mapped already. Only in a
+// process whose freed memory stays in the heap (after KeepFreedMemoryForReuse succeeded: else
+// glibc would trim it straight back), and only the part above what earlier calls prefaulted.
+// Returns the bytes newly prefaulted; 0 where nothing was done. Thread-safe. The environment
+// variable UAFUSION_NO_PREFAULT=1 turns it off (for measuring the difference in one build).
+size_t PrefaultHeap(size_t bytes);
 
 }  // namespace uafusion
