@@ -1,6 +1,6 @@
 // uafusion calibrate (--pairs FILE | --dataset SPEC) [--model M.pt] --out M_calibrated.pt
 //                    [--fit-share 0.5] [--seed S] [--max-pairs N] [--branches LIST]
-//                    [--label-spread]
+//                    [--label-spread] [--network-per-regime]
 // Honest sigma for a new camera or domain without retraining: runs the geometric solver and the
 // network on a user's labelled pairs, fits per-parameter scales of sigma for the geometric, the
 // network and the fused estimate on one split (train/sigma_calibration_fit.h), reports coverage
@@ -65,10 +65,14 @@ std::optional<CalibrationSample> Sample(PoseNet& net, const PairRecord& p,
 }
 
 // One line per branch: its scales and the held-out coverage under report[before] and
-// report[after].
-void PrintCoverage(const SigmaCalibration& c, const std::string& before, const std::string& after) {
-  const std::vector<std::pair<std::string, const PoseVector*>> branches = {
+// report[after]; with without_geometry, the network's and the fused lines of the held-out pairs
+// where geometry gave no pose (where both are the network's, under its scale there).
+void PrintCoverage(const SigmaCalibration& c, const std::string& before, const std::string& after,
+                   bool without_geometry = false) {
+  const PoseVector& network = c.NetworkScale(!without_geometry);
+  std::vector<std::pair<std::string, const PoseVector*>> branches = {
       {"geometric", &c.geometric_scale}, {"dnn", &c.network_scale}, {"fused", &c.fused_scale}};
+  if (without_geometry) branches = {{"dnn", &network}, {"fused", &network}};
   auto pct = [](const nlohmann::json& v) {
     return v.is_number() ? fmt::format("{:.0f}", 100 * v.get<double>()) : std::string("-");
   };
@@ -91,6 +95,14 @@ void PrintReport(const SigmaCalibration& c) {
       "(a Gaussian: 68% / 95%), before -> after:\n",
       c.fit_pairs, c.source, c.report["held_out_pairs"].get<int>());
   PrintCoverage(c, "before", "after");
+  const int failed = c.report["held_out_pairs_without_geometry"].get<int>();
+  if (failed > 0) {
+    std::cout << fmt::format("of them the {} pairs where geometry gave no pose{}:\n", failed,
+                             c.network_scale_without_geometry
+                                 ? " (the network's scale fitted apart, --network-per-regime)"
+                                 : "");
+    PrintCoverage(c, "before_without_geometry", "after_without_geometry", true);
+  }
   if (!c.report.contains("label_sigma_deg")) return;
   std::cout << "labels' own spread (fitted beside the scales, not stored):";
   for (int p = 0; p < kNumPoseParams; ++p)
@@ -189,6 +201,9 @@ void AddCalibrateCommand(CLI::App& app, int* exit_code) {
                 "The labels carry an error of their own (a depth camera's or a reconstruction's "
                 "poses): fit a constant spread of theirs beside the scales and keep it out of the "
                 "stored sigma");
+  sub->add_flag("--network-per-regime", args->calibration.network_per_regime,
+                "Fit the network's scale apart on the pairs where geometry gave no pose (the "
+                "network is on its own there; needs enough such pairs in the fitting split)");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   AddGateFlags(sub, &args->gate);
   AddPipelineFlags(sub, &args->options, &args->flags);

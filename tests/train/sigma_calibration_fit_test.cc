@@ -96,6 +96,63 @@ TEST(SigmaCalibrationFit, WhereGeometryFailedTheFusedSigmaIsTheNetworksCalibrate
     EXPECT_NEAR(ShareWithin(after_r[p], 1.0), 0.683, 0.06) << kPoseParamNames[p];
 }
 
+// The network honest where geometry gave a pose and 3x over-confident where it gave none (it is on
+// its own on the hard pairs): one scale for both is decided by the many easy pairs and misses the
+// hard ones; fitted per regime, each recovers its own factor, and the pairs where geometry failed
+// get honest network and fused sigma.
+TEST(SigmaCalibrationFit, PerRegimeNetworkScaleRecoversEachRegimesFactor) {
+  // Geometry fails on 3 pairs in 10 here, so that each regime has over 1,000 pairs to fit on.
+  auto samples = Samples(8000, 1.0, 1.0, 21);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    samples[i].geometry_ok = i % 10 >= 3;
+    if (!samples[i].geometry_ok) samples[i].lambda_d *= 9.0;
+  }
+  std::string error;
+  const auto pooled = FitSigmaCalibration(samples, CalibrationOptions{}, "synthetic", &error);
+  ASSERT_TRUE(pooled.has_value()) << error;
+  CalibrationOptions o;
+  o.network_per_regime = true;
+  const auto c = FitSigmaCalibration(samples, o, "synthetic", &error);
+  ASSERT_TRUE(c.has_value()) << error;
+  ASSERT_TRUE(c->network_scale_without_geometry.has_value());
+  EXPECT_FALSE(pooled->network_scale_without_geometry.has_value());
+  const auto& hard_before = c->report["before_without_geometry"];
+  const auto& hard_after = c->report["after_without_geometry"];
+  const auto& pooled_after = pooled->report["after_without_geometry"];
+  const int held_out_failed = c->report["held_out_pairs_without_geometry"].get<int>();
+  EXPECT_GT(held_out_failed, 1000);
+  EXPECT_LT(held_out_failed, 1400);
+  for (int p = 0; p < 5; ++p) {
+    const char* name = kPoseParamNames[p];
+    EXPECT_NEAR(c->network_scale[p], 1.0, 0.1) << name;
+    EXPECT_NEAR((*c->network_scale_without_geometry)[p], 3.0, 0.3) << name;  // within 10%
+    EXPECT_LT(pooled->network_scale[p], 2.0) << name;  // the easy pairs decide the pooled scale
+    EXPECT_EQ(c->NetworkScale(true)[p], c->network_scale[p]);
+    EXPECT_EQ(c->NetworkScale(false)[p], (*c->network_scale_without_geometry)[p]);
+    for (const char* branch : {"dnn", "fused"}) {
+      EXPECT_LT(hard_before[branch][name]["within_1_sigma"].get<double>(), 0.35) << name;
+      EXPECT_LT(pooled_after[branch][name]["within_1_sigma"].get<double>(), 0.55) << name;
+      EXPECT_NEAR(hard_after[branch][name]["within_1_sigma"].get<double>(), 0.683, 0.08) << name;
+      EXPECT_NEAR(hard_after[branch][name]["within_2_sigma"].get<double>(), 0.954, 0.05) << name;
+    }
+  }
+  // The calibration travels in the model file's JSON, and only where it was fitted.
+  EXPECT_TRUE(ToJson(*c).contains("network_scale_without_geometry"));
+  EXPECT_FALSE(ToJson(*pooled).contains("network_scale_without_geometry"));
+  const SigmaCalibration back = SigmaCalibrationFromJson(ToJson(*c));
+  EXPECT_EQ(*back.network_scale_without_geometry, *c->network_scale_without_geometry);
+  // Too few pairs where geometry failed to fit them apart: an error that says so.
+  std::vector<CalibrationSample> few;  // 200 pairs with geometry, 10 without
+  int with = 0, without = 0;
+  for (const CalibrationSample& s : samples)
+    if (s.geometry_ok ? with++ < 200 : without++ < 10) few.push_back(s);
+  ASSERT_EQ(few.size(), 210u);
+  EXPECT_FALSE(FitSigmaCalibration(few, o, "synthetic", &error).has_value());
+  EXPECT_NE(error.find("network-per-regime"), std::string::npos) << error;
+  o.fit_network = false;
+  EXPECT_THROW(o.Check(), std::invalid_argument);
+}
+
 TEST(SigmaCalibrationFit, BranchesLeftOutKeepScaleOne) {
   const auto samples = Samples(1000, 3.0, 3.0, 4);
   CalibrationOptions o;
@@ -156,24 +213,29 @@ TEST(SigmaCalibrationFit, InferenceScalesTheFusedSigmaByTheBranchThatGaveIt) {
   SigmaCalibration c;
   c.network_scale = PoseVector::Constant(4.0);
   c.fused_scale = PoseVector::Constant(0.5);
-  for (int i : {0, 1}) {  // pair 0: geometry failed; pair 1: it succeeded
-    const CachedPair pair = testing::SyntheticCachedPair(i);
-    ASSERT_EQ(pair.geometry_ok(), i == 1);
-    net->set_calibration(std::nullopt);
-    const NetworkEstimate raw = EstimateWithNetwork(net, pair);
-    net->set_calibration(c);
-    const NetworkEstimate cal = EstimateWithNetwork(net, pair);
-    for (int p = 0; p < 5; ++p) {
-      // The variance of the fusion's weighted mean with the network's sigma 4x wider; where
-      // geometry gave a pose, the fused scale on top (sigma halved).
-      const double w = raw.weight_g[p];
-      const double variance =
-          pair.geometry_ok()
-              ? 0.25 * (w * w / raw.lambda_g[p] + (1 - w) * (1 - w) * 16.0 / raw.lambda_d[p])
-              : 16.0 / raw.lambda_d[p];
-      EXPECT_NEAR(cal.lambda_f[p], 1.0 / variance, 1e-6 / variance) << i << p;
-      EXPECT_NEAR(cal.lambda_d[p], raw.lambda_d[p] / 16.0, 1e-9 * raw.lambda_d[p]) << i << p;
-      EXPECT_EQ(cal.theta_f[p], raw.theta_f[p]) << i << p;
+  // Per regime: where geometry failed the network's sigma 2x wider instead of 4x.
+  for (bool per_regime : {false, true}) {
+    if (per_regime) c.network_scale_without_geometry = PoseVector::Constant(2.0);
+    for (int i : {0, 1}) {  // pair 0: geometry failed; pair 1: it succeeded
+      const CachedPair pair = testing::SyntheticCachedPair(i);
+      ASSERT_EQ(pair.geometry_ok(), i == 1);
+      net->set_calibration(std::nullopt);
+      const NetworkEstimate raw = EstimateWithNetwork(net, pair);
+      net->set_calibration(c);
+      const NetworkEstimate cal = EstimateWithNetwork(net, pair);
+      const double d2 = per_regime && !pair.geometry_ok() ? 4.0 : 16.0;  // sigma_d's factor^2
+      for (int p = 0; p < 5; ++p) {
+        // The variance of the fusion's weighted mean with the network's sigma wider; where
+        // geometry gave a pose, the fused scale on top (sigma halved).
+        const double w = raw.weight_g[p];
+        const double variance =
+            pair.geometry_ok()
+                ? 0.25 * (w * w / raw.lambda_g[p] + (1 - w) * (1 - w) * d2 / raw.lambda_d[p])
+                : d2 / raw.lambda_d[p];
+        EXPECT_NEAR(cal.lambda_f[p], 1.0 / variance, 1e-6 / variance) << i << p << per_regime;
+        EXPECT_NEAR(cal.lambda_d[p], raw.lambda_d[p] / d2, 1e-9 * raw.lambda_d[p]) << i << p;
+        EXPECT_EQ(cal.theta_f[p], raw.theta_f[p]) << i << p;
+      }
     }
   }
 }

@@ -50,7 +50,9 @@ double FitSigmaScale(const std::vector<double>& z) {
 }
 
 void SigmaCalibration::Check() const {
-  for (const PoseVector* v : {&geometric_scale, &network_scale, &fused_scale})
+  for (const PoseVector* v :
+       {&geometric_scale, &network_scale, &fused_scale,
+        network_scale_without_geometry ? &*network_scale_without_geometry : &network_scale})
     if (!(v->array() > 0.0).all() || !v->allFinite())
       throw std::invalid_argument("SigmaCalibration: every scale must be finite and positive");
   if (fit_pairs < 0) throw std::invalid_argument("SigmaCalibration: fit_pairs < 0");
@@ -75,13 +77,17 @@ PoseVector FiveFrom(const nlohmann::json& j, const char* key) {
 }  // namespace
 
 nlohmann::json ToJson(const SigmaCalibration& c) {
-  return {{"geometric_scale", Five(c.geometric_scale)},
-          {"network_scale", Five(c.network_scale)},
-          {"fused_scale", Five(c.fused_scale)},
-          {"reweight", c.reweight},
-          {"source", c.source},
-          {"fit_pairs", c.fit_pairs},
-          {"report", c.report}};
+  nlohmann::json j = {{"geometric_scale", Five(c.geometric_scale)},
+                      {"network_scale", Five(c.network_scale)},
+                      {"fused_scale", Five(c.fused_scale)},
+                      {"reweight", c.reweight},
+                      {"source", c.source},
+                      {"fit_pairs", c.fit_pairs},
+                      {"report", c.report}};
+  // Only where fitted: a model calibrated without it keeps its bytes (and its hash).
+  if (c.network_scale_without_geometry)
+    j["network_scale_without_geometry"] = Five(*c.network_scale_without_geometry);
+  return j;
 }
 
 SigmaCalibration SigmaCalibrationFromJson(const nlohmann::json& j) {
@@ -91,6 +97,8 @@ SigmaCalibration SigmaCalibrationFromJson(const nlohmann::json& j) {
     c.geometric_scale = FiveFrom(j, "geometric_scale");
     c.network_scale = FiveFrom(j, "network_scale");
     c.fused_scale = FiveFrom(j, "fused_scale");
+    if (j.contains("network_scale_without_geometry"))
+      c.network_scale_without_geometry = FiveFrom(j, "network_scale_without_geometry");
     c.reweight = j.value("reweight", false);
     c.source = j.value("source", "");
     c.fit_pairs = JsonInteger<int>(j, "fit_pairs", 0);

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,12 +53,21 @@ struct SigmaCalibration {
   PoseVector network_scale = PoseVector::Ones();    // of sigma_d
   PoseVector fused_scale = PoseVector::Ones();      // of sigma_f where geometry gave a pose (where
                                                     // it gave none sigma_f is the network's)
+  // of sigma_d where geometry gave no pose, fitted apart (`calibrate --network-per-regime`): there
+  // the network is on its own, on the pairs geometry finds hard, and one scale for both regimes
+  // is decided by the many pairs where geometry works. Absent: network_scale everywhere.
+  std::optional<PoseVector> network_scale_without_geometry;
   bool reweight = false;  // the branch scales also change the fusion weights (see above)
   std::string source;     // the pairs or dataset it was fitted on
   int fit_pairs = 0;      // pairs in the fitting split
   nlohmann::json report = nlohmann::json::object();  // coverage before/after on the held-out split
 
   void Check() const;  // throws on a scale that is not finite and positive
+  // The scale of sigma_d on a pair where geometry gave a pose (geometry_ok) or did not.
+  const PoseVector& NetworkScale(bool geometry_ok) const {
+    return !geometry_ok && network_scale_without_geometry ? *network_scale_without_geometry
+                                                          : network_scale;
+  }
 };
 
 // lambda / scale^2 per parameter; 0 stays 0 (a failed or unobservable parameter).

@@ -43,7 +43,7 @@ void Refuse(const SigmaCalibration& c, const FusionGateOptions& gate, const Netw
 void FuseReportedSigma(const SigmaCalibration& c, const NetworkInput& input, NetworkEstimate* e) {
   e->lambda_f = ReportedFusedInverseVariance(
       input.geometry_ok(), input.lambda_g, input.sigma_scale.cwiseProduct(c.geometric_scale),
-      e->lambda_d, c.network_scale, e->weight_g, e->lambda_f, c.fused_scale);
+      e->lambda_d, c.NetworkScale(input.geometry_ok()), e->weight_g, e->lambda_f, c.fused_scale);
 }
 
 // Scales the reported inverse variances. Without c.reweight the pose and the weights stay exactly
@@ -55,7 +55,7 @@ void ApplyCalibration(const SigmaCalibration& c, const FusionGateOptions& gate,
   else
     FuseReportedSigma(c, input, e);
   e->lambda_g = ScaleInverseVariances(e->lambda_g, c.geometric_scale);
-  e->lambda_d = ScaleInverseVariances(e->lambda_d, c.network_scale);
+  e->lambda_d = ScaleInverseVariances(e->lambda_d, c.NetworkScale(input.geometry_ok()));
   e->calibrated = true;
   e->calibration_source = c.source;
   e->calibration_pairs = c.fit_pairs;
@@ -101,7 +101,7 @@ void ChooseMinimum(const PoseNet& net, const NetworkInput& input, const PoseStep
                    NetworkEstimate* e) {
   PoseVector lambda_d = Row(torch::exp(s.net.log_lambda[0]));
   if (net->calibration())
-    lambda_d = ScaleInverseVariances(lambda_d, net->calibration()->network_scale);
+    lambda_d = ScaleInverseVariances(lambda_d, net->calibration()->NetworkScale(true));
   // A sigma the network cannot state (exp overflowed, or 0) says nothing about the minima.
   if (!lambda_d.allFinite() || !(lambda_d.array() > 0.0).all()) return;
   const MinimumChoice choice = ChooseGeometricMinimum(input.minima, Row(s.net.theta[0]), lambda_d);

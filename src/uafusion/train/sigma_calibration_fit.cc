@@ -20,6 +20,8 @@ void CalibrationOptions::Check() const {
   if (min_fit_samples < 1) throw std::invalid_argument("CalibrationOptions: min_fit_samples < 1");
   if (!fit_geometric && !fit_network && !fit_fused)
     throw std::invalid_argument("CalibrationOptions: no branch to fit");
+  if (network_per_regime && !fit_network)
+    throw std::invalid_argument("CalibrationOptions: network_per_regime needs fit_network");
   if (label_spread && !fit_geometric)
     throw std::invalid_argument(
         "CalibrationOptions: label_spread is fitted beside the geometric scale (fit_geometric)");
@@ -59,10 +61,11 @@ CalibratedFusion FuseCalibrated(const CalibrationSample& s, const SigmaCalibrati
   // With reweighting the branch scales enter the fusion's inputs; without, only its reported
   // variance (the fusion weighed lambda_g and lambda_d as the model gave them).
   const PoseVector& fusion_scale_g = c.reweight ? c.geometric_scale : ones;
-  const PoseVector& fusion_scale_d = c.reweight ? c.network_scale : ones;
+  const PoseVector& network_scale = c.NetworkScale(s.geometry_ok);
+  const PoseVector& fusion_scale_d = c.reweight ? network_scale : ones;
   const PoseVector variance_scale_g =
       c.reweight ? s.sigma_scale : s.sigma_scale.cwiseProduct(c.geometric_scale);
-  const PoseVector& variance_scale_d = c.reweight ? ones : c.network_scale;
+  const PoseVector& variance_scale_d = c.reweight ? ones : network_scale;
   const PoseVector lambda_g =
       s.geometry_ok ? ScaleInverseVariances(s.lambda_g, fusion_scale_g) : PoseVector::Zero();
   const PoseVector lambda_d = ScaleInverseVariances(s.lambda_d, fusion_scale_d);
@@ -92,7 +95,7 @@ ParameterErrors BranchErrors(const std::vector<CalibrationSample>& samples,
                                      c.geometric_scale);
     } else if (branch == "dnn") {
       theta = s.theta_d;
-      lambda = ScaleInverseVariances(s.lambda_d, c.network_scale);
+      lambda = ScaleInverseVariances(s.lambda_d, c.NetworkScale(s.geometry_ok));
     } else if (branch == "fused") {
       const CalibratedFusion f = FuseCalibrated(s, c, gate);
       theta = f.theta_f;
@@ -175,6 +178,32 @@ bool FitBranch(const std::vector<CalibrationSample>& fit, const std::string& bra
   return true;
 }
 
+// The samples where geometry gave a pose (ok) or did not.
+std::vector<CalibrationSample> WhereGeometry(const std::vector<CalibrationSample>& samples,
+                                             bool ok) {
+  std::vector<CalibrationSample> out;
+  std::copy_if(samples.begin(), samples.end(), std::back_inserter(out),
+               [ok](const CalibrationSample& s) { return s.geometry_ok == ok; });
+  return out;
+}
+
+// The network's scale: one over every pair, or with network_per_regime one where geometry gave a
+// pose and one where it did not, each fitted on its own pairs.
+bool FitNetwork(const std::vector<CalibrationSample>& fit, const CalibrationOptions& o,
+                PoseVector* label_sigma, SigmaCalibration* c, std::string* error) {
+  if (!o.network_per_regime)
+    return FitBranch(fit, "dnn", *c, o, false, label_sigma, &c->network_scale, error);
+  if (!FitBranch(WhereGeometry(fit, true), "dnn", *c, o, false, label_sigma, &c->network_scale,
+                 error))
+    return false;
+  c->network_scale_without_geometry = PoseVector::Ones();
+  if (FitBranch(WhereGeometry(fit, false), "dnn", *c, o, false, label_sigma,
+                &*c->network_scale_without_geometry, error))
+    return true;
+  *error += "; --network-per-regime fits the pairs where geometry gave no pose apart";
+  return false;
+}
+
 // Coverage on the held-out split under c, per branch and parameter.
 nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c,
                         const FusionGateOptions& gate,
@@ -207,26 +236,28 @@ std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<Calibratio
   c.reweight = options.reweight;
   c.source = source;
   c.fit_pairs = static_cast<int>(fit.size());
-  // The fused scale belongs to the pairs where geometry gave a pose (FuseCalibrated).
-  std::vector<CalibrationSample> fit_with_geometry;
-  std::copy_if(fit.begin(), fit.end(), std::back_inserter(fit_with_geometry),
-               [](const CalibrationSample& s) { return s.geometry_ok; });
+  // The fused scale belongs to the pairs where geometry gave a pose (FuseCalibrated), and so does
+  // the network's when it is fitted per regime.
+  const std::vector<CalibrationSample> fit_with_geometry = WhereGeometry(fit, true);
   // The labels' spread is seen beside geometry's sigma (the smallest); the other branches are
   // fitted beside it.
   PoseVector label_sigma = PoseVector::Zero();
   if ((options.fit_geometric && !FitBranch(fit, "geometric", c, options, options.label_spread,
                                            &label_sigma, &c.geometric_scale, error)) ||
-      (options.fit_network &&
-       !FitBranch(fit, "dnn", c, options, false, &label_sigma, &c.network_scale, error)) ||
+      (options.fit_network && !FitNetwork(fit, options, &label_sigma, &c, error)) ||
       (options.fit_fused && !FitBranch(fit_with_geometry, "fused", c, options, false, &label_sigma,
                                        &c.fused_scale, error)))
     return std::nullopt;
   SigmaCalibration identity;
   identity.reweight = c.reweight;
   const nlohmann::json before = Coverage(held_out, identity, options.gate);
+  const std::vector<CalibrationSample> held_out_failed = WhereGeometry(held_out, false);
   c.report = {{"held_out_pairs", held_out.size()},
               {"before", before},
               {"after", Coverage(held_out, c, options.gate)},
+              {"held_out_pairs_without_geometry", held_out_failed.size()},
+              {"before_without_geometry", Coverage(held_out_failed, identity, options.gate)},
+              {"after_without_geometry", Coverage(held_out_failed, c, options.gate)},
               {"gate", ToString(options.gate.mode)},
               {"fit_share", options.fit_share},
               {"seed", options.seed}};

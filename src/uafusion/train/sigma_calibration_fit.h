@@ -35,6 +35,9 @@ struct CalibrationOptions {
   uint64_t seed = 0;        // which pairs are held out (a seeded shuffle)
   int min_fit_samples = 8;  // per branch and parameter in the fitting split; fewer is an error
   bool reweight = false;    // let the branch scales change the fusion weights (SigmaCalibration)
+  // Fit the network's scale apart where geometry gave no pose (SigmaCalibration::
+  // network_scale_without_geometry), each regime on its own pairs; needs min_fit_samples of each.
+  bool network_per_regime = false;
   // Which scales are fitted; the others stay 1. The shipped model fits the network's alone on
   // rendered pairs: geometry's sigma is corrected already, and rendered data would tune it away
   // from real images'.
@@ -96,7 +99,7 @@ ParameterZScores ZScores(const std::vector<CalibrationSample>& samples, const st
 
 // nullopt with *error when the fitting split has too few samples. The result's report holds, per
 // branch and parameter, the share within 1 and 2 sigma and the median z^2 on the held-out split,
-// before and after.
+// before and after, on all of it and on its pairs where geometry gave no pose.
 std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<CalibrationSample>& samples,
                                                     const CalibrationOptions& options,
                                                     const std::string& source, std::string* error);
