@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
                               : "glibc defaults");
   for (int k = 0; k < calls; ++k) {
     const Timer timer;
-    if (prefault && k == 0)
-      PrefaultHeap(
-          std::max(SiftWorkingSetBytes(a.cols, a.rows), SiftWorkingSetBytes(b.cols, b.rows)));
+    if (prefault && k == 0 &&
+        PrefaultHeap(std::max(SiftWorkingSetBytes(a.cols, a.rows),
+                              SiftWorkingSetBytes(b.cols, b.rows))) == 0)
+      std::printf(" (nothing prefaulted: the kernel refused)");
     const SiftMatchResult r = MatchSift(a, b, SiftMatcherOptions{});
     std::printf(" %.1f ms%s", timer.ElapsedMs(), k == 0 ? " (first)," : "");
     if (r.matches.empty()) std::printf(" (no matches)");

@@ -95,8 +95,8 @@ void PrintReport(const SigmaCalibration& c) {
       "(a Gaussian: 68% / 95%), before -> after:\n",
       c.fit_pairs, c.source, c.report["held_out_pairs"].get<int>());
   PrintCoverage(c, "before", "after");
-  const int failed = c.report["held_out_pairs_without_geometry"].get<int>();
-  if (failed > 0) {
+  const int failed = c.report.value("held_out_pairs_without_geometry", 0);
+  if (failed > 0 && c.report.contains("after_without_geometry")) {
     std::cout << fmt::format("of them the {} pairs where geometry gave no pose{}:\n", failed,
                              c.network_scale_without_geometry
                                  ? " (the network's scale fitted apart, --network-per-regime)"
@@ -132,6 +132,10 @@ void ParseBranches(const std::string& list, CalibrationOptions* o) {
 
 int Run(CalibrateArgs& a) {
   ParseBranches(a.branches, &a.calibration);
+  if (a.calibration.network_per_regime && !a.calibration.fit_network)
+    throw CommandError(
+        "calibrate: --network-per-regime fits the network's scale; keep dnn in "
+        "--branches");
   if (a.calibration.label_spread && !a.calibration.fit_geometric)
     throw CommandError(
         "calibrate: --label-spread is fitted beside the geometric scale; keep geometric in "

@@ -84,6 +84,20 @@ TEST(SigmaCalibration, ScalesInverseVariancesAndRoundTripsThroughJson) {
   bad = ToJson(c);
   bad["network_scale"][0] = -1.0;
   EXPECT_THROW(SigmaCalibrationFromJson(bad), std::invalid_argument);
+  // A file without the per-regime scale (every one before it) loads as none: network_scale
+  // everywhere. One with it keeps it; a malformed or non-positive one is refused.
+  EXPECT_FALSE(ToJson(c).contains("network_scale_without_geometry"));
+  EXPECT_FALSE(back.network_scale_without_geometry.has_value());
+  EXPECT_EQ(back.NetworkScale(false), c.network_scale);
+  c.network_scale_without_geometry = PoseVector::Constant(3.0);
+  const SigmaCalibration regime = SigmaCalibrationFromJson(ToJson(c));
+  EXPECT_EQ(regime.NetworkScale(false), PoseVector::Constant(3.0));
+  EXPECT_EQ(regime.NetworkScale(true), c.network_scale);
+  bad = ToJson(c);
+  bad["network_scale_without_geometry"] = {1, 1};
+  EXPECT_THROW(SigmaCalibrationFromJson(bad), std::invalid_argument);
+  bad["network_scale_without_geometry"] = {1, 1, 0, 1, 1};
+  EXPECT_THROW(SigmaCalibrationFromJson(bad), std::invalid_argument);
 }
 
 }  // namespace

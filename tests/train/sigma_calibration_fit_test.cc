@@ -142,13 +142,15 @@ TEST(SigmaCalibrationFit, PerRegimeNetworkScaleRecoversEachRegimesFactor) {
   const SigmaCalibration back = SigmaCalibrationFromJson(ToJson(*c));
   EXPECT_EQ(*back.network_scale_without_geometry, *c->network_scale_without_geometry);
   // Too few pairs where geometry failed to fit them apart: an error that says so.
-  std::vector<CalibrationSample> few;  // 200 pairs with geometry, 10 without
+  std::vector<CalibrationSample> few;  // 200 pairs with geometry, 7 without: < 8 in any split
   int with = 0, without = 0;
   for (const CalibrationSample& s : samples)
-    if (s.geometry_ok ? with++ < 200 : without++ < 10) few.push_back(s);
-  ASSERT_EQ(few.size(), 210u);
+    if (s.geometry_ok ? with++ < 200 : without++ < 7) few.push_back(s);
+  ASSERT_EQ(few.size(), 207u);
   EXPECT_FALSE(FitSigmaCalibration(few, o, "synthetic", &error).has_value());
-  EXPECT_NE(error.find("network-per-regime"), std::string::npos) << error;
+  EXPECT_NE(error.find("network-per-regime, on the pairs where geometry gave no pose"),
+            std::string::npos)
+      << error;
   o.fit_network = false;
   EXPECT_THROW(o.Check(), std::invalid_argument);
 }

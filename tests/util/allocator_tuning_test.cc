@@ -48,6 +48,20 @@ TEST(AllocatorTuning, PrefaultHeapIsOffWhenToldSo) {
 #endif
 }
 
+// Page faults while writing `bytes` of a fresh malloc block in full.
+long FaultsWriting(size_t bytes) {
+  const long faults = MinorFaults();
+  auto* p = static_cast<unsigned char*>(std::malloc(bytes));
+  if (!p) return -1;
+  std::memset(p, 7, bytes);
+  const long used = MinorFaults() - faults;
+  const bool written = p[bytes - 1] == 7;
+  std::free(p);
+  return written ? used : -1;
+}
+
+// Each test runs in a process of its own under ctest; run in one process (the binary alone, or
+// --gtest_repeat) an earlier prefault skips this one.
 TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
 #if defined(UAFUSION_SANITIZED_ALLOCATOR)
   GTEST_SKIP() << "a sanitizer's allocator takes no mallopt";
@@ -55,22 +69,24 @@ TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
   ASSERT_TRUE(KeepFreedMemoryForReuse());
   const size_t bytes = 64u << 20;
   const size_t added = PrefaultHeap(bytes);
-  if (added == 0) GTEST_SKIP() << "this kernel cannot populate memory (MADV_POPULATE_WRITE)";
+  if (added == 0)
+    GTEST_SKIP() << "nothing prefaulted: this kernel cannot populate memory "
+                    "(MADV_POPULATE_WRITE), or this process prefaulted before";
   EXPECT_EQ(added, bytes);
   EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);  // prefaulted already
-  // A 24 MiB block (a pyramid's share) written in full: 6,144 pages, each a fault on fresh
-  // memory, and none here.
-  const size_t block = 24u << 20;
-  const long faults = MinorFaults();
-  auto* p = static_cast<unsigned char*>(std::malloc(block));
-  ASSERT_NE(p, nullptr);
-  std::memset(p, 7, block);
-  const long used = MinorFaults() - faults;
-  EXPECT_EQ(p[block - 1], 7);
-  std::free(p);
-  EXPECT_LT(used, 64) << "minor page faults writing a block of prefaulted heap";
-  // Growing it prefaults the rest.
+  // A 24 MiB block (a pyramid's share) written in full comes from the prefaulted heap; a 40 MiB
+  // one (above the mmap threshold, a fresh mapping) is the control: 10,240 faults of 4 KiB.
+  const long prefaulted = FaultsWriting(24u << 20);
+  const long fresh = FaultsWriting(40u << 20);
+  ASSERT_GE(prefaulted, 0);
+  ASSERT_GE(fresh, 0);
+  EXPECT_LT(prefaulted, 64) << "page faults writing 24 MiB of prefaulted heap";
+  if (fresh > 640) {  // huge pages everywhere (THP "always") fault little even unprefaulted
+    EXPECT_LT(prefaulted * 10, fresh) << "against " << fresh << " on fresh memory";
+  }
+  // Growing it prefaults the rest; the size is capped at 256 MiB.
   EXPECT_EQ(PrefaultHeap(bytes + (16u << 20)), 16u << 20);
+  EXPECT_LE(PrefaultHeap(size_t{8} << 30), (size_t{256} << 20) - bytes - (16u << 20));
 #endif
 }
 

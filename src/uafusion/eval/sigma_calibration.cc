@@ -84,7 +84,8 @@ nlohmann::json ToJson(const SigmaCalibration& c) {
                       {"source", c.source},
                       {"fit_pairs", c.fit_pairs},
                       {"report", c.report}};
-  // Only where fitted: a model calibrated without it keeps its bytes (and its hash).
+  // Only where fitted, so that a model file written before it loads and saves again unchanged.
+  // A binary older than the key ignores it (and uses network_scale everywhere).
   if (c.network_scale_without_geometry)
     j["network_scale_without_geometry"] = Five(*c.network_scale_without_geometry);
   return j;

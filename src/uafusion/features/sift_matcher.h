@@ -31,8 +31,8 @@ struct SiftMatchResult {
 
 // The memory OpenCV's SIFT works in for one image of width x height pixels, in bytes: its scale
 // space starts at the image doubled, in float, with 6 Gaussian and 5 difference-of-Gaussian images
-// an octave (3 layers), and each octave a quarter of the one before: 16 w h * 4 bytes * 11 * 4/3,
-// plus the grey and doubled inputs. What PrefaultHeap (util/allocator_tuning.h) is given.
+// an octave (3 layers), and each octave a quarter of the one before: 4 w h pixels * 4 bytes * 11
+// * 4/3, plus the grey and doubled inputs. What PrefaultHeap (util/allocator_tuning.h) is given.
 size_t SiftWorkingSetBytes(int width, int height);
 
 // Images may be colour or grey, 8-bit.

@@ -194,22 +194,27 @@ bool FitNetwork(const std::vector<CalibrationSample>& fit, const CalibrationOpti
   if (!o.network_per_regime)
     return FitBranch(fit, "dnn", *c, o, false, label_sigma, &c->network_scale, error);
   if (!FitBranch(WhereGeometry(fit, true), "dnn", *c, o, false, label_sigma, &c->network_scale,
-                 error))
+                 error)) {
+    *error = "calibrate --network-per-regime, on the pairs where geometry gave a pose: " +
+             error->substr(error->find(':') + 2);
     return false;
+  }
   c->network_scale_without_geometry = PoseVector::Ones();
   if (FitBranch(WhereGeometry(fit, false), "dnn", *c, o, false, label_sigma,
                 &*c->network_scale_without_geometry, error))
     return true;
-  *error += "; --network-per-regime fits the pairs where geometry gave no pose apart";
+  *error = "calibrate --network-per-regime, on the pairs where geometry gave no pose: " +
+           error->substr(error->find(':') + 2);
   return false;
 }
 
-// Coverage on the held-out split under c, per branch and parameter.
+// Coverage on the held-out split under c, per branch (of `branches`) and parameter.
 nlohmann::json Coverage(const std::vector<CalibrationSample>& held_out, const SigmaCalibration& c,
                         const FusionGateOptions& gate,
-                        const PoseVector& label_sigma = PoseVector::Zero()) {
+                        const PoseVector& label_sigma = PoseVector::Zero(),
+                        const std::vector<std::string>& branches = kBranches) {
   nlohmann::json out;
-  for (const std::string& branch : kBranches) {
+  for (const std::string& branch : branches) {
     const ParameterZScores all = ZScores(held_out, branch, c, gate, label_sigma);
     for (int p = 0; p < kNumPoseParams; ++p) {
       const std::vector<double>& z = all[p];
@@ -256,11 +261,17 @@ std::optional<SigmaCalibration> FitSigmaCalibration(const std::vector<Calibratio
               {"before", before},
               {"after", Coverage(held_out, c, options.gate)},
               {"held_out_pairs_without_geometry", held_out_failed.size()},
-              {"before_without_geometry", Coverage(held_out_failed, identity, options.gate)},
-              {"after_without_geometry", Coverage(held_out_failed, c, options.gate)},
               {"gate", ToString(options.gate.mode)},
               {"fit_share", options.fit_share},
               {"seed", options.seed}};
+  if (!held_out_failed.empty()) {
+    // There both the network and the fusion are the network's; geometry has no samples.
+    const std::vector<std::string> network = {"dnn", "fused"};
+    c.report["before_without_geometry"] =
+        Coverage(held_out_failed, identity, options.gate, PoseVector::Zero(), network);
+    c.report["after_without_geometry"] =
+        Coverage(held_out_failed, c, options.gate, PoseVector::Zero(), network);
+  }
   if (options.label_spread) {
     // Against the truth: the labels' spread taken out of the errors' (not stored in the scales).
     c.report["label_sigma_deg"] = nlohmann::json::array();

@@ -24,9 +24,14 @@ bool KeepFreedMemoryForReuse();
 // (madvise, where the kernel offers them) and populated in one call (MADV_POPULATE_WRITE, Linux
 // 5.14), then freed, so the next allocations reuse memory that is mapped already. Only in a
 // process whose freed memory stays in the heap (after KeepFreedMemoryForReuse succeeded: else
-// glibc would trim it straight back), and only the part above what earlier calls prefaulted.
-// Returns the bytes newly prefaulted; 0 where nothing was done. Thread-safe. The environment
-// variable UAFUSION_NO_PREFAULT=1 turns it off (for measuring the difference in one build).
+// glibc would trim it straight back), only the part above what earlier calls prefaulted, and at
+// most 256 MiB (a quarter of the trim threshold). It serves the allocations of the calling
+// thread's heap, the main one in the CLI: what other threads allocate (OpenCV's workers build
+// SIFT's difference-of-Gaussian images) still faults as before, and so does a block above the
+// mmap threshold (a doubled image over 2 megapixels). Returns the bytes newly prefaulted (a
+// multiple of 16 MiB); 0 where nothing was done, and after a kernel refused once, always.
+// Thread-safe. The environment variable UAFUSION_NO_PREFAULT=1 turns it off (for measuring the
+// difference in one build).
 size_t PrefaultHeap(size_t bytes);
 
 }  // namespace uafusion
