@@ -5,7 +5,9 @@ than geometry by more than 1 degree), with the share of each parameter's error w
 sigma (also over the pairs where geometry failed, where the fused estimate is the network's).
 Standard library only (runs on Debian's /usr/bin/python3).
 
-  scripts/method_table.py EVAL.jsonl [EVAL2.jsonl ...]
+  scripts/method_table.py EVAL.jsonl [EVAL2.jsonl ...] [--within 1,2,3]
+
+--within: the levels of sigma of the coverage table (default 1,2).
 
 The errors are the ones eval wrote (err_R_g/d/f, err_t_g/d/f, degrees, 180 where a method
 failed); AUC@5/10/20 is SuperGlue's pose AUC of max(err_R, err_t), as eval's summary."""
@@ -37,9 +39,10 @@ def wrap(d):
     return (d + math.pi) % (2 * math.pi) - math.pi
 
 
-def coverage(records, key):
-    """Share within 1 and 2 sigma per parameter of theta_KEY under lambda_KEY."""
-    within1, within2, n = [0] * 5, [0] * 5, [0] * 5
+def coverage(records, key, levels=(1.0, 2.0)):
+    """Share within each level of sigma (1 and 2 by default) per parameter of theta_KEY under
+    lambda_KEY, in percent."""
+    within, n = [[0] * len(levels) for _ in range(5)], [0] * 5
     for r in records:
         th, lam, gt = r.get("theta_" + key), r.get("lambda_" + key), r["theta_gt"]
         if th is None or lam is None:
@@ -50,10 +53,9 @@ def coverage(records, key):
             d = th[k] - gt[k] if k == 0 else wrap(th[k] - gt[k])
             z = abs(d) * math.sqrt(lam[k])
             n[k] += 1
-            within1[k] += z <= 1.0
-            within2[k] += z <= 2.0
-    return [(100.0 * a / m if m else float("nan"), 100.0 * b / m if m else float("nan"))
-            for a, b, m in zip(within1, within2, n)]
+            for i, level in enumerate(levels):
+                within[k][i] += z <= level
+    return [[100.0 * a / m if m else float("nan") for a in w] for w, m in zip(within, n)]
 
 
 def row(name, records, suffix):
@@ -65,7 +67,14 @@ def row(name, records, suffix):
         statistics.median(t), *auc)
 
 
-def main(paths):
+def main(args):
+    # --within 1,2,3: the levels of sigma of the coverage table (default 1,2).
+    levels = (1.0, 2.0)
+    if "--within" in args:
+        i = args.index("--within")
+        levels = tuple(float(v) for v in args[i + 1].split(","))
+        args = args[:i] + args[i + 2:]
+    paths = args
     for path in paths:
         with open(path) as f:
             records = [json.loads(line) for line in f if '"method":"fused"' in line]
@@ -87,7 +96,8 @@ def main(paths):
             print("fused against geometric where geometry ok: max(err_R, err_t) worse by > 1 deg on"
                   " {}, better by > 1 deg on {}, of {}".format(
                       sum(d > 1.0 for d in gap), sum(d < -1.0 for d in gap), len(ok)))
-        print("| sigma | pairs | " + " | ".join(NAMES) + " |  (within 1 sigma / 2 sigma, %)")
+        print("| sigma | pairs | " + " | ".join(NAMES) + " |  (within " +
+              " / ".join("{:g} sigma".format(v) for v in levels) + ", %)")
         print("|---|---|" + "---|" * 5)
         # Where geometry failed the fused estimate is the network's (lambda_g = 0).
         for subset, rs, keys in (("all", records, "df"), ("geometry ok", ok, "gdf"),
@@ -95,10 +105,10 @@ def main(paths):
             if not rs:
                 continue
             for key in keys:
-                cov = coverage(rs, key)
+                cov = coverage(rs, key, levels)
                 print("| {} ({}) | {} | {} |".format(
                     {"g": "geometric", "d": "dnn", "f": "fused"}[key], subset, len(rs),
-                    " | ".join("{:.0f} / {:.0f}".format(a, b) for a, b in cov)))
+                    " | ".join(" / ".join("{:.0f}".format(v) for v in c) for c in cov)))
 
 
 if __name__ == "__main__":
