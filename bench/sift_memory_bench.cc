@@ -5,12 +5,11 @@
 //   sift_memory_bench IMG0 IMG1 [--calls 4] [--keep-freed-memory [--prefault]]
 //
 // --keep-freed-memory: what the CLI does at start-up (util/allocator_tuning.h). --prefault: and
-// what the pipeline then does before the first SIFT (PrefaultHeap of SiftWorkingSetBytes),
+// what the pipeline then does before the first SIFT (PrefaultHeapForSift),
 // counted in the first call's time. Huge pages can
 // only be asked for from the environment (GLIBC_TUNABLES=glibc.malloc.hugetlb=1);
 // bench/allocator_bench.sh runs all three settings.
 #include <CLI/CLI.hpp>
-#include <algorithm>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
@@ -50,9 +49,7 @@ int main(int argc, char** argv) {
                               : "glibc defaults");
   for (int k = 0; k < calls; ++k) {
     const Timer timer;
-    if (prefault && k == 0 &&
-        PrefaultHeap(std::max(SiftWorkingSetBytes(a.cols, a.rows),
-                              SiftWorkingSetBytes(b.cols, b.rows))) == 0)
+    if (prefault && k == 0 && PrefaultHeapForSift(a, b) == 0)
       std::printf(" (nothing prefaulted: the kernel refused)");
     const SiftMatchResult r = MatchSift(a, b, SiftMatcherOptions{});
     std::printf(" %.1f ms%s", timer.ElapsedMs(), k == 0 ? " (first)," : "");

@@ -69,10 +69,12 @@ std::optional<CalibrationSample> Sample(PoseNet& net, const PairRecord& p,
 // where geometry gave no pose (where both are the network's, under its scale there).
 void PrintCoverage(const SigmaCalibration& c, const std::string& before, const std::string& after,
                    bool without_geometry = false) {
+  using Branches = std::vector<std::pair<std::string, const PoseVector*>>;
   const PoseVector& network = c.NetworkScale(!without_geometry);
-  std::vector<std::pair<std::string, const PoseVector*>> branches = {
-      {"geometric", &c.geometric_scale}, {"dnn", &c.network_scale}, {"fused", &c.fused_scale}};
-  if (without_geometry) branches = {{"dnn", &network}, {"fused", &network}};
+  const Branches branches = without_geometry ? Branches{{"dnn", &network}, {"fused", &network}}
+                                             : Branches{{"geometric", &c.geometric_scale},
+                                                        {"dnn", &network},
+                                                        {"fused", &c.fused_scale}};
   auto pct = [](const nlohmann::json& v) {
     return v.is_number() ? fmt::format("{:.0f}", 100 * v.get<double>()) : std::string("-");
   };

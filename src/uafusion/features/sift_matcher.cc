@@ -1,8 +1,11 @@
 #include "uafusion/features/sift_matcher.h"
 
+#include <algorithm>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "uafusion/util/allocator_tuning.h"
 
 namespace uafusion {
 
@@ -54,6 +57,11 @@ size_t SiftWorkingSetBytes(int width, int height) {
   constexpr size_t kFloat = sizeof(float), kImagesPerOctave = 6 + 5;
   const size_t scale_space = 4 * pixels * kFloat * kImagesPerOctave * 4 / 3;
   return scale_space + pixels * (1 + 4 * kFloat);
+}
+
+size_t PrefaultHeapForSift(const cv::Mat& image0, const cv::Mat& image1) {
+  return PrefaultHeap(std::max(SiftWorkingSetBytes(image0.cols, image0.rows),
+                               SiftWorkingSetBytes(image1.cols, image1.rows)));
 }
 
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,

@@ -32,8 +32,13 @@ struct SiftMatchResult {
 // The memory OpenCV's SIFT works in for one image of width x height pixels, in bytes: its scale
 // space starts at the image doubled, in float, with 6 Gaussian and 5 difference-of-Gaussian images
 // an octave (3 layers), and each octave a quarter of the one before: 4 w h pixels * 4 bytes * 11
-// * 4/3, plus the grey and doubled inputs. What PrefaultHeap (util/allocator_tuning.h) is given.
+// * 4/3, plus the grey and doubled inputs.
 size_t SiftWorkingSetBytes(int width, int height);
+
+// Prefaults the heap for MatchSift on these images (util/allocator_tuning.h: PrefaultHeap, a
+// no-op unless the process keeps its freed memory): they run one after the other, so the larger
+// one's working set serves both. Returns PrefaultHeap's bytes.
+size_t PrefaultHeapForSift(const cv::Mat& image0, const cv::Mat& image1);
 
 // Images may be colour or grey, 8-bit.
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,

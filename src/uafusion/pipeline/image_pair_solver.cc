@@ -1,11 +1,9 @@
 #include "uafusion/pipeline/image_pair_solver.h"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "uafusion/features/image_loading.h"
-#include "uafusion/util/allocator_tuning.h"
 #include "uafusion/util/timer.h"
 
 namespace uafusion {
@@ -62,11 +60,8 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
                       MapPixel(imported->x1[i], image1.cols, image1.rows, rot1, sx1, sy1),
                       imported->score.empty() ? 1.0 : imported->score[i]);
   } else {
-    // A no-op unless the process keeps its freed memory (the CLI); then the first pair's pyramid
-    // lands on memory mapped in one step (util/allocator_tuning.h). The images run one after the
-    // other, so the larger one's working set serves both.
-    PrefaultHeap(std::max(SiftWorkingSetBytes(p0.image.cols, p0.image.rows),
-                          SiftWorkingSetBytes(p1.image.cols, p1.image.rows)));
+    // In the CLI the first pair's pyramid then lands on memory mapped in one step.
+    PrefaultHeapForSift(p0.image, p1.image);
     const SiftMatchResult sift = MatchSift(p0.image, p1.image, options.sift);
     out.matches = sift.matches;
     out.num_keypoints0 = sift.num_keypoints0;

@@ -193,19 +193,17 @@ bool FitNetwork(const std::vector<CalibrationSample>& fit, const CalibrationOpti
                 PoseVector* label_sigma, SigmaCalibration* c, std::string* error) {
   if (!o.network_per_regime)
     return FitBranch(fit, "dnn", *c, o, false, label_sigma, &c->network_scale, error);
-  if (!FitBranch(WhereGeometry(fit, true), "dnn", *c, o, false, label_sigma, &c->network_scale,
-                 error)) {
-    *error = "calibrate --network-per-regime, on the pairs where geometry gave a pose: " +
-             error->substr(error->find(':') + 2);
+  // Each regime on its own pairs; an error says which regime was short of them.
+  const auto fit_regime = [&](bool geometry_ok, PoseVector* scale) {
+    if (FitBranch(WhereGeometry(fit, geometry_ok), "dnn", *c, o, false, label_sigma, scale, error))
+      return true;
+    *error += geometry_ok ? " (--network-per-regime, on the pairs where geometry gave a pose)"
+                          : " (--network-per-regime, on the pairs where geometry gave no pose)";
     return false;
-  }
+  };
+  if (!fit_regime(true, &c->network_scale)) return false;
   c->network_scale_without_geometry = PoseVector::Ones();
-  if (FitBranch(WhereGeometry(fit, false), "dnn", *c, o, false, label_sigma,
-                &*c->network_scale_without_geometry, error))
-    return true;
-  *error = "calibrate --network-per-regime, on the pairs where geometry gave no pose: " +
-           error->substr(error->find(':') + 2);
-  return false;
+  return fit_regime(false, &*c->network_scale_without_geometry);
 }
 
 // Coverage on the held-out split under c, per branch (of `branches`) and parameter.
