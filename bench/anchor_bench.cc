@@ -142,6 +142,7 @@ int main(int argc, char** argv) {
   std::string methods = "magsac,lo-ransac";
   double threshold = GeometricPoseOptions{}.ransac.threshold_px;
   int min_iterations = GeometricPoseOptions{}.ransac.min_iterations;
+  int max_iterations = GeometricPoseOptions{}.ransac.lo_max_iterations;
   app.add_option("--set", sets, "A sequence folder with pairs_with_gt.txt and anchors/")
       ->required();
   app.add_option("--ransac", methods, "Comma-separated RANSAC methods to run")
@@ -149,6 +150,8 @@ int main(int argc, char** argv) {
   app.add_option("--threshold", threshold, "RANSAC threshold, original-image pixels")
       ->capture_default_str();
   app.add_option("--min-iterations", min_iterations, "lo-ransac: samples drawn at least")
+      ->capture_default_str();
+  app.add_option("--max-iterations", max_iterations, "lo-ransac: samples drawn at most")
       ->capture_default_str();
   std::string per_pair_path;
   app.add_option("--per-pair", per_pair_path,
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
       o.ransac.method = *m;
       o.ransac.threshold_px = threshold;
       o.ransac.min_iterations = min_iterations;
+      o.ransac.lo_max_iterations = max_iterations;
       std::vector<PairOutcome> ours;
       for (size_t k = 0; k < pairs->size(); ++k) {
         char file[32];

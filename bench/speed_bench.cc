@@ -6,17 +6,22 @@
 //   our LO-RANSAC (estimators/lo_ransac.h) + recoverPose vs OpenCV's RANSAC and MAGSAC++, and the
 //   pipeline with it;
 //   our BA solver (refine/two_view_lm.h, the default) vs Ceres' DENSE_SCHUR on the same problem
-//   from the same start, and the pipeline with Ceres' BA.
+//   from the same start, and the pipeline with Ceres' BA;
+//   the minimal 5-point solve (solvers/essential_five_point.h) with the action matrix's real
+//   eigenvalues by Sturm roots (the default) and by Eigen's EigenSolver, and OpenCV's
+//   findEssentialMat on the same 5 points.
 // Ratios to the baselines are printed after the table.
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
 #include <cstdio>
 #include <map>
+#include <opencv2/calib3d.hpp>
 
 #include "uafusion/data/synthetic_two_view.h"
 #include "uafusion/pipeline/geometric_pose.h"
 #include "uafusion/refine/reprojection_cost.h"
+#include "uafusion/solvers/essential_five_point.h"
 
 using namespace uafusion;
 
@@ -137,6 +142,61 @@ void BM_OpenCvFindEssentialRecoverPose(benchmark::State& state) {
         EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 
+// 64 five-point samples of the n = 500 problem's true inliers, in normalized coordinates.
+struct FivePointSamples {
+  std::vector<std::array<Eigen::Vector3d, 5>> x0, x1;
+};
+const FivePointSamples& Samples() {
+  static const FivePointSamples samples = [] {
+    const Fixture& f = Get(500);
+    FivePointSamples s;
+    std::vector<int> inliers;
+    for (size_t i = 0; i < f.problem.matches.size(); ++i)
+      if (f.problem.is_inlier[i]) inliers.push_back(static_cast<int>(i));
+    for (size_t k = 0; k < 64; ++k) {
+      std::array<Eigen::Vector3d, 5> a, b;
+      for (size_t j = 0; j < 5; ++j) {
+        const int i = inliers[(7 * k + 13 * j) % inliers.size()];
+        a[j] = f.problem.camera0.Normalize(f.problem.matches.x0[i]).homogeneous();
+        b[j] = f.problem.camera1.Normalize(f.problem.matches.x1[i]).homogeneous();
+      }
+      s.x0.push_back(a);
+      s.x1.push_back(b);
+    }
+    return s;
+  }();
+  return samples;
+}
+
+void FivePoint(benchmark::State& state, ActionEigenvalues method) {
+  const FivePointSamples& s = Samples();
+  EssentialMatrices solutions;
+  size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(SolveEssentialFivePoint(s.x0[k], s.x1[k], &solutions, method));
+    k = (k + 1) % s.x0.size();
+  }
+}
+void BM_FivePoint(benchmark::State& s) { FivePoint(s, ActionEigenvalues::kSturm); }
+void BM_FivePointEigenSolver(benchmark::State& s) { FivePoint(s, ActionEigenvalues::kEigenSolver); }
+
+// OpenCV's 5-point solver on exactly five points: findEssentialMat returns all its solutions.
+void BM_OpenCvFivePoint(benchmark::State& state) {
+  const FivePointSamples& s = Samples();
+  std::vector<std::vector<cv::Point2d>> p0(s.x0.size()), p1(s.x0.size());
+  for (size_t k = 0; k < s.x0.size(); ++k)
+    for (int j = 0; j < 5; ++j) {
+      p0[k].emplace_back(s.x0[k][j].x(), s.x0[k][j].y());
+      p1[k].emplace_back(s.x1[k][j].x(), s.x1[k][j].y());
+    }
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cv::findEssentialMat(p0[k], p1[k], K, cv::RANSAC));
+    k = (k + 1) % p0.size();
+  }
+}
+
 #define UAF_SIZES ->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_Ransac) UAF_SIZES;
 BENCHMARK(BM_BundleAdjustment) UAF_SIZES;
@@ -149,6 +209,9 @@ BENCHMARK(BM_OpenCvFindEssentialRecoverPose) UAF_SIZES;
 BENCHMARK(BM_LoRansac) UAF_SIZES;
 BENCHMARK(BM_PipelineLoRansac) UAF_SIZES;
 BENCHMARK(BM_PipelineCeresBa) UAF_SIZES;
+BENCHMARK(BM_FivePoint)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FivePointEigenSolver)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_OpenCvFivePoint)->Unit(benchmark::kMicrosecond);
 
 // Keeps each run's time per iteration so that ratios can be printed at the end.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -156,12 +219,24 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs)
       if (r.run_type == Run::RT_Iteration && !r.error_occurred)
-        ms_[r.benchmark_name()] =
-            r.GetAdjustedRealTime() * (r.time_unit == benchmark::kMillisecond ? 1.0 : 1e-6);
+        ms_[r.benchmark_name()] = r.GetAdjustedRealTime() * Milliseconds(r.time_unit);
     ConsoleReporter::ReportRuns(runs);
+  }
+  static double Milliseconds(benchmark::TimeUnit unit) {
+    return unit == benchmark::kMillisecond ? 1.0 : unit == benchmark::kMicrosecond ? 1e-3 : 1e-6;
   }
   void PrintRatios() const {
     std::printf("\nratios (same run):\n");
+    const auto us = [&](const char* name) {
+      const auto it = ms_.find(name);
+      return it == ms_.end() ? std::nan("") : 1e3 * it->second;
+    };
+    std::printf(
+        "five-point solve %.2f us (Sturm roots) | with EigenSolver %.2f us = %.2fx | OpenCV "
+        "findEssentialMat on 5 points %.1f us = %.1fx\n",
+        us("BM_FivePoint"), us("BM_FivePointEigenSolver"),
+        us("BM_FivePointEigenSolver") / us("BM_FivePoint"), us("BM_OpenCvFivePoint"),
+        us("BM_OpenCvFivePoint") / us("BM_FivePoint"));
     for (int n : {100, 500, 2000}) {
       const auto at = [&](const char* name) {
         const auto it = ms_.find(std::string(name) + "/" + std::to_string(n));

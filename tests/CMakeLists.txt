@@ -3,6 +3,7 @@ include(GoogleTest)
 
 set(UAFUSION_TESTS
   util/statistics_test
+  util/polynomial_test
   util/enum_strings_test
   util/atomic_file_test
   util/parse_number_test

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "uafusion/data/synthetic_two_view.h"
@@ -142,6 +143,46 @@ TEST(LoRansac, LocalOptimizationLowersTheCost) {
     without += EstimateEssentialLoRansac(p.matches, p.camera0, p.camera1, o).report.cost;
   }
   EXPECT_LT(with, without);
+}
+
+TEST(LoRansac, WideningAndOptimizingAgainstTheMinimalBestReachLowerMinima) {
+  // A narrow field of view (31 degrees) with few inliers among many outliers, as DTU's real
+  // pairs: the rotation trades against the translation along a shallow valley, and the old rule
+  // (optimize only a model that beats the refined best, from 2x the threshold in 3 rounds)
+  // settles in a local minimum of the MSAC cost where the defaults reach a lower one. Not on
+  // every problem (the paths differ; 8 of these 30 end a little higher), but in sum, and the
+  // pose is closer to the truth.
+  LoRansacOptions old_rule;
+  old_rule.optimize_against_minimal = false;
+  old_rule.lo_threshold_factor = 2.0;
+  old_rule.lo_rounds = 3;
+  double cost_new = 0, cost_old = 0, err_new = 0, err_old = 0;
+  int higher = 0;
+  const int problems = 30;
+  for (uint64_t seed = 0; seed < problems; ++seed) {
+    SyntheticTwoViewOptions g;
+    g.num_points = 90;
+    g.outlier_ratio = 0.65;
+    g.noise_px = 0.5;
+    g.focal_px = 1150.0;  // 640 px wide: 31 degrees
+    g.seed = 300 + seed;
+    const SyntheticTwoView p = MakeSyntheticTwoView(g);
+    LoRansacOptions o;
+    o.seed = seed;
+    old_rule.seed = seed;
+    const LoRansacResult a = EstimateEssentialLoRansac(p.matches, p.camera0, p.camera1, o);
+    const LoRansacResult b = EstimateEssentialLoRansac(p.matches, p.camera0, p.camera1, old_rule);
+    ASSERT_TRUE(a.success && b.success) << "seed " << seed;
+    cost_new += a.report.cost;
+    cost_old += b.report.cost;
+    higher += a.report.cost > b.report.cost + 1e-9;
+    err_new += EssentialDistance(a.E, p.cam1_from_cam0);
+    err_old += EssentialDistance(b.E, p.cam1_from_cam0);
+  }
+  std::printf("MSAC cost sum new %.2f old %.2f; higher in %d of %d; E distance sum %.4f %.4f\n",
+              cost_new, cost_old, higher, problems, err_new, err_old);
+  EXPECT_LT(cost_new, cost_old);
+  EXPECT_LT(err_new, 0.95 * err_old);
 }
 
 TEST(LoRansac, ProsacFindsTheModelWithinAFewSamplesWhenScoresRankTheInliers) {

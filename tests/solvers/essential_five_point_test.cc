@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <cstdio>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <random>
@@ -104,6 +105,29 @@ TEST(EssentialFivePoint, SameSolutionsAsOpenCv) {
     }
     EXPECT_EQ(matched, stacked.rows / 3) << "seed " << seed;
   }
+}
+
+TEST(EssentialFivePoint, SturmRootsGiveTheEigenSolversSolutions) {
+  // The default (the characteristic polynomial's real roots) against Eigen's EigenSolver on the
+  // same action matrix, on general, planar and small-baseline samples. Where two real roots lie
+  // closer than about 1e-3, both methods know them to about 1e-6 only and may differ there: a
+  // few samples in a hundred at most.
+  const int trials = 300;
+  int same = 0;
+  for (int seed = 0; seed < trials; ++seed) {
+    const Sample s = RandomSample(5000 + seed, seed % 3 == 1, seed % 3 == 2 ? 0.08 : 1.0);
+    EssentialMatrices sturm, eigen;
+    SolveEssentialFivePoint(s.x0, s.x1, &sturm, ActionEigenvalues::kSturm);
+    SolveEssentialFivePoint(s.x0, s.x1, &eigen, ActionEigenvalues::kEigenSolver);
+    int matched = 0;
+    for (const Eigen::Matrix3d& E : eigen) matched += DistanceToClosest(E, sturm) < 1e-6;
+    const bool agree = sturm.size() == eigen.size() && matched == static_cast<int>(eigen.size());
+    same += agree;
+    if (!agree)
+      std::printf("seed %d: %zu Sturm solutions, %zu EigenSolver's, %d of them matched\n", seed,
+                  sturm.size(), eigen.size(), matched);
+  }
+  EXPECT_GE(same, trials * 98 / 100);
 }
 
 TEST(EssentialFivePoint, NearDegenerateConfigurations) {

@@ -27,9 +27,9 @@ void EssentialRansacOptions::Check() const {
   if (!(confidence > 0.0 && confidence < 1.0))
     throw std::invalid_argument("EssentialRansacOptions: confidence must be in (0, 1)");
   if (max_iterations < 1) throw std::invalid_argument("EssentialRansacOptions: max_iterations < 1");
-  if (min_iterations < 1 || min_iterations > max_iterations)
+  if (min_iterations < 1 || min_iterations > lo_max_iterations)
     throw std::invalid_argument(
-        "EssentialRansacOptions: need 1 <= min_iterations <= max_iterations");
+        "EssentialRansacOptions: need 1 <= min_iterations <= lo_max_iterations");
 }
 
 EssentialRansacReport EssentialRansacReport::Configured(const EssentialRansacOptions& options) {
@@ -184,7 +184,7 @@ bool OwnRansacPose(const NormalizedCorrespondences& n, double threshold,
   o.threshold_px = options.threshold_px;
   o.confidence = options.confidence;
   o.min_iterations = options.min_iterations;
-  o.max_iterations = options.max_iterations;
+  o.max_iterations = options.lo_max_iterations;
   o.seed = options.seed;
   const LoRansacResult lo = EstimateEssentialLoRansac(n, o);
   result->report.lo_ransac = lo.report;

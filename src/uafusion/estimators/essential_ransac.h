@@ -41,8 +41,10 @@ struct EssentialRansacOptions {
                                // the pipeline re-selects from the residuals afterwards. 3 px is
                                // 5x faster but picks the wrong planar twin more often
   double confidence = 0.9999;  // RANSAC confidence
-  int max_iterations = 10000;  // RANSAC iteration cap
+  int max_iterations = 10000;  // RANSAC iteration cap of OpenCV's methods
   int min_iterations = 100;    // lo-ransac: samples drawn at least (OpenCV's have no such floor)
+  int lo_max_iterations = LoRansacOptions{}.max_iterations;  // lo-ransac's cap (its samples
+                                                             // cost a tenth of OpenCV's)
   uint64_t seed = 0;           // lo-ransac's draws (OpenCV's methods use cv::theRNG)
 
   void Check() const;

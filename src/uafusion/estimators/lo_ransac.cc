@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 
 #include "uafusion/estimators/sampson_error.h"
@@ -147,48 +148,57 @@ Eigen::Matrix<double, 3, 2> TangentBasis(const Eigen::Vector3d& t) {
   return B;
 }
 
-// The Cauchy cost of the Sampson errors over `set` at E: sum of log(1 + (d / scale)^2).
-double CauchyCost(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p,
-                  const std::vector<int>& set, double scale) {
-  double s = 0.0;
+// d(row-major vec E)/d(omega, delta) at E = [t]x R, for a rotation step exp([omega]x) R and a
+// translation step t + B delta on the tangent plane of the unit sphere.
+Eigen::Matrix<double, 9, 5> EssentialJacobian(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                                              const Eigen::Matrix<double, 3, 2>& B) {
+  Eigen::Matrix<double, 9, 5> dE_dp;
+  for (int j = 0; j < 3; ++j)
+    dE_dp.col(j) = RowMajorVec(Skew(t) * Skew(Eigen::Vector3d::Unit(j)) * R);
+  for (int j = 0; j < 2; ++j) dE_dp.col(3 + j) = RowMajorVec(Skew(B.col(j)) * R);
+  return dE_dp;
+}
+
+// The Gauss-Newton system of the Cauchy-weighted Sampson errors of `set` at (R, t), and their
+// Cauchy cost sum of log(1 + (d / scale)^2) there, in one pass.
+struct CauchySystem {
+  Eigen::Matrix<double, 5, 5> JtJ = Eigen::Matrix<double, 5, 5>::Zero();
+  Eigen::Matrix<double, 5, 1> Jtr = Eigen::Matrix<double, 5, 1>::Zero();
+  double cost = 0.0;
+};
+CauchySystem Linearize(const NormalizedCorrespondences& p, const std::vector<int>& set,
+                       double scale, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                       const Eigen::Matrix<double, 3, 2>& B) {
+  const Eigen::Matrix<double, 9, 5> dE_dp = EssentialJacobian(R, t, B);
+  const Eigen::Matrix3d E = Skew(t) * R;
+  const double inv_scale2 = 1.0 / (scale * scale);
+  CauchySystem sys;
+  Eigen::Matrix<double, 1, 9> dr_dE;
   for (int i : set) {
-    const double d = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale) / scale;
-    s += std::log1p(d * d);
+    const double r = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale, &dr_dE);
+    const Eigen::Matrix<double, 1, 5> J = dr_dE * dE_dp;
+    const double u = r * r * inv_scale2;
+    const double w = 1.0 / (1.0 + u);
+    sys.JtJ.noalias() += w * J.transpose() * J;
+    sys.Jtr.noalias() += (w * r) * J.transpose();
+    sys.cost += std::log1p(u);
   }
-  return s;
+  return sys;
 }
 
 // Iteratively reweighted Gauss-Newton on the Cauchy cost of the Sampson errors of `set` (scale:
 // the threshold), over rotation (3) and unit translation (2). The Cauchy weights keep the
-// matches near the threshold from pulling as hard as a truncated least squares lets them.
+// matches near the threshold from pulling as hard as a truncated least squares lets them. A step
+// is kept only where the next linearization finds the cost lower; it stops once the decrease is
+// below 1e-6 of the cost (the BA polishes the pose later: the local optimization is after the
+// basin and its inliers, not the last digits).
 void GaussNewton(const NormalizedCorrespondences& p, const std::vector<int>& set, int steps,
                  double scale, Eigen::Matrix3d* R, Eigen::Vector3d* t) {
-  double cost = CauchyCost(Skew(*t) * *R, p, set, scale);
-  const double inv_scale2 = 1.0 / (scale * scale);
+  Eigen::Matrix<double, 3, 2> B = TangentBasis(*t);
+  CauchySystem sys = Linearize(p, set, scale, *R, *t, B);
   for (int step = 0; step < steps; ++step) {
-    const Eigen::Matrix<double, 3, 2> B = TangentBasis(*t);
-    Eigen::Matrix<double, 9, 5> dE_dp;  // row-major vec(E) by (omega, delta)
-    for (int j = 0; j < 3; ++j) {
-      const Eigen::Matrix3d d = Skew(*t) * Skew(Eigen::Vector3d::Unit(j)) * *R;
-      dE_dp.col(j) = RowMajorVec(d);
-    }
-    for (int j = 0; j < 2; ++j) {
-      const Eigen::Matrix3d d = Skew(B.col(j)) * *R;
-      dE_dp.col(3 + j) = RowMajorVec(d);
-    }
-    const Eigen::Matrix3d E = Skew(*t) * *R;
-    Eigen::Matrix<double, 5, 5> JtJ = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> Jtr = Eigen::Matrix<double, 5, 1>::Zero();
-    Eigen::Matrix<double, 1, 9> dr_dE;
-    for (int i : set) {
-      const double r = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale, &dr_dE);
-      const Eigen::Matrix<double, 1, 5> J = dr_dE * dE_dp;
-      const double w = 1.0 / (1.0 + r * r * inv_scale2);
-      JtJ.noalias() += w * J.transpose() * J;
-      Jtr.noalias() += (w * r) * J.transpose();
-    }
-    JtJ.diagonal() *= 1.0 + 1e-9;  // keeps a rank-deficient set from producing NaN
-    const Eigen::Matrix<double, 5, 1> delta = JtJ.ldlt().solve(-Jtr);
+    sys.JtJ.diagonal() *= 1.0 + 1e-9;  // keeps a rank-deficient set from producing NaN
+    const Eigen::Matrix<double, 5, 1> delta = sys.JtJ.ldlt().solve(-sys.Jtr);
     if (!delta.allFinite()) return;
     const Eigen::Vector3d omega = delta.head<3>();
     const Eigen::Matrix3d R_new =
@@ -197,12 +207,14 @@ void GaussNewton(const NormalizedCorrespondences& p, const std::vector<int>& set
             .toRotationMatrix() *
         *R;
     const Eigen::Vector3d t_new = (*t + B * delta.tail<2>()).normalized();
-    const double new_cost = CauchyCost(Skew(t_new) * R_new, p, set, scale);
-    if (!(new_cost < cost)) return;
-    const bool converged = cost - new_cost < 1e-10 * cost;
+    const Eigen::Matrix<double, 3, 2> B_new = TangentBasis(t_new);
+    const CauchySystem next = Linearize(p, set, scale, R_new, t_new, B_new);
+    if (!(next.cost < sys.cost)) return;
+    const bool converged = sys.cost - next.cost < 1e-6 * sys.cost;
     *R = R_new;
     *t = t_new;
-    cost = new_cost;
+    B = B_new;
+    sys = next;
     if (converged) return;
   }
 }
@@ -264,7 +276,9 @@ LoRansacResult EstimateEssentialLoRansac(const NormalizedCorrespondences& matche
   const NormalizedCorrespondences p = InDrawOrder(matches, order);
   // Without an ordering: uniform sampling.
   ProsacSampler sampler(n, 5, o.max_iterations, o.seed, res.report.prosac);
-  ScoredModel best{Eigen::Matrix3d::Zero(), {std::numeric_limits<double>::infinity(), 0}};
+  const double infinity = std::numeric_limits<double>::infinity();
+  ScoredModel best{Eigen::Matrix3d::Zero(), {infinity, 0}};  // refined
+  double best_minimal = infinity;  // the MSAC cost of the best model straight from a sample
   int needed = o.max_iterations;
   std::vector<int> sample;
   std::array<Eigen::Vector3d, 5> s0, s1;
@@ -274,18 +288,27 @@ LoRansacResult EstimateEssentialLoRansac(const NormalizedCorrespondences& matche
     ++res.report.iterations;
     for (int k = 0; k < 5; ++k) s0[k] = p.x0[sample[k]], s1[k] = p.x1[sample[k]];
     SolveEssentialFivePoint(s0, s1, &models);
+    // The sample's best model under the bar: the best minimal cost, or the refined best.
+    const double bar = o.optimize_against_minimal ? best_minimal : best.score.cost;
+    std::optional<ScoredModel> candidate;
     for (const Eigen::Matrix3d& E : models) {
       // A model whose own sample cannot lie in front of both cameras is no possible motion.
+      // Tested before the score: such models often score well, and a full score costs more.
       if (o.sample_cheirality && !PoseWithPointsInFront(E, s0, s1)) continue;
       ++res.report.models;
-      const MsacScore score = Msac(E, p, o.threshold_px, best.score.cost);
-      if (!(score.cost < best.score.cost)) continue;
-      ++res.report.local_optimizations;
-      best = LocalOptimize({E, score}, p, o);
-      needed = RansacIterationsNeeded(static_cast<double>(best.score.inliers) / n, 5, o.confidence,
-                                      o.max_iterations);
-      res.success = true;
+      const double bound = candidate ? candidate->score.cost : bar;
+      const MsacScore score = Msac(E, p, o.threshold_px, bound);
+      if (score.cost < bound) candidate = ScoredModel{E, score};
     }
+    if (!candidate) continue;
+    best_minimal = std::min(best_minimal, candidate->score.cost);
+    ++res.report.local_optimizations;
+    const ScoredModel refined = LocalOptimize(*candidate, p, o);
+    if (!(refined.score.cost < best.score.cost)) continue;
+    best = refined;
+    needed = RansacIterationsNeeded(static_cast<double>(best.score.inliers) / n, 5, o.confidence,
+                                    o.max_iterations);
+    res.success = true;
   }
   if (res.success) {
     res.E = best.E;

@@ -1,6 +1,7 @@
 // LO-RANSAC for the essential matrix on the project's own 5-point solver (solvers/): MSAC scoring
 // of the Sampson error in pixels, PROSAC ordering by match score, local optimization (Gauss-Newton
-// on the Sampson error of the inliers of each new best model, re-selected a few rounds), the
+// on the Sampson error of the inliers of each model that beats the best minimal model so far,
+// re-selected a few rounds; the refined best is kept apart), the
 // standard adaptive stopping rule, and an exact early exit from scoring a hypothesis once its
 // partial cost exceeds the best. Deterministic for a seed.
 #pragma once
@@ -19,14 +20,20 @@ struct LoRansacOptions {
   double threshold_px = 1.0;   // inlier threshold and MSAC truncation on the Sampson error, pixels
   double confidence = 0.9999;  // stop once an all-inlier sample was drawn with this probability
   int min_iterations = 100;    // samples drawn at least: the rule trusts an early inlier ratio
-  int max_iterations = 10000;  // samples drawn at most
-  int lo_rounds = 3;           // inlier re-selection rounds of one local optimization
-  int lo_steps = 5;            // Gauss-Newton steps per round
-  double lo_threshold_factor = 2.0;  // the first round selects within this x threshold (the
-                                     // model is still rough), the last within the threshold
+  int max_iterations = 100000;  // samples drawn at most (PoseLib's cap): at a low inlier share
+                                // the rule asks for more than 10,000, and a sample costs ~15 us
+  int lo_rounds = 4;            // inlier re-selection rounds of one local optimization
+  int lo_steps = 5;             // Gauss-Newton steps per round
+  double lo_threshold_factor = 4.0;  // the first round selects within this x threshold, the last
+                                     // within the threshold: a rough model's basin is widened
+                                     // enough to reach a neighbouring, lower one (2x could not)
   bool prosac = true;  // draw the best-scored matches first (PROSAC) where the scores differ
   bool sample_cheirality = true;  // drop a model unless its 5 points can lie in front of both
                                   // cameras (else a non-physical E may win on few inliers)
+  bool optimize_against_minimal = true;  // optimize locally each sample's model that beats the
+                                         // best unrefined one (as PoseLib does), not only one that
+                                         // beats the refined best: a refined local minimum then
+                                         // cannot hide a better basin (DTU, see docs/results.md)
   uint64_t seed = 0;              // every random draw comes from this
 
   void Check() const;

@@ -7,6 +7,8 @@
 #include <complex>
 #include <optional>
 
+#include "uafusion/util/polynomial.h"
+
 namespace uafusion {
 
 namespace {
@@ -94,11 +96,13 @@ Eigen::Matrix<double, 10, 20> CubicConstraints(const Eigen::Matrix<double, 4, 9>
   Poly1 E[3][3];
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) E[i][j] = basis.col(3 * i + j);
-  Poly2 EEt[3][3];
+  Poly2 EEt[3][3];  // symmetric: each entry below the diagonal is the one above it
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
+    for (int j = i; j < 3; ++j) {
       EEt[i][j] =
           Multiply(E[i][0], E[j][0]) + Multiply(E[i][1], E[j][1]) + Multiply(E[i][2], E[j][2]);
+      EEt[j][i] = EEt[i][j];
+    }
   const Poly2 trace = EEt[0][0] + EEt[1][1] + EEt[2][2];
   Eigen::Matrix<double, 10, 20> M;
   M.row(0) = (Multiply(Poly2(Multiply(E[1][1], E[2][2]) - Multiply(E[1][2], E[2][1])), E[0][0]) -
@@ -151,11 +155,26 @@ std::optional<Eigen::Vector2d> YzForX(const Eigen::Matrix<double, 10, 10>& A, do
   return Eigen::Vector2d(u[0], u[1]);
 }
 
+// The real eigenvalues of the action matrix.
+std::vector<double> RealEigenvalues(const Eigen::Matrix<double, 10, 10>& action,
+                                    ActionEigenvalues method) {
+  if (method == ActionEigenvalues::kSturm) return RealRoots(CharacteristicPolynomial(action));
+  std::vector<double> real;
+  const Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> eig(action, false);
+  if (eig.info() != Eigen::Success) return real;
+  for (int k = 0; k < 10; ++k) {
+    const std::complex<double> lambda = eig.eigenvalues()[k];
+    if (std::abs(lambda.imag()) <= 1e-8 * std::max(1.0, std::abs(lambda.real())))
+      real.push_back(lambda.real());
+  }
+  return real;
+}
+
 }  // namespace
 
 int SolveEssentialFivePoint(const std::array<Eigen::Vector3d, 5>& x0,
-                            const std::array<Eigen::Vector3d, 5>& x1,
-                            EssentialMatrices* solutions) {
+                            const std::array<Eigen::Vector3d, 5>& x1, EssentialMatrices* solutions,
+                            ActionEigenvalues method) {
   solutions->clear();
   Eigen::Matrix<double, 4, 9> basis;
   if (!EpipolarNullSpace(x0, x1, &basis)) return 0;
@@ -165,16 +184,12 @@ int SolveEssentialFivePoint(const std::array<Eigen::Vector3d, 5>& x0,
   const Eigen::Matrix<double, 10, 10> reduced = lu.solve(M.rightCols<10>());
   if (!reduced.allFinite()) return 0;
   const Eigen::Matrix<double, 10, 10> action = ActionMatrixOfX(reduced);
-  // Eigenvalues only (half the cost of the vectors): each real one is an x, and y, z follow
-  // from the first six rows of the action matrix, linear in (y, z, y^2, yz, z^2) once x is known.
-  const Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> eig(action, false);
-  if (eig.info() != Eigen::Success) return 0;
-  for (int k = 0; k < 10; ++k) {
-    const std::complex<double> lambda = eig.eigenvalues()[k];
-    if (std::abs(lambda.imag()) > 1e-8 * std::max(1.0, std::abs(lambda.real()))) continue;
-    const std::optional<Eigen::Vector2d> yz = YzForX(action, lambda.real());
+  // Its real eigenvalues only: each is an x, and y, z follow from the first six rows of the action
+  // matrix, linear in (y, z, y^2, yz, z^2) once x is known.
+  for (const double x : RealEigenvalues(action, method)) {
+    const std::optional<Eigen::Vector2d> yz = YzForX(action, x);
     if (!yz) continue;
-    const double x = lambda.real(), y = (*yz)[0], z = (*yz)[1];
+    const double y = (*yz)[0], z = (*yz)[1];
     const Eigen::Matrix<double, 9, 1> e = x * basis.row(0).transpose() +
                                           y * basis.row(1).transpose() +
                                           z * basis.row(2).transpose() + basis.row(3).transpose();
