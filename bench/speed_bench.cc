@@ -14,6 +14,7 @@
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <opencv2/calib3d.hpp>
@@ -223,7 +224,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
   }
   static double Milliseconds(benchmark::TimeUnit unit) {
-    return unit == benchmark::kMillisecond ? 1.0 : unit == benchmark::kMicrosecond ? 1e-3 : 1e-6;
+    switch (unit) {
+      case benchmark::kSecond:
+        return 1e3;
+      case benchmark::kMillisecond:
+        return 1.0;
+      case benchmark::kMicrosecond:
+        return 1e-3;
+      default:
+        return 1e-6;  // nanoseconds
+    }
   }
   void PrintRatios() const {
     std::printf("\nratios (same run):\n");

@@ -148,10 +148,10 @@ TEST(LoRansac, LocalOptimizationLowersTheCost) {
 TEST(LoRansac, WideningAndOptimizingAgainstTheMinimalBestReachLowerMinima) {
   // A narrow field of view (31 degrees) with few inliers among many outliers, as DTU's real
   // pairs: the rotation trades against the translation along a shallow valley, and the old rule
-  // (optimize only a model that beats the refined best, from 2x the threshold in 3 rounds)
-  // settles in a local minimum of the MSAC cost where the defaults reach a lower one. Not on
-  // every problem (the paths differ; 8 of these 30 end a little higher), but in sum, and the
-  // pose is closer to the truth.
+  // (optimize only a sample's model that beats the refined best, from 2x the threshold in 3
+  // rounds; the rest as today) settles in a local minimum of the MSAC cost where the defaults
+  // reach a lower one. Not on every problem (the random paths differ, and some end a little
+  // higher), but in sum, and the pose is closer to the truth.
   LoRansacOptions old_rule;
   old_rule.optimize_against_minimal = false;
   old_rule.lo_threshold_factor = 2.0;

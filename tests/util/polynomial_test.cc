@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -64,6 +65,17 @@ TEST(RealRoots, LowDegreesAndTheZeroPolynomial) {
   EXPECT_TRUE(RealRoots({1.0, 0.0, 1.0}).empty());         // x^2 + 1
   EXPECT_EQ(RealRoots({-4.0, 0.0, 1.0, 0.0}).size(), 2u);  // trailing zero: x^2 - 4
   EXPECT_THROW(RealRoots({0.0, 0.0}), std::invalid_argument);
+}
+
+TEST(RealRoots, AZeroRootAndCoefficientsThatOverflow) {
+  // x (x - 2) (x + 3): the constant term is 0, so no scaling.
+  const std::vector<double> zero = RealRoots(FromRoots({0.0, 2.0, -3.0}, true));
+  ASSERT_EQ(zero.size(), 3u);
+  EXPECT_NEAR(zero[0], -3.0, 1e-12);
+  EXPECT_NEAR(zero[1], 0.0, 1e-12);
+  EXPECT_NEAR(zero[2], 2.0, 1e-12);
+  // A leading coefficient so small that the monic form overflows: every root given is finite.
+  for (double x : RealRoots({1.0, -3.0, 1e-320})) EXPECT_TRUE(std::isfinite(x));
 }
 
 TEST(CharacteristicPolynomial, IsTheDeterminantOfLambdaIMinusA) {

@@ -27,6 +27,7 @@ void LoRansacOptions::Check() const {
     throw std::invalid_argument("LoRansacOptions: lo_rounds and lo_steps must be >= 0");
   if (!(lo_threshold_factor >= 1.0))
     throw std::invalid_argument("LoRansacOptions: lo_threshold_factor < 1");
+  if (prosac_growth < 1) throw std::invalid_argument("LoRansacOptions: prosac_growth < 1");
 }
 
 int RansacIterationsNeeded(double inlier_ratio, int sample_size, double confidence,
@@ -225,7 +226,7 @@ struct ScoredModel {
   MsacScore score;
 };
 
-// Local optimization of a new best model: Gauss-Newton on its inliers, re-selected each round
+// Local optimization of a sample's model: Gauss-Newton on its inliers, re-selected each round
 // with a threshold that shrinks from lo_threshold_factor x threshold to the threshold. Returns the
 // refined model where its MSAC cost is lower, else the model as given.
 ScoredModel LocalOptimize(const ScoredModel& model, const NormalizedCorrespondences& p,
@@ -275,7 +276,7 @@ LoRansacResult EstimateEssentialLoRansac(const NormalizedCorrespondences& matche
       DrawOrder(matches.score, matches.size(), o.prosac, &res.report.prosac);
   const NormalizedCorrespondences p = InDrawOrder(matches, order);
   // Without an ordering: uniform sampling.
-  ProsacSampler sampler(n, 5, o.max_iterations, o.seed, res.report.prosac);
+  ProsacSampler sampler(n, 5, o.prosac_growth, o.seed, res.report.prosac);
   const double infinity = std::numeric_limits<double>::infinity();
   ScoredModel best{Eigen::Matrix3d::Zero(), {infinity, 0}};  // refined
   double best_minimal = infinity;  // the MSAC cost of the best model straight from a sample

@@ -1,9 +1,9 @@
 // LO-RANSAC for the essential matrix on the project's own 5-point solver (solvers/): MSAC scoring
 // of the Sampson error in pixels, PROSAC ordering by match score, local optimization (Gauss-Newton
-// on the Sampson error of the inliers of each model that beats the best minimal model so far,
-// re-selected a few rounds; the refined best is kept apart), the
-// standard adaptive stopping rule, and an exact early exit from scoring a hypothesis once its
-// partial cost exceeds the best. Deterministic for a seed.
+// on the Sampson error of the inliers of each sample's model that beats the best unrefined model
+// so far, re-selected a few rounds; the refined best is kept apart), the standard adaptive
+// stopping rule, and an exact early exit from scoring a hypothesis once its partial cost exceeds
+// the bar it must beat. Deterministic for a seed.
 #pragma once
 
 #include <Eigen/Core>
@@ -28,6 +28,8 @@ struct LoRansacOptions {
                                      // within the threshold: a rough model's basin is widened
                                      // enough to reach a neighbouring, lower one (2x could not)
   bool prosac = true;  // draw the best-scored matches first (PROSAC) where the scores differ
+  int prosac_growth = 10000;  // samples over which PROSAC's prefix grows to every match (its T_N;
+                              // kept apart from max_iterations, so the cap leaves the order alone)
   bool sample_cheirality = true;  // drop a model unless its 5 points can lie in front of both
                                   // cameras (else a non-physical E may win on few inliers)
   bool optimize_against_minimal = true;  // optimize locally each sample's model that beats the

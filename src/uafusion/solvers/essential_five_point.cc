@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <optional>
@@ -158,7 +159,12 @@ std::optional<Eigen::Vector2d> YzForX(const Eigen::Matrix<double, 10, 10>& A, do
 // The real eigenvalues of the action matrix.
 std::vector<double> RealEigenvalues(const Eigen::Matrix<double, 10, 10>& action,
                                     ActionEigenvalues method) {
-  if (method == ActionEigenvalues::kSturm) return RealRoots(CharacteristicPolynomial(action));
+  if (method == ActionEigenvalues::kSturm) {
+    const Polynomial p = CharacteristicPolynomial(action);
+    // A polynomial that overflowed says nothing: the eigen-decomposition then decides.
+    if (std::all_of(p.begin(), p.end(), [](double c) { return std::isfinite(c); }))
+      return RealRoots(p);
+  }
   std::vector<double> real;
   const Eigen::EigenSolver<Eigen::Matrix<double, 10, 10>> eig(action, false);
   if (eig.info() != Eigen::Success) return real;

@@ -20,7 +20,7 @@ using EssentialMatrices = std::vector<Eigen::Matrix3d>;
 // How the action matrix's real eigenvalues are found.
 enum class ActionEigenvalues {
   kSturm,        // real roots of its characteristic polynomial (util/polynomial.h): the default,
-                 // about 20% faster per solve (bench/speed_bench's five-point line)
+                 // about 1.3x faster per solve (bench/speed_bench's five-point line)
   kEigenSolver,  // Eigen's EigenSolver, all ten, the real ones kept: the reference
 };
 

@@ -88,8 +88,9 @@ struct SturmSequence {
 };
 
 // The root of p in (lo, hi) where p changes sign: Newton steps kept inside the bracket, and a
-// bisection wherever a step would leave it or would shrink the bracket less than a bisection
-// (far from the root a degree-10 polynomial's Newton steps are a tenth of the way).
+// bisection wherever a step would leave it or would be longer than half the step before (far
+// from the root a degree-10 polynomial's Newton steps go a tenth of the way). It stops at a step
+// or bracket below 1e-13 of max(1, |x|): absolute for roots below 1 in magnitude.
 double PolishRoot(const Polynomial& p, const Polynomial& dp, double lo, double hi) {
   const bool rising = Evaluate(p, hi) > 0.0;  // p(lo) < 0 < p(hi), or the reverse
   double x = 0.5 * (lo + hi), last_step = hi - lo;
@@ -109,19 +110,32 @@ double PolishRoot(const Polynomial& p, const Polynomial& dp, double lo, double h
   return x;
 }
 
+// Whether p(x) is zero to rounding: below 1e-8 of the sum of its terms' magnitudes there. What a
+// bracket that shrank to nothing must show before its midpoint is taken for a root (an even-order
+// root, or a cluster), so that a count the rounding got wrong gives no spurious root.
+bool VanishesAt(const Polynomial& p, double x) {
+  double magnitude = 0.0;
+  for (size_t i = p.size(); i-- > 0;) magnitude = magnitude * std::abs(x) + std::abs(p[i]);
+  return std::abs(Evaluate(p, x)) <= 1e-8 * magnitude;
+}
+
 // Appends the distinct real roots in (a, b], of which the sequence counts `count` (> 0).
 void Isolate(const SturmSequence& s, const Polynomial& p, const Polynomial& dp, double a, double b,
              int va, int vb, int depth, std::vector<double>* roots) {
   const int count = va - vb;
   if (count <= 0) return;
   const double fa = Evaluate(p, a), fb = Evaluate(p, b);
+  if (count == 1 && fb == 0.0) {
+    roots->push_back(b);
+    return;
+  }
   if (count == 1 && fa != 0.0 && (fa > 0.0) != (fb > 0.0)) {
-    roots->push_back(fb == 0.0 ? b : PolishRoot(p, dp, a, b));
+    roots->push_back(PolishRoot(p, dp, a, b));
     return;
   }
   const double m = 0.5 * (a + b);
   if (depth > 100 || !(m > a && m < b)) {  // a cluster narrower than rounding: one root
-    roots->push_back(m);
+    if (VanishesAt(p, m)) roots->push_back(m);
     return;
   }
   const int vm = s.SignChanges(m);
@@ -140,6 +154,7 @@ std::vector<double> RealRootsOfMonic(const Polynomial& p) {
     bound = std::max(bound, std::pow(c, 1.0 / static_cast<double>(k)));
   }
   bound = 2.0 * bound * (1.0 + 1e-12) + 1e-300;
+  if (!std::isfinite(bound)) return {};  // overflowed coefficients: no root can be told
   const SturmSequence s(p);
   std::vector<double> roots;
   Isolate(s, p, Derivative(p), -bound, bound, s.SignChanges(-bound), s.SignChanges(bound), 0,

@@ -19,10 +19,11 @@ using Polynomial = std::vector<double>;
 // the recurrence on its leading principal minors. A must be square.
 Polynomial CharacteristicPolynomial(const Eigen::MatrixXd& A);
 
-// The real roots of p in increasing order, each once (a multiple root is reported once), to about
-// machine precision of p's own conditioning. Isolated by a Sturm sequence and bisection, polished
-// by bisection-safeguarded Newton steps. p's leading coefficient must be non-zero; a constant has
-// no roots.
+// The real roots of p in increasing order, each once (a multiple root is reported once, to about
+// the square root of the precision), simple roots to about 1e-13 of max(1, |root|). Isolated by a
+// Sturm sequence and bisection, polished by bisection-safeguarded Newton steps, after scaling x so
+// that the constant and leading terms have magnitude 1. Leading zero coefficients are dropped; a
+// constant has no roots; the zero polynomial throws; coefficients that overflow give no roots.
 std::vector<double> RealRoots(const Polynomial& p);
 
 // p(x) by Horner's rule.
