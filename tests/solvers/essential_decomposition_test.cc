@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <random>
@@ -45,6 +46,26 @@ TEST(EssentialDecomposition, TheFourFactorizationsGiveE) {
     EXPECT_NEAR(p.t.norm(), 1.0, 1e-12);
     const Eigen::Matrix3d F = Skew(p.t) * p.R;
     EXPECT_LT(std::min((F - E).norm(), (F + E).norm()), 1e-9);
+  }
+}
+
+TEST(EssentialDecomposition, TheClosedFormGivesTheSvdsFactorizations) {
+  // On exact essential matrices of random poses, at any scale and sign, both give the same four
+  // (R, t), each R a rotation.
+  for (uint64_t seed = 0; seed < 50; ++seed) {
+    const Scene s = RandomScene(100 + seed);
+    const double scale =
+        (seed % 2 ? -1.0 : 1.0) * std::pow(10.0, static_cast<double>(seed % 7) - 3);
+    const Eigen::Matrix3d E = scale * Skew(s.truth.t) * s.truth.R;
+    const auto svd = DecomposeEssential(E);
+    for (const RelativePose& p : DecomposeExactEssential(E)) {
+      EXPECT_LT((p.R * p.R.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-10);
+      EXPECT_NEAR(p.R.determinant(), 1.0, 1e-10);
+      double closest = 1e9;
+      for (const RelativePose& q : svd)
+        closest = std::min(closest, (p.R - q.R).norm() + (p.t - q.t).norm());
+      EXPECT_LT(closest, 1e-9) << "seed " << seed;
+    }
   }
 }
 

@@ -1,7 +1,11 @@
 #include "uafusion/solvers/essential_decomposition.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <cmath>
+
+#include "uafusion/geometry/skew.h"
 
 namespace uafusion {
 
@@ -14,6 +18,22 @@ std::array<RelativePose, 4> DecomposeEssential(const Eigen::Matrix3d& E) {
   W << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   const Eigen::Matrix3d Ra = U * W * V.transpose(), Rb = U * W.transpose() * V.transpose();
   const Eigen::Vector3d t = U.col(2).normalized();
+  return {RelativePose{Ra, t}, RelativePose{Ra, -t}, RelativePose{Rb, t}, RelativePose{Rb, -t}};
+}
+
+std::array<RelativePose, 4> DecomposeExactEssential(const Eigen::Matrix3d& E) {
+  const double norm2 = E.squaredNorm();
+  if (!(norm2 > 0.0)) return DecomposeEssential(E);
+  const Eigen::Matrix3d Es = E * std::sqrt(2.0 / norm2);
+  Eigen::Matrix3d cof;  // the cofactor matrix: column j is the cross product of the other two
+  cof.col(0) = Es.col(1).cross(Es.col(2));
+  cof.col(1) = Es.col(2).cross(Es.col(0));
+  cof.col(2) = Es.col(0).cross(Es.col(1));
+  Eigen::Index j = 0;
+  cof.colwise().squaredNorm().maxCoeff(&j);
+  const Eigen::Vector3d t = cof.col(j).normalized();
+  const Eigen::Matrix3d tE = Skew(t) * Es;
+  const Eigen::Matrix3d Ra = cof - tE, Rb = cof + tE;
   return {RelativePose{Ra, t}, RelativePose{Ra, -t}, RelativePose{Rb, t}, RelativePose{Rb, -t}};
 }
 

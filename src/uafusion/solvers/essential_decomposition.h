@@ -17,6 +17,13 @@ namespace uafusion {
 // (R, t) for R in {U W V^T, U W^T V^T} and t = +-u3 (unit), with det(U) = det(V) = 1.
 std::array<RelativePose, 4> DecomposeEssential(const Eigen::Matrix3d& E);
 
+// The same four factorizations without an SVD (a fifth of its time), for an E that is essential
+// to rounding, as a minimal solver's are (Horn 1990): scaled to |E|_F^2 = 2, so that |t| = 1,
+// cof(E) = t t^T R, whose largest column gives t, and R = cof(E) - [t]x E; the other rotation is
+// cof(E) + [t]x E = (2 t t^T - I) R, the twist. On an E with unequal singular values (a noisy
+// one) R would not be orthogonal: DecomposeEssential there.
+std::array<RelativePose, 4> DecomposeExactEssential(const Eigen::Matrix3d& E);
+
 // Whether the correspondence (normalized coordinates) triangulates at a depth in (0, max_depth)
 // in both cameras under the pose (depths by least squares on d1 x1 = d0 R x0 + t).
 bool InFrontOfBoth(const RelativePose& cam1_from_cam0, const Eigen::Vector3d& x0,
@@ -24,12 +31,13 @@ bool InFrontOfBoth(const RelativePose& cam1_from_cam0, const Eigen::Vector3d& x0
                    double max_depth = std::numeric_limits<double>::infinity());
 
 // The factorization under which every correspondence (normalized coordinates, x1^T E x0 = 0)
-// triangulates at positive depth in both cameras; nullopt where none does. Points: a std::vector
-// or std::array of Eigen::Vector3d (a minimal sample is the solver's array, so no copy).
+// triangulates at positive depth in both cameras; nullopt where none does. E: essential to
+// rounding (a minimal solver's; DecomposeExactEssential). Points: a std::vector or std::array of
+// Eigen::Vector3d (a minimal sample is the solver's array, so no copy).
 template <typename Points>
 std::optional<RelativePose> PoseWithPointsInFront(const Eigen::Matrix3d& E, const Points& x0,
                                                   const Points& x1) {
-  for (const RelativePose& p : DecomposeEssential(E)) {
+  for (const RelativePose& p : DecomposeExactEssential(E)) {
     bool all = true;
     for (size_t i = 0; i < x0.size() && all; ++i) all = InFrontOfBoth(p, x0[i], x1[i]);
     if (all) return p;
