@@ -223,6 +223,11 @@ class RatioReporter : public benchmark::ConsoleReporter {
         ms_[r.benchmark_name()] = r.GetAdjustedRealTime() * Milliseconds(r.time_unit);
     ConsoleReporter::ReportRuns(runs);
   }
+  // A run's time in ms; NaN where it did not run (filtered out).
+  double Ms(const std::string& name) const {
+    const auto it = ms_.find(name);
+    return it == ms_.end() ? std::nan("") : it->second;
+  }
   static double Milliseconds(benchmark::TimeUnit unit) {
     switch (unit) {
       case benchmark::kSecond:
@@ -237,10 +242,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   void PrintRatios() const {
     std::printf("\nratios (same run):\n");
-    const auto us = [&](const char* name) {
-      const auto it = ms_.find(name);
-      return it == ms_.end() ? std::nan("") : 1e3 * it->second;
-    };
+    const auto us = [&](const char* name) { return 1e3 * Ms(name); };
     std::printf(
         "five-point solve %.2f us (Sturm roots) | with EigenSolver %.2f us = %.2fx | OpenCV "
         "findEssentialMat on 5 points %.1f us = %.1fx\n",
@@ -249,8 +251,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
         us("BM_OpenCvFivePoint") / us("BM_FivePoint"));
     for (int n : {100, 500, 2000}) {
       const auto at = [&](const char* name) {
-        const auto it = ms_.find(std::string(name) + "/" + std::to_string(n));
-        return it == ms_.end() ? std::nan("") : it->second;
+        return Ms(std::string(name) + "/" + std::to_string(n));
       };
       const double qr = at("BM_UncertaintyQR");
       std::printf(

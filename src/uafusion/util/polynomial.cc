@@ -9,6 +9,13 @@ namespace uafusion {
 
 namespace {
 
+// Horner's rule on the coefficients [c, c + n), the constant term first.
+double Horner(const double* c, size_t n, double x) {
+  double v = 0.0;
+  for (size_t i = n; i-- > 0;) v = v * x + c[i];
+  return v;
+}
+
 // The largest absolute coefficient: the scale below which a computed coefficient is rounding.
 double Scale(const Polynomial& p) {
   double s = 0.0;
@@ -77,8 +84,7 @@ struct SturmSequence {
     int changes = 0;
     double last = 0.0;
     for (size_t k = 0; k + 1 < start.size(); ++k) {
-      double v = 0.0;
-      for (int i = start[k + 1]; i-- > start[k];) v = v * x + coeffs[i];
+      const double v = Horner(&coeffs[start[k]], start[k + 1] - start[k], x);
       if (v == 0.0) continue;
       changes += last != 0.0 && (v > 0.0) != (last > 0.0);
       last = v;
@@ -164,11 +170,7 @@ std::vector<double> RealRootsOfMonic(const Polynomial& p) {
 
 }  // namespace
 
-double Evaluate(const Polynomial& p, double x) {
-  double v = 0.0;
-  for (size_t i = p.size(); i-- > 0;) v = v * x + p[i];
-  return v;
-}
+double Evaluate(const Polynomial& p, double x) { return Horner(p.data(), p.size(), x); }
 
 Polynomial CharacteristicPolynomial(const Eigen::MatrixXd& A) {
   if (A.rows() != A.cols()) throw std::invalid_argument("CharacteristicPolynomial: not square");
