@@ -229,6 +229,7 @@ struct EvalSetup {
   std::string source;                     // --pairs or --dataset, for messages
   std::vector<PairRecord> pairs;
   Grouping grouping;
+  std::string sigma_correction;  // the geometric sigma correction's file (empty: first order)
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;  // when a method needs it
 #endif
@@ -237,6 +238,8 @@ struct EvalSetup {
 EvalSetup Setup(EvalArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
   EvalSetup s;
+  const SigmaCorrection& c = a.options.geometric.sigma_correction;
+  s.sigma_correction = c.empty() ? "" : c.file.empty() ? c.source : c.file;
   s.methods = FindEvaluators(a.method);
   s.pairs = ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "eval");
   s.source = a.pairs.empty() ? a.dataset : a.pairs;
@@ -389,6 +392,10 @@ void PrintSummaries(const EvalSetup& s, const MethodSummaries& summaries) {
   for (const auto& [method, summary] : summaries) PrintSummary(method, summary);
   std::cout
       << "errors in degrees; t error is min(e, 180 - e); AUC in percent of max(err_R, err_t)\n";
+  std::cout << (s.sigma_correction.empty()
+                    ? std::string("geometric sigma: first order (no sigma correction)\n")
+                    : "geometric sigma corrected by " + s.sigma_correction +
+                          " (uafusion fit-sigma; the plane model's is its own)\n");
 }
 
 // Writes `text` to `path` whole or not at all (util/atomic_file.h), unless the path is empty (the

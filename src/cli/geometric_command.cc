@@ -37,11 +37,7 @@ void PrintText(const ImagePairResult& r) {
         "{:<7} {:>12.5f} {:>16.5g} {:>12}\n", kPoseParamNames[i], g.theta[i] * d, lam,
         lam > 0 ? fmt::format("{:.5f}", d / std::sqrt(lam)) : std::string("unobservable"));
   }
-  if (g.sigma_scale != PoseVector::Ones())
-    std::cout << fmt::format(
-        "sigma includes the geometric sigma correction (fit-sigma), factors {:.2f} {:.2f} {:.2f} "
-        "{:.2f} {:.2f}\n",
-        g.sigma_scale[0], g.sigma_scale[1], g.sigma_scale[2], g.sigma_scale[3], g.sigma_scale[4]);
+  std::cout << DescribeGeometricSigma(g) << "\n";
   if (u.rank_deficient)
     std::cout << "warning: the pose is not fully observable (rank-deficient information)\n";
   else if (u.ill_conditioned)

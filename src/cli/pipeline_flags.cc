@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <iostream>
 
 #include "commands.h"
 #include "shipped_files.h"
@@ -113,6 +114,23 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
       ResolveSigmaCorrection(f.sigma_correction, DefaultSigmaCorrectionPath(), f.unscaled, &err);
   if (!correction) throw CommandError("--sigma-correction: " + err);
   o->geometric.sigma_correction = *correction;
+  if (f.sigma_correction == "auto" && !f.unscaled && correction->empty())
+    std::cerr << "note: no geometric sigma correction: " << DefaultSigmaCorrectionPath()
+              << " was not found, so sigma_g is the first-order one (several times too small on "
+                 "real pairs); give --sigma-correction FILE, or none to say so\n";
+}
+
+std::string DescribeGeometricSigma(const GeometricPoseResult& g) {
+  if (g.sigma_correction.empty())
+    return "geometric sigma: first order (no sigma correction; --sigma-correction FILE adds one)";
+  if (g.planar_model_taken)  // fitted on the free-point model: SigmaScale leaves this one alone
+    return "geometric sigma: the plane model's own (" + g.sigma_correction +
+           " corrects the free-point model's only)";
+  const PoseVector& s = g.sigma_scale;
+  return fmt::format(
+      "geometric sigma corrected by {} (uafusion fit-sigma), factors {:.2f} {:.2f} {:.2f} {:.2f} "
+      "{:.2f}",
+      g.sigma_correction, s[0], s[1], s[2], s[3], s[4]);
 }
 
 }  // namespace uafusion::cli

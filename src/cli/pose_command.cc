@@ -90,6 +90,7 @@ void PrintGeometricOnly(const PoseArgs& a, const ImagePairResult& r, const std::
   std::cout << "note: " << fallback << "\n";
   NotePlanarTwin(g, 0);
   PrintGeometric(g);
+  std::cout << DescribeGeometricSigma(g) << "\n";
   std::cout << fmt::format("inliers {}  time ms: match {:.1f} geometric {:.1f} total {:.1f}\n",
                            g.num_inliers, r.match_ms, g.timings.total_ms(),
                            r.match_ms + g.timings.total_ms());
@@ -147,6 +148,7 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
   if (e.calibrated)
     std::cout << fmt::format("sigma calibrated by `uafusion calibrate` on {} pairs of {}\n",
                              e.calibration_pairs, e.calibration_source);
+  if (g.ok()) std::cout << DescribeGeometricSigma(g) << "\n";
   PrintParameterTable(g, e);
   std::string inv, cov;
   for (int i = 0; i < kNumPoseParams; ++i) {

@@ -56,6 +56,8 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["covariance"] = ok && finite ? py::cast(r.uncertainty.covariance) : py::none();
   d["uncertainty"] = UncertaintyFlags(r.uncertainty);
   d["sigma_scale"] = r.sigma_scale;
+  d["sigma_correction"] =
+      r.sigma_correction.empty() ? py::object(py::none()) : py::object(py::str(r.sigma_correction));
   d["inlier_sigma_px"] = r.inlier_sigma_px;
   d["h_ratio"] = r.h_ratio;
   d["median_parallax_deg"] = r.median_parallax_deg;

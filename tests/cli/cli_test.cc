@@ -44,11 +44,12 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-CliRun Cli(const std::string& args) {
+// `env`: assignments the command runs with, "NAME=value ..." (shell words).
+CliRun Cli(const std::string& args, const std::string& env = "") {
   static int k = 0;
   const fs::path err = Tmp("io") / ("err" + std::to_string(k++));
-  const std::string cmd =
-      std::string("'") + UAFUSION_CLI + "' " + args + " 2>'" + err.string() + "'";
+  const std::string cmd = (env.empty() ? "" : "env " + env + " ") + "'" + UAFUSION_CLI + "' " +
+                          args + " 2>'" + err.string() + "'";
   CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
@@ -467,6 +468,9 @@ TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
   ASSERT_EQ(corrected.rc, 0) << corrected.err;
   const auto a = nlohmann::json::parse(plain.out), b = nlohmann::json::parse(corrected.out);
   EXPECT_EQ(a["theta_g"], b["theta_g"]);  // the pose is the same
+  EXPECT_TRUE(a["sigma_correction"].is_null());
+  EXPECT_EQ(b["sigma_correction"], file);  // the record names the correction it carries
+  EXPECT_EQ(plain.err, "");                // "none" was asked for: nothing to say
   for (int k = 0; k < 5; ++k) {
     EXPECT_EQ(a["sigma_scale"][k].get<double>(), 1.0);
     const double s = b["sigma_scale"][k].get<double>();
@@ -487,6 +491,24 @@ TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
   ExpectOneLineError(Cli(pair + " --unscaled --sigma-correction '" + file + "'"),
                      "drop --unscaled");
   ExpectOneLineError(Cli(pair + " --sigma-correction /nonexistent.json"), "cannot open");
+  // The automatic choice with no shipped file: the first-order sigma, and a note that says so
+  // (the JSON on stdout stays whole).
+  const CliRun missing = Cli(pair, "UAFUSION_SIGMA_CORRECTION=/nonexistent.json");
+  ASSERT_EQ(missing.rc, 0) << missing.err;
+  EXPECT_TRUE(nlohmann::json::parse(missing.out)["sigma_correction"].is_null());
+  EXPECT_NE(
+      missing.err.find("note: no geometric sigma correction: /nonexistent.json was not found"),
+      std::string::npos)
+      << missing.err;
+  const CliRun found = Cli(pair, "UAFUSION_SIGMA_CORRECTION='" + file + "'");
+  ASSERT_EQ(found.rc, 0) << found.err;
+  EXPECT_EQ(nlohmann::json::parse(found.out)["sigma_correction"], file);
+  EXPECT_EQ(found.err, "");
+  const std::string text_pair = pair.substr(0, pair.size() - std::string(" --json").size());
+  const CliRun described = Cli(text_pair, "UAFUSION_SIGMA_CORRECTION='" + file + "'");
+  ASSERT_EQ(described.rc, 0) << described.err;
+  EXPECT_NE(described.out.find("geometric sigma corrected by " + file), std::string::npos)
+      << described.out;
 }
 
 TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {

@@ -111,6 +111,7 @@ TEST(SigmaCorrection, EmptyCorrectionChangesNothing) {
   const GeometricPoseResult r = Solve(1, GeometricPoseOptions{});
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.sigma_scale, PoseVector::Ones());
+  EXPECT_EQ(r.sigma_correction, "");  // the result says its sigma is the first-order one
   EXPECT_EQ(SigmaCorrection().SigmaScale(r), PoseVector::Ones());
 }
 
@@ -119,9 +120,13 @@ TEST(SigmaCorrection, BiasScalesEverySigmaAndKeepsThePose) {
   const GeometricPoseOptions plain;
   GeometricPoseOptions scaled;
   scaled.sigma_correction.weights.col(0).setConstant(std::log(4.0));
+  scaled.sigma_correction.source = "made in code";
   const GeometricPoseResult a = Solve(2, plain), b = Solve(2, scaled);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(a.theta, b.theta);
+  EXPECT_EQ(b.sigma_correction, "made in code");  // its file when read from one, else its source
+  scaled.sigma_correction.file = "/some/sigma.json";
+  EXPECT_EQ(Solve(2, scaled).sigma_correction, "/some/sigma.json");
   for (int k = 0; k < kNumPoseParams; ++k) {
     EXPECT_NEAR(b.sigma_scale[k], 2.0, 1e-12);
     EXPECT_NEAR(b.uncertainty.inverse_variances[k], a.uncertainty.inverse_variances[k] / 4.0,

@@ -212,6 +212,10 @@ def test_a_sigma_correction_file_is_read_again_once_it_changes(tmp_path):
     again = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None,
                                             sigma_correction=str(path))
     np.testing.assert_array_equal(first["lambda"], again["lambda"])
+    assert first["sigma_correction"] == str(path)  # the result names the correction it carries
+    plain = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None,
+                                            sigma_correction="none")
+    assert plain["sigma_correction"] is None
     path.write_text("{}")  # damaged, and newer: the cached correction must not be used
     st = os.stat(path)
     os.utime(path, (st.st_atime, st.st_mtime + 10))

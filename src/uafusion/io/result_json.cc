@@ -101,6 +101,8 @@ void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   // The sigma correction's factor on each first-order sigma (ones without one): lambda_g and the
   // covariance above include it.
   j["sigma_scale"] = PoseVectorToJson(r.sigma_scale);
+  j["sigma_correction"] =  // the file sigma_scale came from; null: the first-order sigma
+      r.sigma_correction.empty() ? nlohmann::json() : nlohmann::json(r.sigma_correction);
   // The covariance of an unobservable direction is infinite: left out rather than made up.
   j["covariance_g"] = u.rank_deficient ? nlohmann::json() : Rows(u.covariance);
   j["uncertainty"] = UncertaintyToJson(u);

@@ -77,7 +77,9 @@ std::optional<SigmaCorrection> LoadSigmaCorrection(const std::string& path, std:
     return std::nullopt;
   }
   try {
-    return SigmaCorrectionFromJson(nlohmann::json::parse(in));
+    SigmaCorrection c = SigmaCorrectionFromJson(nlohmann::json::parse(in));
+    c.file = path;
+    return c;
   } catch (const std::exception& e) {
     *error = path + ": " + e.what();
     return std::nullopt;

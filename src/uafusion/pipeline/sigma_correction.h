@@ -49,6 +49,7 @@ struct SigmaCorrection {
   double max_log_scale = 9.2;  // |log s_k^2| is clamped to this (a factor of 100 in sigma): the
                                // features of an input unlike the fitting data cannot explode it
   std::string source;          // what it was fitted on (generator seed, count)
+  std::string file;            // the file it was read from (empty: made in code, or none)
   int fit_samples = 0;         // successful problems in the fit
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
 
