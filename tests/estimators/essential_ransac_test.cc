@@ -5,7 +5,9 @@
 #include <Eigen/Geometry>
 
 #include "uafusion/data/synthetic_two_view.h"
+#include "uafusion/estimators/normalized_correspondences.h"
 #include "uafusion/eval/pose_metrics.h"
+#include "uafusion/geometry/triangulation.h"
 
 namespace uafusion {
 namespace {
@@ -35,6 +37,40 @@ TEST(EssentialRansac, RecoversPoseWithOutliersAndDifferentIntrinsics) {
       EXPECT_GT(true_pos, 0.6 * 0.7 * o.num_points);
       EXPECT_NEAR(r.pose.t.norm(), 1.0, 1e-12);
     }
+  }
+}
+
+// A near-pure rotation whose parallax (about 0.5 px) is below the 1 px threshold but above the
+// noise (0.2 px): the factorizations with the right rotation can tie on "in front or within the
+// noise" although the points' depth signs agree, so that one sign of t has most of them in front
+// and the other most behind. Our RANSAC breaks such a tie by the points truly in front, which are
+// all the refinement's cheirality test keeps. In this family of scenes seeds 1 and 3 tie: the
+// first of the order (the rule before 2026-12-24) kept 20% and 25% of the inliers in front there,
+// the tie-break 80% and 75%. (Where the counts differ by a point or two, no tie, the first rule
+// still decides: seeds 17-19 keep 21-48% in front either way.)
+TEST(EssentialRansac, NearPureRotationTiesGoToTheFactorizationWithPointsInFront) {
+  for (uint64_t seed : {1, 3}) {
+    SyntheticTwoViewOptions o;
+    o.motion = SyntheticMotion::kRotationOnly;  // |t| = 0.02 of the depth unit
+    o.min_depth = 15.0;                         // 750-1,250 baselines: parallax 0.4-0.7 px
+    o.max_depth = 25.0;
+    o.noise_px = 0.2;
+    o.seed = seed;
+    const SyntheticTwoView p = MakeSyntheticTwoView(o);
+    EssentialRansacOptions ro;
+    ro.method = RansacMethod::kLoRansac;
+    const EssentialRansacResult r = EstimateEssentialRansac(p.matches, p.camera0, p.camera1, ro);
+    ASSERT_TRUE(r.success) << r.message;
+    EXPECT_LT(ComputePoseErrors(r.pose, p.cam1_from_cam0).rot_deg, 0.5) << "seed " << seed;
+    const NormalizedCorrespondences n =
+        NormalizedCorrespondences::Of(p.matches, p.camera0, p.camera1);
+    int in_front = 0;
+    for (size_t i = 0; i < n.size(); ++i) {
+      if (!r.inlier_mask[i]) continue;
+      const auto X = TriangulatePointAnyDepth(r.pose, n.x0[i].head<2>(), n.x1[i].head<2>());
+      in_front += X && X->in_front;
+    }
+    EXPECT_GT(in_front, 0.7 * r.num_inliers) << "seed " << seed;
   }
 }
 

@@ -97,21 +97,26 @@ std::array<RelativePose, 4> OpenCvDecompositions(const cv::Mat& E) {
 
 // Near pure rotation the cheirality test rejects about half of the inliers (or all): their depth
 // sign is noise. Chooses among the four factorizations of E the one that puts the most RANSAC
-// inliers in front or within the noise of zero parallax.
+// inliers in front or within the noise of zero parallax. Where several tie (every inlier within
+// the noise is common), with `in_front_breaks_ties` the one with the most truly in front wins:
+// the refinement's own cheirality test keeps only those, and the first of the order could put
+// nearly every point behind a camera (a failure with hundreds of RANSAC inliers). Without it the
+// first in the order wins, as before 2026-12-24.
 void BestDecompositionNearRotation(const std::array<RelativePose, 4>& candidates,
                                    const NormalizedCorrespondences& n,
                                    const std::vector<bool>& ransac_mask, double noise_parallax_deg,
-                                   EssentialRansacResult* result) {
-  int best = -1;
+                                   bool in_front_breaks_ties, EssentialRansacResult* result) {
+  std::pair<int, int> best{-1, -1};  // (in front or within the noise, in front)
   std::vector<bool> m(n.size());
   for (const RelativePose& cand : candidates) {
-    int count = 0;
+    std::pair<int, int> count{0, 0};
     for (size_t i = 0; i < n.size(); ++i) {
       m[i] = false;
       if (!ransac_mask[i]) continue;
       const auto X = TriangulatePointAnyDepth(cand, n.x0[i].head<2>(), n.x1[i].head<2>());
       m[i] = X && (X->in_front || X->parallax_deg < noise_parallax_deg);
-      count += m[i];
+      count.first += m[i];
+      count.second += in_front_breaks_ties && X && X->in_front;
     }
     if (count > best) {
       best = count;
@@ -119,7 +124,7 @@ void BestDecompositionNearRotation(const std::array<RelativePose, 4>& candidates
       result->inlier_mask = m;
     }
   }
-  result->num_inliers = best;
+  result->num_inliers = best.first;
 }
 
 // The pose whose cheirality test kept in_front of RANSAC's inliers, where it kept enough of them;
@@ -128,11 +133,11 @@ void BestDecompositionNearRotation(const std::array<RelativePose, 4>& candidates
 void TakeCheiralPose(const RelativePose& pose, const std::vector<bool>& in_front,
                      const std::array<RelativePose, 4>& factorizations,
                      const NormalizedCorrespondences& n, const std::vector<bool>& ransac_mask,
-                     double threshold, EssentialRansacResult* result) {
+                     double threshold, bool in_front_breaks_ties, EssentialRansacResult* result) {
   const int good = static_cast<int>(std::count(in_front.begin(), in_front.end(), true));
   if (good < 5 || good < result->num_ransac_inliers / 2) {
     BestDecompositionNearRotation(factorizations, n, ransac_mask, threshold * 180.0 / M_PI,
-                                  result);
+                                  in_front_breaks_ties, result);
     return;
   }
   result->pose = pose;
@@ -172,7 +177,12 @@ bool OpenCvRansacPose(const NormalizedCorrespondences& n, double threshold,
   pose.t = te.normalized();
   std::vector<bool> in_front(n.size());
   for (size_t i = 0; i < n.size(); ++i) in_front[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
-  TakeCheiralPose(pose, in_front, OpenCvDecompositions(E), n, ransac_mask, threshold, result);
+  // OpenCV's methods keep the first factorization of a tie, as every documented result with the
+  // default (MAGSAC++) was measured: the tie-break moves about 6 near-pure rotations of the 300-400
+  // rendered validation and test pairs there (their t is chance either way; one failure fewer,
+  // AUC 0.1-0.4 lower), so it waits for the re-measurement that a new default needs.
+  TakeCheiralPose(pose, in_front, OpenCvDecompositions(E), n, ransac_mask, threshold,
+                  /*in_front_breaks_ties=*/false, result);
   return true;
 }
 
@@ -196,7 +206,8 @@ bool OwnRansacPose(const NormalizedCorrespondences& n, double threshold,
   std::vector<bool> in_front;
   const RelativePose pose =
       MostPointsInFront(lo.E, n.x0, n.x1, lo.inlier_mask, kRecoverPoseMaxDepth, &in_front);
-  TakeCheiralPose(pose, in_front, DecomposeEssential(lo.E), n, lo.inlier_mask, threshold, result);
+  TakeCheiralPose(pose, in_front, DecomposeEssential(lo.E), n, lo.inlier_mask, threshold,
+                  /*in_front_breaks_ties=*/true, result);
   return true;
 }
 
