@@ -238,8 +238,7 @@ struct EvalSetup {
 EvalSetup Setup(EvalArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
   EvalSetup s;
-  const SigmaCorrection& c = a.options.geometric.sigma_correction;
-  s.sigma_correction = c.empty() ? "" : c.file.empty() ? c.source : c.file;
+  s.sigma_correction = a.options.geometric.sigma_correction.Name();
   s.methods = FindEvaluators(a.method);
   s.pairs = ReadLabelledPairs(a.pairs, a.dataset, a.max_pairs, "eval");
   s.source = a.pairs.empty() ? a.dataset : a.pairs;
@@ -395,7 +394,7 @@ void PrintSummaries(const EvalSetup& s, const MethodSummaries& summaries) {
   std::cout << (s.sigma_correction.empty()
                     ? std::string("geometric sigma: first order (no sigma correction)\n")
                     : "geometric sigma corrected by " + s.sigma_correction +
-                          " (uafusion fit-sigma; the plane model's is its own)\n");
+                          " (uafusion fit-sigma; the plane model's sigma is its own)\n");
 }
 
 // Writes `text` to `path` whole or not at all (util/atomic_file.h), unless the path is empty (the
@@ -424,6 +423,7 @@ int Run(EvalArgs& a) {
   ReportGroups(a, s, tally);
   if (!a.summary.empty())
     WriteText(a.summary, EvalSummaryToJson(s.source, summaries).dump(2) + "\n");
+  NoteMissingSigmaCorrection(a.flags);
   return 0;
 }
 

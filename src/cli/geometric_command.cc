@@ -63,6 +63,7 @@ int Run(GeometricArgs& a) {
   } else {
     PrintText(r);
   }
+  NoteMissingSigmaCorrection(a.flags);
   return 0;
 }
 

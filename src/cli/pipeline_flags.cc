@@ -114,18 +114,22 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
       ResolveSigmaCorrection(f.sigma_correction, DefaultSigmaCorrectionPath(), f.unscaled, &err);
   if (!correction) throw CommandError("--sigma-correction: " + err);
   o->geometric.sigma_correction = *correction;
-  if (f.sigma_correction == "auto" && !f.unscaled && correction->empty())
-    std::cerr << "note: no geometric sigma correction: " << DefaultSigmaCorrectionPath()
+}
+
+void NoteMissingSigmaCorrection(const PipelineFlags& f) {
+  const std::string shipped = DefaultSigmaCorrectionPath();
+  if (f.sigma_correction == "auto" && !f.unscaled && !std::filesystem::exists(shipped))
+    std::cerr << "note: no geometric sigma correction: " << shipped
               << " was not found, so sigma_g is the first-order one (several times too small on "
                  "real pairs); give --sigma-correction FILE, or none to say so\n";
 }
 
 std::string DescribeGeometricSigma(const GeometricPoseResult& g) {
+  if (g.planar_model_taken)  // any correction is fitted on the free-point model's sigma
+    return "geometric sigma: the plane model's own (a sigma correction applies to the free-point "
+           "model's only)";
   if (g.sigma_correction.empty())
     return "geometric sigma: first order (no sigma correction; --sigma-correction FILE adds one)";
-  if (g.planar_model_taken)  // fitted on the free-point model: SigmaScale leaves this one alone
-    return "geometric sigma: the plane model's own (" + g.sigma_correction +
-           " corrects the free-point model's only)";
   const PoseVector& s = g.sigma_scale;
   return fmt::format(
       "geometric sigma corrected by {} (uafusion fit-sigma), factors {:.2f} {:.2f} {:.2f} {:.2f} "

@@ -46,9 +46,11 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* options, PipelineFlags* f
 // Turns the string flags into enums and loads the sigma correction; throws CLI::ValidationError on
 // an unknown name and CommandError on a bad correction file. --unscaled turns the automatic
 // correction off (it was fitted on the scaled sigma); an explicit one with it is an error.
-// With the automatic choice and no shipped file found, it says so on stderr: sigma_g is then the
-// first-order one, several times too small on real pairs, and that must not pass unnoticed.
 void ResolvePipelineFlags(const PipelineFlags& flags, ImagePairOptions* options);
+// With the automatic choice and no shipped file, says on stderr that sigma_g is the first-order
+// one (several times too small on real pairs), which must not pass unnoticed. Commands call it
+// once they have a result, so that a failure still prints exactly one line.
+void NoteMissingSigmaCorrection(const PipelineFlags& flags);
 
 // One line for the human-readable outputs: which sigma correction the geometric sigma carries
 // (its file and factors), or that it is the first-order sigma.

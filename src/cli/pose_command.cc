@@ -181,6 +181,7 @@ int Run(PoseArgs& a) {
 #endif
   if (!fallback.empty()) {
     PrintGeometricOnly(a, r, fallback);
+    NoteMissingSigmaCorrection(a.flags);
     return 0;
   }
 #ifdef UAFUSION_WITH_TORCH
@@ -194,6 +195,7 @@ int Run(PoseArgs& a) {
   } else {
     PrintFused(r, e);
   }
+  NoteMissingSigmaCorrection(a.flags);
 #endif
   return 0;
 }

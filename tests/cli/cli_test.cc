@@ -509,6 +509,11 @@ TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
   ASSERT_EQ(described.rc, 0) << described.err;
   EXPECT_NE(described.out.find("geometric sigma corrected by " + file), std::string::npos)
       << described.out;
+  // A failure with no shipped correction still prints exactly one line: the note waits for a
+  // result.
+  ExpectOneLineError(Cli("geometric /nonexistent/a.png /nonexistent/b.png " + kK,
+                         "UAFUSION_SIGMA_CORRECTION=/nonexistent.json"),
+                     "/nonexistent/a.png");
 }
 
 TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
@@ -654,6 +659,10 @@ TEST(Cli, PoseWithTheShippedModelOnARenderedPair) {
     ASSERT_EQ(j.at(k).size(), 5u) << k;
   ASSERT_EQ(j.at("covariance_f").size(), 5u);
   EXPECT_EQ(j["method"], "fused");
+  // The fused record names the geometric sigma correction its lambda_g carries (the shipped one).
+  ASSERT_TRUE(j.at("sigma_correction").is_string());
+  EXPECT_NE(j["sigma_correction"].get<std::string>().find("geometric_sigma.json"),
+            std::string::npos);
   EXPECT_TRUE(fs::exists(drawn));
   // The fused pose against the ground truth.
   const auto [R, t] = RenderedGroundTruth(0);

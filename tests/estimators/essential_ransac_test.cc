@@ -45,7 +45,7 @@ TEST(EssentialRansac, RecoversPoseWithOutliersAndDifferentIntrinsics) {
 // noise" although the points' depth signs agree, so that one sign of t has most of them in front
 // and the other most behind. Our RANSAC breaks such a tie by the points truly in front, which are
 // all the refinement's cheirality test keeps. In this family of scenes seeds 1 and 3 tie: the
-// first of the order (the rule before 2026-12-24) kept 20% and 25% of the inliers in front there,
+// first of the order (the rule OpenCV's methods keep) kept 20% and 25% of the inliers in front,
 // the tie-break 80% and 75%. (Where the counts differ by a point or two, no tie, the first rule
 // still decides: seeds 17-19 keep 21-48% in front either way.)
 TEST(EssentialRansac, NearPureRotationTiesGoToTheFactorizationWithPointsInFront) {
@@ -71,6 +71,8 @@ TEST(EssentialRansac, NearPureRotationTiesGoToTheFactorizationWithPointsInFront)
       in_front += X && X->in_front;
     }
     EXPECT_GT(in_front, 0.7 * r.num_inliers) << "seed " << seed;
+    // ... and the near-rotation rule decided: its mask keeps points within the noise behind.
+    EXPECT_LT(in_front, r.num_inliers) << "seed " << seed;
   }
 }
 

@@ -77,7 +77,8 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     cam1_from_cam0 {'R', 't'}, theta, lambda (1/rad^2), covariance (5x5, or None when not
     valid), inlier_mask, num_inliers, num_matches, status, configuration (general, planar,
     low_parallax), planar_model_taken (the pose and sigma are the plane model's), uncertainty (valid, ill_conditioned, points_ill_conditioned, rank_deficient,
-    condition_number), sigma_scale, h_ratio, median_parallax_deg, timings_ms.
+    condition_number), sigma_scale, sigma_correction (the geometric sigma correction in use: its
+    file, or None for the first-order sigma), h_ratio, median_parallax_deg, timings_ms.
     """
     r = estimate_relative_pose_result(points0, points1, camera0, camera1, options, scores,
                                       **keywords)

@@ -101,7 +101,7 @@ std::array<RelativePose, 4> OpenCvDecompositions(const cv::Mat& E) {
 // the noise is common), with `in_front_breaks_ties` the one with the most truly in front wins:
 // the refinement's own cheirality test keeps only those, and the first of the order could put
 // nearly every point behind a camera (a failure with hundreds of RANSAC inliers). Without it the
-// first in the order wins, as before 2026-12-24.
+// first in the order wins.
 void BestDecompositionNearRotation(const std::array<RelativePose, 4>& candidates,
                                    const NormalizedCorrespondences& n,
                                    const std::vector<bool>& ransac_mask, double noise_parallax_deg,

@@ -89,6 +89,12 @@ nlohmann::json MinimaToJson(const std::vector<WeightedMinimum>& minima) {
   return out;
 }
 
+// The geometric sigma correction in use (its file, or the source of one made in code; with the
+// plane model its factors are ones); null for the first-order sigma.
+nlohmann::json SigmaCorrectionName(const GeometricPoseResult& r) {
+  return r.sigma_correction.empty() ? nlohmann::json() : nlohmann::json(r.sigma_correction);
+}
+
 // The pose, its uncertainty and the reports of a geometric result that succeeded.
 void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   j["R"] = Rows(r.pose.R);
@@ -101,8 +107,7 @@ void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   // The sigma correction's factor on each first-order sigma (ones without one): lambda_g and the
   // covariance above include it.
   j["sigma_scale"] = PoseVectorToJson(r.sigma_scale);
-  j["sigma_correction"] =  // the file sigma_scale came from; null: the first-order sigma
-      r.sigma_correction.empty() ? nlohmann::json() : nlohmann::json(r.sigma_correction);
+  j["sigma_correction"] = SigmaCorrectionName(r);
   // The covariance of an unobservable direction is infinite: left out rather than made up.
   j["covariance_g"] = u.rank_deficient ? nlohmann::json() : Rows(u.covariance);
   j["uncertainty"] = UncertaintyToJson(u);
@@ -211,7 +216,9 @@ nlohmann::json NetworkRecordToJson(const ImagePairResult& solved, const NetworkE
                               {"of", e.geometric_minima},
                               {"probability", JsonNumber(e.geometric_minimum_share)},
                               {"sigma", e.geometric_minimum_own_sigma ? "own" : "mixture"}};
-  // lambda_g, lambda_d and lambda_f above are the calibrated ones when a calibration is in use.
+  // lambda_g, lambda_d and lambda_f above are the calibrated ones when a calibration is in use,
+  // and lambda_g (with lambda_f) carries the geometric sigma correction named here.
+  j["sigma_correction"] = SigmaCorrectionName(solved.geometric);
   j["sigma_calibration"] = e.calibrated ? nlohmann::json{{"source", e.calibration_source},
                                                          {"fit_pairs", e.calibration_pairs}}
                                         : nlohmann::json(nullptr);

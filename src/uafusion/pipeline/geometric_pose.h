@@ -106,8 +106,7 @@ struct GeometricPoseResult {
   PoseVector theta = PoseVector::Zero();        // (alpha, beta, yaw, pitch, roll)
   PoseUncertainty uncertainty;                  // at the final BA optimum, with sigma_scale applied
   PoseVector sigma_scale = PoseVector::Ones();  // the SigmaCorrection's factor on each sigma
-  std::string sigma_correction;  // which correction sigma_scale came from (its file, else its
-                                 // source); empty: none, the first-order sigma
+  std::string sigma_correction;                 // the correction in use (Name()); empty: none
   std::vector<bool> inlier_mask;                // over the input correspondences
   std::vector<Eigen::Vector3d> points;          // triangulated and refined inliers, camera 0 frame
   int num_matches = 0;                          // correspondences in

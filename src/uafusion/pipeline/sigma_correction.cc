@@ -74,7 +74,7 @@ PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
 
 void ApplySigmaCorrection(const SigmaCorrection& c, GeometricPoseResult* r) {
   r->sigma_scale = PoseVector::Ones();
-  r->sigma_correction = c.empty() ? std::string() : c.file.empty() ? c.source : c.file;
+  r->sigma_correction = c.Name();
   if (c.empty() || !r->uncertainty.valid) return;
   const PoseVector s = c.SigmaScale(*r);
   if (!s.allFinite()) return;  // a non-finite feature: the result fails on its own later

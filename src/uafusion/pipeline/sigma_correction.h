@@ -54,6 +54,8 @@ struct SigmaCorrection {
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
 
   bool empty() const { return weights.isZero(0.0); }
+  // How results name it: its file, else (made in code) its source; empty when empty().
+  std::string Name() const { return empty() ? std::string() : file.empty() ? source : file; }
   // s_k per parameter for a successful result (ones when empty, and for the plane model's).
   PoseVector SigmaScale(const GeometricPoseResult& result) const;
   // ... from the features of each parameter.
@@ -62,8 +64,9 @@ struct SigmaCorrection {
 };
 
 // Scales result->uncertainty (information, covariance, inverse variances) by the correction and
-// records the factor in result->sigma_scale. Does nothing when the correction is empty or the
-// result failed.
+// records the factor in result->sigma_scale, and the correction in use in result->sigma_correction
+// (its Name(), also where its factors are ones: the plane model's sigma). Scales nothing when the
+// correction is empty or the result failed.
 void ApplySigmaCorrection(const SigmaCorrection& correction, GeometricPoseResult* result);
 
 // One labelled parameter for the fit: its features and z^2 = e^2 / sigma^2 (first-order sigma).
