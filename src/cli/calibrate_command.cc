@@ -177,6 +177,7 @@ int Run(CalibrateArgs& a) {
   if (!SaveModel(net, a.out, &err)) throw CommandError(err);
   PrintReport(*c);
   std::cout << "wrote " << a.out << "\n";
+  NoteMissingSigmaCorrection(a.flags);  // the geometric scales were fitted on that sigma
   return 0;
 }
 
