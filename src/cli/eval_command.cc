@@ -229,7 +229,7 @@ struct EvalSetup {
   std::string source;                     // --pairs or --dataset, for messages
   std::vector<PairRecord> pairs;
   Grouping grouping;
-  std::string sigma_correction;  // the geometric sigma correction's file (empty: first order)
+  std::string sigma_correction;  // the geometric sigma correction in use (Name(); empty: none)
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;  // when a method needs it
 #endif
