@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
   GeometricPoseOptions ours;
   app.add_flag("--keep-last-valid-round", ours.keep_last_valid_round,
                "A re-selection that fails gives back its last valid round");
+  app.add_option("--max-log10-nfa", ours.max_log10_nfa,
+                 "The a-contrario test of the final consensus (1e9: off)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   const auto method = RansacMethodFromString(ransac);
   if (!method) {
@@ -79,6 +82,7 @@ int main(int argc, char** argv) {
   std::vector<double> R_ours, t_ours, R_ransac, t_ransac, R_cv, t_cv;
   int worse = 0, fail_ours = 0, fail_cv = 0, ransac_ok = 0, failed_after_ransac = 0;
   std::map<std::string, int> statuses;
+  std::vector<double> R_chance, t_chance;  // the poses the a-contrario test failed, without it
   for (int k = 0; k < problems; ++k) {
     const SyntheticTwoView p = MakeSyntheticTwoView(DrawProblem(seed + k));
     const GeometricPoseResult g = EstimateGeometricPose(p.matches, p.camera0, p.camera1, ours);
@@ -94,6 +98,13 @@ int main(int argc, char** argv) {
       failed_after_ransac += !g.ok();
     }
     if (!g.ok()) ++statuses[ToString(g.status)];
+    if (!g.ok() && g.log10_nfa >= ours.max_log10_nfa) {  // NaN where it did not run
+      GeometricPoseOptions off = ours;
+      off.max_log10_nfa = 1e9;
+      const GeometricPoseResult w = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
+      const Errors ew = ErrorsOf(w.ok(), w.pose, p.cam1_from_cam0);
+      R_chance.push_back(ew.R), t_chance.push_back(ew.t);
+    }
     fail_ours += !g.ok();
     fail_cv += !c.success;
     R_ours.push_back(e.R), t_ours.push_back(e.t);
@@ -121,5 +132,11 @@ int main(int argc, char** argv) {
               failed_after_ransac);
   for (const auto& [status, count] : statuses) std::printf(" %s %d", status.c_str(), count);
   std::printf("\n");
+  int near = 0;
+  for (size_t i = 0; i < R_chance.size(); ++i) near += R_chance[i] < 5.0 && t_chance[i] < 10.0;
+  std::printf(
+      "the a-contrario test (log10 NFA < %g) failed %zu poses; without it they are R / t median "
+      "%.2f / %.2f deg, %d of them within 5 deg / 10 deg\n",
+      ours.max_log10_nfa, R_chance.size(), Median(R_chance), Median(t_chance), near);
   return 0;
 }

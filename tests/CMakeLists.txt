@@ -25,6 +25,7 @@ set(UAFUSION_TESTS
   estimators/essential_ransac_test
   estimators/lo_ransac_test
   estimators/homography_test
+  estimators/consensus_significance_test
   refine/two_view_ba_test
   refine/two_view_lm_test
   refine/planar_two_view_ba_test

@@ -77,6 +77,11 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_flag("--keep-last-valid-round", o->geometric.keep_last_valid_round,
                 "Where re-selection ends with too few inliers or an unconverged BA, keep the last "
                 "round that had neither (default: such a pair fails)");
+  app->add_option("--max-log10-nfa", o->geometric.max_log10_nfa,
+                  "A pose whose consensus chance explains fails: the a-contrario log10 NFA of its "
+                  "inliers among all matches must be below this (0: under one chance consensus "
+                  "expected; 1e9: no test)")
+      ->capture_default_str();
   app->add_flag("--unconverged-ba-fails", o->geometric.unconverged_ba_fails,
                 "A BA that hits its iteration cap fails the pair (default: its last iterate is "
                 "the pose, with its sigma, as Ceres' IsSolutionUsable)");

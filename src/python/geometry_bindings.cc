@@ -4,6 +4,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "bindings.h"
@@ -38,6 +39,7 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["num_matches"] = r.num_matches;
   d["num_ransac_inliers"] = r.num_ransac_inliers;
   d["num_inliers"] = r.num_inliers;
+  d["log10_nfa"] = std::isnan(r.log10_nfa) ? py::object(py::none()) : py::cast(r.log10_nfa);
   d["ransac"] = FromJson(RansacReportToJson(r.ransac_report, r.num_ransac_inliers));
   d["inlier_mask"] = ToBoolArray(r.inlier_mask);
   d["configuration"] = ToString(r.configuration);

@@ -201,6 +201,8 @@ const std::map<std::string, Setter>& OptionSetters() {
        [](auto v, auto o, auto, auto) { o->geometric.planar_model = v.template cast<bool>(); }},
       {"min_inliers",
        [](auto v, auto o, auto, auto) { o->geometric.min_inliers = v.template cast<int>(); }},
+      {"max_log10_nfa",
+       [](auto v, auto o, auto, auto) { o->geometric.max_log10_nfa = v.template cast<double>(); }},
       {"unscaled", [](auto v, auto, auto, bool* unscaled) { *unscaled = v.template cast<bool>(); }},
       {"sigma_correction",
        [](auto v, auto, std::string* correction, auto) { *correction = py::str(v); }},

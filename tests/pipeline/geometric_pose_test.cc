@@ -123,28 +123,84 @@ TEST(GeometricPose, BaIterationCapGivesTheLastIterateUnlessToldToFail) {
   EXPECT_NE(r.message.find("did not converge"), std::string::npos);
 }
 
+// Random matches give RANSAC a consensus of 8 or more, and without the a-contrario test the
+// pipeline turns some of them into a pose; with it (the default) none, and the message says why.
+TEST(GeometricPose, AConsensusThatChanceExplainsIsNotAPose) {
+  int poses_without_test = 0, chance_failures = 0;
+  for (uint64_t seed = 0; seed < 10; ++seed) {
+    SyntheticTwoViewOptions so;
+    so.num_points = 40;
+    so.outlier_ratio = 0.99;  // every match random
+    so.seed = seed;
+    const SyntheticTwoView p = MakeSyntheticTwoView(so);
+    GeometricPoseOptions o;
+    o.ransac.method = RansacMethod::kLoRansac;  // it searches hardest, so reaches the test most
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+    EXPECT_FALSE(r.ok()) << "seed " << seed << ": a pose from random matches";
+    if (r.message.find("to tell from chance") != std::string::npos) {
+      ++chance_failures;
+      EXPECT_EQ(r.status, GeometricStatus::kTooFewInliers);
+      EXPECT_GE(r.log10_nfa, 0.0);
+    }
+    o.max_log10_nfa = 1e9;
+    poses_without_test += EstimateGeometricPose(p.matches, p.camera0, p.camera1, o).ok();
+  }
+  std::printf("random matches: %d poses without the test, %d failures it caught\n",
+              poses_without_test, chance_failures);
+  EXPECT_GE(poses_without_test, 1);  // the case this test is for (seeds 0-9, deterministic)
+  EXPECT_EQ(chance_failures, poses_without_test);
+}
+
+// A pose the data do fix passes, and its significance is reported.
+TEST(GeometricPose, ASignificantConsensusKeepsItsPose) {
+  SyntheticTwoViewOptions so;
+  so.num_points = 60;
+  so.outlier_ratio = 0.5;
+  const SyntheticTwoView p = MakeSyntheticTwoView(so);
+  GeometricPoseOptions o;
+  const auto on = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+  ASSERT_TRUE(on.ok()) << on.message;
+  EXPECT_LT(on.log10_nfa, -5.0);
+  o.max_log10_nfa = 1e9;
+  const auto off = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+  ASSERT_TRUE(off.ok());
+  EXPECT_EQ(on.theta, off.theta);  // the test changes no pose it keeps
+  EXPECT_THROW(
+      [] {
+        GeometricPoseOptions bad;
+        bad.max_log10_nfa = std::nan("");
+        bad.Check();
+      }(),
+      std::invalid_argument);
+}
+
 // Near-pure rotations, where the points drift off to infinity and the BA often ends at its cap:
 // every pair gives a pose with its sigma, and its rotation is right (the translation's direction
 // is barely observable; the sigma correction is what widens its sigma, docs/results.md).
+// Both RANSACs: from MAGSAC++'s start some of these BAs end at the cap (from lo-ransac's, none).
 TEST(GeometricPose, NearPureRotationsGiveAPoseWithTheirRotation) {
   int capped = 0;
-  for (uint64_t seed = 0; seed < 12; ++seed) {
-    SyntheticTwoViewOptions so = Standard(200 + seed);
-    so.motion = SyntheticMotion::kRotationOnly;
-    so.min_depth = 150.0;  // baselines of the rendered sets' near-pure rotations
-    so.max_depth = 400.0;
-    const SyntheticTwoView p = MakeSyntheticTwoView(so);
-    GeometricPoseOptions o;
-    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
-    ASSERT_TRUE(r.ok()) << "seed " << seed << ": " << r.message;
-    capped += !r.ba_report.converged;
-    EXPECT_LT(ComputePoseErrors(r.pose, p.cam1_from_cam0).rot_deg, 0.5) << "seed " << seed;
-    EXPECT_TRUE(r.uncertainty.valid) << "seed " << seed;
-    o.unconverged_ba_fails = true;
-    const auto strict = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
-    EXPECT_EQ(strict.ok(), r.ba_report.converged) << "seed " << seed;
+  for (const RansacMethod method : {RansacMethod::kLoRansac, RansacMethod::kUsacMagsac}) {
+    for (uint64_t seed = 0; seed < 12; ++seed) {
+      SyntheticTwoViewOptions so = Standard(200 + seed);
+      so.motion = SyntheticMotion::kRotationOnly;
+      so.min_depth = 150.0;  // baselines of the rendered sets' near-pure rotations
+      so.max_depth = 400.0;
+      const SyntheticTwoView p = MakeSyntheticTwoView(so);
+      GeometricPoseOptions o;
+      o.ransac.method = method;
+      const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+      const std::string at = ToString(method) + ", seed " + std::to_string(seed);
+      ASSERT_TRUE(r.ok()) << at << ": " << r.message;
+      capped += !r.ba_report.converged;
+      EXPECT_LT(ComputePoseErrors(r.pose, p.cam1_from_cam0).rot_deg, 0.5) << at;
+      EXPECT_TRUE(r.uncertainty.valid) << at;
+      o.unconverged_ba_fails = true;
+      const auto strict = EstimateGeometricPose(p.matches, p.camera0, p.camera1, o);
+      EXPECT_EQ(strict.ok(), r.ba_report.converged) << at;
+    }
   }
-  std::printf("%d of 12 near-pure rotations ended at the BA's iteration cap\n", capped);
+  std::printf("%d of 2 x 12 near-pure rotations ended at the BA's iteration cap\n", capped);
   EXPECT_GE(capped, 1);  // the case this test is for (seed 200 + k, deterministic)
 }
 

@@ -129,6 +129,31 @@ def test_no_pose_is_none_and_the_result_says_why():
     assert r["cam1_from_cam0"] is None and r["covariance"] is None
 
 
+def test_a_consensus_that_chance_explains_is_no_pose():
+    # Matches that are all random: RANSAC finds 8 or more that fit one E, and the a-contrario
+    # test says chance gives that too; a real scene's consensus is significant by far.
+    failed, nfa_of_poses = 0, []
+    for seed in range(6):
+        s = make_scene(100 + seed, n=40, outliers=1.0)
+        r = uafusion.estimate_relative_pose_result(s["x0"], s["x1"], s["K"], s["K"],
+                                                   ransac="lo-ransac")
+        assert r["status"] != "success"
+        if "to tell from chance" in r["message"]:
+            failed += 1
+            assert r["status"] == "too_few_inliers" and r["log10_nfa"] >= 0.0
+        off = uafusion.estimate_relative_pose_result(s["x0"], s["x1"], s["K"], s["K"],
+                                                     ransac="lo-ransac", max_log10_nfa=1e9)
+        if off["status"] == "success":
+            nfa_of_poses.append(off["log10_nfa"])
+    assert failed >= 1 and len(nfa_of_poses) == failed
+    good = make_scene(1, n=400, outliers=0.3)
+    r = uafusion.estimate_relative_pose(good["x0"], good["x1"], good["K"], good["K"])
+    assert r["log10_nfa"] < -100.0
+    none = make_scene(4, n=4)
+    assert uafusion.estimate_relative_pose_result(none["x0"], none["x1"], none["K"],
+                                                  none["K"])["log10_nfa"] is None
+
+
 @pytest.mark.parametrize("change, error, words", [
     (lambda a: (a[0][:, :1], a[1], a[2]), ValueError, "N x 2"),
     (lambda a: (a[0].astype(np.int64), a[1], a[2]), TypeError, "float32 or float64"),

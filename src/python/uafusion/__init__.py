@@ -70,15 +70,17 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     image 0 and image 1. camera0, camera1: pinhole cameras (see the module's help; camera1 None
     means camera0). options: a dict of the CLI's flags (max_side, max_features, ratio, ransac,
     threshold_px, confidence, ba_loss, ba_solver, ba_max_iterations, unconverged_ba_fails,
-    reselect, planar_model, unscaled, sigma_correction, min_inliers), or the same as keyword arguments. scores: optional length-N match
-    confidences (higher is better).
+    reselect, planar_model, unscaled, sigma_correction, min_inliers, max_log10_nfa), or the same
+    as keyword arguments. scores: optional length-N match confidences (higher is better).
 
     Returns None when there is no pose (estimate_relative_pose_result says why), else a dict:
     cam1_from_cam0 {'R', 't'}, theta, lambda (1/rad^2), covariance (5x5, or None when not
     valid), inlier_mask, num_inliers, num_matches, status, configuration (general, planar,
     low_parallax), planar_model_taken (the pose and sigma are the plane model's), uncertainty (valid, ill_conditioned, points_ill_conditioned, rank_deficient,
     condition_number), sigma_scale, sigma_correction (the geometric sigma correction in use: its
-    file, or None for the first-order sigma), h_ratio, median_parallax_deg, timings_ms.
+    file, or None for the first-order sigma), h_ratio, median_parallax_deg, log10_nfa (the
+    a-contrario significance of the consensus: a pose needs it below max_log10_nfa, 0 by default),
+    timings_ms.
     """
     r = estimate_relative_pose_result(points0, points1, camera0, camera1, options, scores,
                                       **keywords)

@@ -167,6 +167,8 @@ nlohmann::json GeometricRecordToJson(const ImagePairResult& solved) {
   j["matches"] = r.num_matches;
   j["ransac_inliers"] = r.num_ransac_inliers;
   j["inliers"] = r.num_inliers;
+  // The final consensus' a-contrario significance (null where the pair failed before the test).
+  j["log10_nfa"] = JsonNumber(r.log10_nfa);
   j["ransac"] = RansacReportToJson(r.ransac_report, r.num_ransac_inliers);
   // Where the solver scaled its thresholds (imported matches in resized images).
   if (solved.threshold_scale != 1.0) j["threshold_scale"] = JsonNumber(solved.threshold_scale);

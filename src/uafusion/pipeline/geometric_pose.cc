@@ -3,9 +3,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
+#include "uafusion/estimators/consensus_significance.h"
 #include "uafusion/estimators/homography.h"
 #include "uafusion/geometry/triangulation.h"
 #include "uafusion/pipeline/planar_model.h"
@@ -33,6 +35,8 @@ void GeometricPoseOptions::Check() const {
   if (min_inliers < 6) throw std::invalid_argument("GeometricPoseOptions: min_inliers < 6");
   if (planar_test_iterations < 1)
     throw std::invalid_argument("GeometricPoseOptions: planar_test_iterations < 1");
+  if (std::isnan(max_log10_nfa))
+    throw std::invalid_argument("GeometricPoseOptions: max_log10_nfa is NaN");
   sigma_correction.Check();
 }
 
@@ -277,6 +281,25 @@ GeometricPoseResult Failure(GeometricPoseResult res, GeometricStatus status, std
   return res;
 }
 
+// The a-contrario test of the final pose over every match: a consensus that chance gives as
+// often (few inliers among few matches) is not a pose. Sets res->log10_nfa; false with the
+// failure's message.
+bool SignificantConsensus(const Correspondences& matches, const Camera& c0, const Camera& c1,
+                          const GeometricPoseOptions& o, GeometricPoseResult* res) {
+  const ConsensusSignificance s =
+      EpipolarConsensusSignificance(matches, SampsonDistancesPx(matches, c0, c1, res->pose));
+  res->log10_nfa = s.log10_nfa;
+  if (s.log10_nfa < o.max_log10_nfa) return true;
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "too few inliers to tell from chance: the best consensus, %d of %zu matches "
+                "within %.2f px, has an a-contrario NFA of 10^%.1f (need below 10^%g)",
+                s.num_inliers, matches.size(), s.threshold_px, s.log10_nfa, o.max_log10_nfa);
+  res->status = GeometricStatus::kTooFewInliers;
+  res->message = line;
+  return false;
+}
+
 }  // namespace
 
 GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const Camera& camera0,
@@ -330,6 +353,7 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     res.configuration = ClassifyConfiguration(res, options);
   }
   res.timings.refine_ms += timer.ElapsedMs();
+  if (!SignificantConsensus(matches, camera0, camera1, options, &res)) return res;
 
   timer.Restart();
   const Correspondences inliers = matches.Select(res.inlier_mask);

@@ -2,6 +2,7 @@
 // triangulation, two-view BA and the Schur-complement uncertainty.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -69,6 +70,9 @@ struct GeometricPoseOptions {
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
   double max_reselect_threshold_px = 8.0;  // ... and never grows above this
   int min_inliers = 8;                     // fewer final inliers is a failure
+  double max_log10_nfa = 0.0;  // a pose whose consensus chance explains fails: its a-contrario
+                               // log10 NFA (estimators/consensus_significance.h) must be below
+                               // this. 0: less than one chance consensus expected; 1e9: no test
   double planar_h_ratio = 0.8;             // configuration: planar at or above this H inlier ratio
                                            // (COLMAP's max_H_inlier_ratio)
   int planar_test_iterations = 100;  // homography samples of the test whether RANSAC's inliers are
@@ -116,6 +120,10 @@ struct GeometricPoseResult {
   double inlier_sigma_px = 0.0;      // per-coordinate noise estimated from the final residuals
   double h_ratio = 0.0;              // homography inliers / final inliers
   double median_parallax_deg = 0.0;  // median triangulation angle of the inliers
+  double log10_nfa =
+      std::numeric_limits<double>::quiet_NaN();  // a-contrario significance of
+                                                 // the final pose's consensus over every match
+                                                 // (NaN: the pair failed before the test)
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
   bool planar_model_taken = false;  // pose, points and sigma are the plane model's (GRIC chose it)
