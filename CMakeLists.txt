@@ -78,7 +78,7 @@ uafusion_add_layer(solvers DEPS geometry)
 uafusion_add_layer(estimators DEPS features solvers)
 uafusion_add_layer(refine DEPS features PUBLIC_LIBS Ceres::ceres)
 uafusion_add_layer(uncertainty DEPS features)
-uafusion_add_layer(pipeline DEPS estimators refine uncertainty)
+uafusion_add_layer(pipeline DEPS estimators refine uncertainty PRIVATE_LIBS fmt::fmt)
 uafusion_add_layer(eval DEPS geometry PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS fmt::fmt)
 uafusion_add_layer(io DEPS pipeline eval PUBLIC_LIBS nlohmann_json::nlohmann_json PkgConfig::HDF5
                    PRIVATE_LIBS fmt::fmt PkgConfig::LIBWEBP PkgConfig::LIBLZ4)

@@ -122,9 +122,11 @@ void PrintParameterTable(const GeometricPoseResult& g, const NetworkEstimate& e)
                            "geo(deg)", "sigma", "dnn(deg)", "sigma", "fused", "sigma",
                            "dominated by");
   const PoseVector lg = g.ok() ? e.lambda_g : PoseVector::Zero();
+  // A failed geometric stage has no pose to show (its last iterate may be the one it refused).
+  const auto geo = [&](int i) { return g.ok() ? fmt::format("{:>10.4f}", g.theta[i] * d) : "-"; };
   for (int i = 0; i < kNumPoseParams; ++i)
-    std::cout << fmt::format("{:<6} {:>10.4f} {} | {:>10.4f} {} | {:>10.4f} {} | {} ({:.0f}%)\n",
-                             kPoseParamNames[i], g.theta[i] * d, Sigma(lg[i]), e.theta_d[i] * d,
+    std::cout << fmt::format("{:<6} {:>10} {} | {:>10.4f} {} | {:>10.4f} {} | {} ({:.0f}%)\n",
+                             kPoseParamNames[i], geo(i), Sigma(lg[i]), e.theta_d[i] * d,
                              Sigma(e.lambda_d[i]), e.theta_f[i] * d, Sigma(e.lambda_f[i]),
                              e.weight_g[i] >= 0.5 ? "geometry" : "network",
                              100.0 * std::max(e.weight_g[i], 1.0 - e.weight_g[i]));

@@ -39,7 +39,8 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["num_matches"] = r.num_matches;
   d["num_ransac_inliers"] = r.num_ransac_inliers;
   d["num_inliers"] = r.num_inliers;
-  d["log10_nfa"] = std::isnan(r.log10_nfa) ? py::object(py::none()) : py::cast(r.log10_nfa);
+  // As in the JSON: None where it was not computed or is infinite (too few matches, no area).
+  d["log10_nfa"] = std::isfinite(r.log10_nfa) ? py::cast(r.log10_nfa) : py::object(py::none());
   d["ransac"] = FromJson(RansacReportToJson(r.ransac_report, r.num_ransac_inliers));
   d["inlier_mask"] = ToBoolArray(r.inlier_mask);
   d["configuration"] = ToString(r.configuration);

@@ -19,8 +19,7 @@ SyntheticTwoView Problem(int num_points, double outlier_ratio, uint64_t seed) {
 }
 
 ConsensusSignificance OfTruth(const SyntheticTwoView& p) {
-  return EpipolarConsensusSignificance(
-      p.matches, SampsonDistancesPx(p.matches, p.camera0, p.camera1, p.cam1_from_cam0));
+  return EpipolarConsensusSignificance(p.matches, p.camera0, p.camera1, p.cam1_from_cam0);
 }
 
 TEST(ConsensusSignificance, ManyInliersOfTheTrueModelAreSignificant) {
@@ -28,16 +27,16 @@ TEST(ConsensusSignificance, ManyInliersOfTheTrueModelAreSignificant) {
     const SyntheticTwoView p = Problem(200, 0.3, seed);
     const ConsensusSignificance s = OfTruth(p);
     EXPECT_LT(s.log10_nfa, -50.0) << "seed " << seed;
-    // The minimum sits near the true inlier count (140), at a few pixels of noise.
+    // The minimum sits near the true inlier count (140), within a few pixels of the lines.
     EXPECT_GT(s.num_inliers, 110) << "seed " << seed;
     EXPECT_LT(s.num_inliers, 160) << "seed " << seed;
     EXPECT_LT(s.threshold_px, 5.0) << "seed " << seed;
   }
 }
 
-// 8 true inliers among 40 matches at 1 px: chance gives such a consensus too (the expected
-// count of 8-sets of uniform matches within a pixel of one of the models of their samples is
-// above 1); 20 among 40 it does not.
+// 8 true inliers among 40 matches at 1 px of noise: chance gives such a consensus too (the
+// expected count of 8-sets of uniform matches as close to one of their samples' models is above
+// 1); 20 among 40 it does not.
 TEST(ConsensusSignificance, FewInliersAmongManyMatchesAreWhatChanceGives) {
   int few_significant = 0, more_significant = 0;
   for (uint64_t seed = 0; seed < 10; ++seed) {
@@ -58,22 +57,41 @@ TEST(ConsensusSignificance, RansacsBestModelOnRandomMatchesIsNotSignificant) {
     const EssentialRansacResult r = EstimateEssentialRansac(p.matches, p.camera0, p.camera1, o);
     if (!r.success) continue;
     ++models;
-    const ConsensusSignificance s = EpipolarConsensusSignificance(
-        p.matches, SampsonDistancesPx(p.matches, p.camera0, p.camera1, r.pose));
+    const ConsensusSignificance s =
+        EpipolarConsensusSignificance(p.matches, p.camera0, p.camera1, r.pose);
     EXPECT_GE(s.log10_nfa, 0.0) << "seed " << seed << ": " << r.num_inliers << " inliers";
   }
   EXPECT_GE(models, 5);  // the case this test is for
 }
 
-TEST(ConsensusSignificance, TooFewMatchesOrADegenerateRegionAreNeverSignificant) {
+// Exact matches are no more significant than matches a tenth of a pixel off: keypoints are not
+// located better, and a floor keeps the count finite.
+TEST(ConsensusSignificance, AnExactFitCountsAsATenthOfAPixel) {
+  SyntheticTwoViewOptions o;
+  o.num_points = 30;
+  o.outlier_ratio = 0.0;
+  o.noise_px = 0.0;
+  const SyntheticTwoView p = MakeSyntheticTwoView(o);
+  const ConsensusSignificance s = OfTruth(p);
+  EXPECT_TRUE(std::isfinite(s.log10_nfa));
+  EXPECT_EQ(s.num_inliers, 30);
+  EXPECT_LT(s.threshold_px, 1e-6);
+  o.noise_px = 0.01;  // every distance below the floor: the same count (but for the box)
+  EXPECT_NEAR(OfTruth(MakeSyntheticTwoView(o)).log10_nfa, s.log10_nfa, 1e-3);
+}
+
+TEST(ConsensusSignificance, TooFewMatchesNoAreaOrNoGeometryAreNeverSignificant) {
   const SyntheticTwoView p = Problem(5, 0.0, 0);
   EXPECT_TRUE(std::isinf(OfTruth(p).log10_nfa));
   SyntheticTwoView q = Problem(50, 0.0, 0);
-  for (auto& x : q.matches.x1) x.y() = 100.0;  // every point of image 1 on one row: no area
+  const RelativePose truth = q.cam1_from_cam0;
+  RelativePose no_translation = truth;  // E = 0: no epipolar line anywhere
+  no_translation.t.setZero();
   EXPECT_TRUE(std::isinf(
-      EpipolarConsensusSignificance(q.matches, std::vector<double>(q.matches.size(), 0.0))
-          .log10_nfa));
-  EXPECT_THROW(EpipolarConsensusSignificance(q.matches, {1.0}), std::invalid_argument);
+      EpipolarConsensusSignificance(q.matches, q.camera0, q.camera1, no_translation).log10_nfa));
+  for (auto& x : q.matches.x1) x.y() = 100.0;  // every point of image 1 on one row: no area
+  EXPECT_TRUE(
+      std::isinf(EpipolarConsensusSignificance(q.matches, q.camera0, q.camera1, truth).log10_nfa));
 }
 
 }  // namespace

@@ -146,6 +146,7 @@ def test_a_consensus_that_chance_explains_is_no_pose():
         if off["status"] == "success":
             nfa_of_poses.append(off["log10_nfa"])
     assert failed >= 1 and len(nfa_of_poses) == failed
+    assert all(nfa >= 0.0 for nfa in nfa_of_poses)  # reported with the test off, too
     good = make_scene(1, n=400, outliers=0.3)
     r = uafusion.estimate_relative_pose(good["x0"], good["x1"], good["K"], good["K"])
     assert r["log10_nfa"] < -100.0

@@ -167,7 +167,8 @@ nlohmann::json GeometricRecordToJson(const ImagePairResult& solved) {
   j["matches"] = r.num_matches;
   j["ransac_inliers"] = r.num_ransac_inliers;
   j["inliers"] = r.num_inliers;
-  // The final consensus' a-contrario significance (null where the pair failed before the test).
+  // The final consensus' a-contrario significance (null where the pair failed before the test,
+  // or where it is infinite: 5 matches or fewer, or no area to draw from).
   j["log10_nfa"] = JsonNumber(r.log10_nfa);
   j["ransac"] = RansacReportToJson(r.ransac_report, r.num_ransac_inliers);
   // Where the solver scaled its thresholds (imported matches in resized images).

@@ -1,9 +1,9 @@
 #include "uafusion/pipeline/geometric_pose.h"
 
+#include <fmt/format.h>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
@@ -282,21 +282,18 @@ GeometricPoseResult Failure(GeometricPoseResult res, GeometricStatus status, std
 }
 
 // The a-contrario test of the final pose over every match: a consensus that chance gives as
-// often (few inliers among few matches) is not a pose. Sets res->log10_nfa; false with the
-// failure's message.
+// often (few inliers among few matches) is not a pose. Sets res->log10_nfa (also with the test
+// off); false with the failure's status and message.
 bool SignificantConsensus(const Correspondences& matches, const Camera& c0, const Camera& c1,
                           const GeometricPoseOptions& o, GeometricPoseResult* res) {
-  const ConsensusSignificance s =
-      EpipolarConsensusSignificance(matches, SampsonDistancesPx(matches, c0, c1, res->pose));
+  const ConsensusSignificance s = EpipolarConsensusSignificance(matches, c0, c1, res->pose);
   res->log10_nfa = s.log10_nfa;
-  if (s.log10_nfa < o.max_log10_nfa) return true;
-  char line[200];
-  std::snprintf(line, sizeof line,
-                "too few inliers to tell from chance: the best consensus, %d of %zu matches "
-                "within %.2f px, has an a-contrario NFA of 10^%.1f (need below 10^%g)",
-                s.num_inliers, matches.size(), s.threshold_px, s.log10_nfa, o.max_log10_nfa);
+  if (s.log10_nfa < o.max_log10_nfa || o.max_log10_nfa >= o.kNoSignificanceTest) return true;
   res->status = GeometricStatus::kTooFewInliers;
-  res->message = line;
+  res->message = fmt::format(
+      "too few inliers to tell from chance: the best consensus, {} of {} matches within {:.2f} "
+      "px, has an a-contrario NFA of 10^{:.1f} (need below 10^{:g})",
+      s.num_inliers, matches.size(), s.threshold_px, s.log10_nfa, o.max_log10_nfa);
   return false;
 }
 
@@ -353,6 +350,10 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     res.configuration = ClassifyConfiguration(res, options);
   }
   res.timings.refine_ms += timer.ElapsedMs();
+  // Never a silent NaN: a pose that is not finite is a failure, whatever made it.
+  if (!res.theta.allFinite() || !res.pose.t.allFinite())
+    return Failure(res, GeometricStatus::kBaNotConverged,
+                   "the refined pose is not finite (degenerate input: check K and the matches)");
   if (!SignificantConsensus(matches, camera0, camera1, options, &res)) return res;
 
   timer.Restart();
@@ -371,10 +372,6 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
   }
   res.timings.uncertainty_ms = timer.ElapsedMs();
   ApplySigmaCorrection(options.sigma_correction, &res);
-  // Never a silent NaN: a pose that is not finite is a failure, whatever made it.
-  if (!res.theta.allFinite() || !res.pose.t.allFinite())
-    return Failure(res, GeometricStatus::kBaNotConverged,
-                   "the refined pose is not finite (degenerate input: check K and the matches)");
   res.status = GeometricStatus::kSuccess;
   return res;
 }

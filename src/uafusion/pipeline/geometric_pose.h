@@ -23,7 +23,8 @@ enum class GeometricStatus {
   kSuccess,
   kTooFewMatches,   // fewer than 5 correspondences in
   kRansacFailed,    // no essential matrix, or every hypothesis rejected
-  kTooFewInliers,   // fewer than min_inliers survive re-selection and cheirality
+  kTooFewInliers,   // fewer than min_inliers survive re-selection and cheirality, or a
+                    // consensus that chance explains (max_log10_nfa)
   kBaNotConverged,  // the BA failed (or, with unconverged_ba_fails, hit its iteration cap)
 };
 // The names in JSON and in the training cache's documentation; the cache stores the integer.
@@ -70,9 +71,9 @@ struct GeometricPoseOptions {
   double min_reselect_threshold_px = 0.5;  // the re-selection threshold never drops below this
   double max_reselect_threshold_px = 8.0;  // ... and never grows above this
   int min_inliers = 8;                     // fewer final inliers is a failure
-  double max_log10_nfa = 0.0;  // a pose whose consensus chance explains fails: its a-contrario
-                               // log10 NFA (estimators/consensus_significance.h) must be below
-                               // this. 0: less than one chance consensus expected; 1e9: no test
+  double max_log10_nfa = 0.0;  // a pose needs its consensus' a-contrario log10 NFA below this
+                               // (estimators/consensus_significance.h); >= 1e9: no test
+  static constexpr double kNoSignificanceTest = 1e9;  // max_log10_nfa from here on: no test
   double planar_h_ratio = 0.8;             // configuration: planar at or above this H inlier ratio
                                            // (COLMAP's max_H_inlier_ratio)
   int planar_test_iterations = 100;  // homography samples of the test whether RANSAC's inliers are
@@ -120,10 +121,9 @@ struct GeometricPoseResult {
   double inlier_sigma_px = 0.0;      // per-coordinate noise estimated from the final residuals
   double h_ratio = 0.0;              // homography inliers / final inliers
   double median_parallax_deg = 0.0;  // median triangulation angle of the inliers
-  double log10_nfa =
-      std::numeric_limits<double>::quiet_NaN();  // a-contrario significance of
-                                                 // the final pose's consensus over every match
-                                                 // (NaN: the pair failed before the test)
+  // The a-contrario significance (log10 NFA) of the final pose's consensus over every match.
+  // NaN: the pair failed before the test; +inf: 5 matches or fewer, or no area to draw from.
+  double log10_nfa = std::numeric_limits<double>::quiet_NaN();
   TwoViewConfiguration configuration = TwoViewConfiguration::kUndefined;
   bool planar_alternative_taken = false;  // a homography decomposition fit better than RANSAC's E
   bool planar_model_taken = false;  // pose, points and sigma are the plane model's (GRIC chose it)
