@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
     if (!g.ok()) ++statuses[ToString(g.status)];
     if (!g.ok() && g.log10_nfa >= ours.max_log10_nfa) {  // NaN where it did not run
       GeometricPoseOptions off = ours;
-      off.max_log10_nfa = 1e9;
+      off.max_log10_nfa = GeometricPoseOptions::kNoSignificanceTest;
       const GeometricPoseResult w = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
       const Errors ew = ErrorsOf(w.ok(), w.pose, p.cam1_from_cam0);
       R_chance.push_back(ew.R), t_chance.push_back(ew.t);

@@ -10,11 +10,13 @@
 namespace uafusion {
 namespace {
 
-SyntheticTwoView Problem(int num_points, double outlier_ratio, uint64_t seed) {
+SyntheticTwoView Problem(int num_points, double outlier_ratio, uint64_t seed,
+                         double noise_px = 1.0) {
   SyntheticTwoViewOptions o;
   o.num_points = num_points;
   o.outlier_ratio = outlier_ratio;
   o.seed = seed;
+  o.noise_px = noise_px;
   return MakeSyntheticTwoView(o);
 }
 
@@ -67,17 +69,12 @@ TEST(ConsensusSignificance, RansacsBestModelOnRandomMatchesIsNotSignificant) {
 // Exact matches are no more significant than matches a tenth of a pixel off: keypoints are not
 // located better, and a floor keeps the count finite.
 TEST(ConsensusSignificance, AnExactFitCountsAsATenthOfAPixel) {
-  SyntheticTwoViewOptions o;
-  o.num_points = 30;
-  o.outlier_ratio = 0.0;
-  o.noise_px = 0.0;
-  const SyntheticTwoView p = MakeSyntheticTwoView(o);
-  const ConsensusSignificance s = OfTruth(p);
+  const ConsensusSignificance s = OfTruth(Problem(30, 0.0, 0, /*noise_px=*/0.0));
   EXPECT_TRUE(std::isfinite(s.log10_nfa));
   EXPECT_EQ(s.num_inliers, 30);
   EXPECT_LT(s.threshold_px, 1e-6);
-  o.noise_px = 0.01;  // every distance below the floor: the same count (but for the box)
-  EXPECT_NEAR(OfTruth(MakeSyntheticTwoView(o)).log10_nfa, s.log10_nfa, 1e-3);
+  // Every distance below the floor: the same count (but for the box, moved by the noise).
+  EXPECT_NEAR(OfTruth(Problem(30, 0.0, 0, 0.01)).log10_nfa, s.log10_nfa, 1e-3);
 }
 
 TEST(ConsensusSignificance, TooFewMatchesNoAreaOrNoGeometryAreNeverSignificant) {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <vector>
 
-#include "uafusion/geometry/skew.h"
+#include "uafusion/estimators/essential_ransac.h"
 
 namespace uafusion {
 
@@ -21,7 +21,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Distance of each x1 to the epipolar line F x0 in image 1, pixels (+inf where undefined).
 std::vector<double> LineDistancesPx(const Correspondences& m, const Camera& c0, const Camera& c1,
                                     const RelativePose& pose) {
-  const Eigen::Matrix3d F = c1.K().inverse().transpose() * Skew(pose.t) * pose.R * c0.K().inverse();
+  const Eigen::Matrix3d F = FundamentalFromPose(c0, c1, pose);
   std::vector<double> d(m.size());
   for (size_t i = 0; i < m.size(); ++i) {
     const Eigen::Vector3d l = F * m.x0[i].homogeneous();

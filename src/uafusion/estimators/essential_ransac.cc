@@ -242,10 +242,15 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
   return result;
 }
 
+Eigen::Matrix3d FundamentalFromPose(const Camera& camera0, const Camera& camera1,
+                                    const RelativePose& cam1_from_cam0) {
+  const Eigen::Matrix3d E = Skew(cam1_from_cam0.t) * cam1_from_cam0.R;
+  return camera1.K().inverse().transpose() * E * camera0.K().inverse();
+}
+
 std::vector<double> SampsonDistancesPx(const Correspondences& matches, const Camera& camera0,
                                        const Camera& camera1, const RelativePose& pose) {
-  const Eigen::Matrix3d E = Skew(pose.t) * pose.R;
-  const Eigen::Matrix3d F = camera1.K().inverse().transpose() * E * camera0.K().inverse();
+  const Eigen::Matrix3d F = FundamentalFromPose(camera0, camera1, pose);
   std::vector<double> d(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) {
     const Eigen::Vector3d a = matches.x0[i].homogeneous();

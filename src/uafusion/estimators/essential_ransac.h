@@ -80,6 +80,10 @@ EssentialRansacResult EstimateEssentialRansac(const Correspondences& matches, co
                                               const Camera& camera1,
                                               const EssentialRansacOptions& options);
 
+// The fundamental matrix of cam1_from_cam0 in pixels: x1^T F x0 = 0 for a match (x0, x1).
+Eigen::Matrix3d FundamentalFromPose(const Camera& camera0, const Camera& camera1,
+                                    const RelativePose& cam1_from_cam0);
+
 // First-order geometric (Sampson) distance of each match to the epipolar geometry of
 // cam1_from_cam0, in pixels (the distance in the joint 4D space of both images).
 std::vector<double> SampsonDistancesPx(const Correspondences& matches, const Camera& camera0,

@@ -288,7 +288,8 @@ bool SignificantConsensus(const Correspondences& matches, const Camera& c0, cons
                           const GeometricPoseOptions& o, GeometricPoseResult* res) {
   const ConsensusSignificance s = EpipolarConsensusSignificance(matches, c0, c1, res->pose);
   res->log10_nfa = s.log10_nfa;
-  if (s.log10_nfa < o.max_log10_nfa || o.max_log10_nfa >= o.kNoSignificanceTest) return true;
+  if (s.log10_nfa < o.max_log10_nfa || o.max_log10_nfa >= GeometricPoseOptions::kNoSignificanceTest)
+    return true;
   res->status = GeometricStatus::kTooFewInliers;
   res->message = fmt::format(
       "too few inliers to tell from chance: the best consensus, {} of {} matches within {:.2f} "
