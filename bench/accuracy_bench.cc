@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
   std::map<std::string, Stats> st;
   Stats unscaled_ours, first_order_ours;
   int plane_model = 0;  // problems where ours took the plane model
+  std::vector<double> parallax_snr;  // ours, per solved problem
   for (int k = 0; k < problems; ++k) {
     so.seed = seed + k;
     const SyntheticTwoView p = MakeSyntheticTwoView(so);
@@ -171,6 +172,7 @@ int main(int argc, char** argv) {
       } else {
         Add(&st["ours"], r.pose, gt, &r.uncertainty.information, r.num_inliers, ms);
         plane_model += r.planar_model_taken;
+        parallax_snr.push_back(r.parallax_snr);
         const auto u = ComputePoseUncertainty(p.matches.Select(r.inlier_mask), p.camera0, p.camera1,
                                               r.theta, r.points, unscaled);
         Add(&unscaled_ours, r.pose, gt, &u.information, r.num_inliers, ms);
@@ -206,6 +208,10 @@ int main(int argc, char** argv) {
                 Mean(first_order_ours.nees), Median(first_order_ours.nees));
   std::printf("ours took the plane model on %d of %d problems (GRIC; --planar-model 0: never)\n",
               plane_model, problems);
+  std::printf(
+      "ours parallax SNR rho (median parallax / noise angle, the sigma floor's): median "
+      "%.1f\n",
+      parallax_snr.empty() ? 0.0 : Median(parallax_snr));
   std::printf("ours NEES unscaled (the paper's J^T J):       mean %.2f, median %.2f\n",
               Mean(unscaled_ours.nees), Median(unscaled_ours.nees));
   return 0;

@@ -70,6 +70,12 @@ foreach(t demon_h5_test training_cache_test)
   target_compile_definitions(${t} PRIVATE UAFUSION_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/io/data")
 endforeach()
 
+# The shipped sigma correction's test of the point-noise benchmark's near-pure rotations.
+if(EXISTS "${PROJECT_SOURCE_DIR}/models/geometric_sigma.json")
+  target_compile_definitions(sigma_correction_file_test PRIVATE
+    UAFUSION_SHIPPED_SIGMA="${PROJECT_SOURCE_DIR}/models/geometric_sigma.json")
+endif()
+
 # The CLI tests run the real binary.
 add_dependencies(cli_test uafusion)
 target_compile_definitions(cli_test PRIVATE UAFUSION_CLI="$<TARGET_FILE:uafusion>"

@@ -20,12 +20,14 @@ namespace {
 
 struct FitSigmaArgs {
   std::string out, dump;
+  std::string weights_from;  // a correction whose weights are kept (only the floor is fitted)
   // Left out of the fit (their weights stay 0): the first-order sigma already carries both, and
   // without them the correction is a factor on it that the configuration predicts. The held-out
   // coverage of generated problems is the same with and without them, and the point-noise
   // benchmark's forward and sideways NEES stay calibrated only without them.
   std::vector<std::string> exclude = {"log_sigma", "log_residual_sigma"};
   double holdout = 0.25;
+  double translation_floor = -1.0;  // the direction's floor c (< 0: fitted; 0: none)
   bool quiet = false;
   SigmaFitProblemOptions problems;
   SigmaFitOptions fit;
@@ -61,37 +63,64 @@ std::vector<int> FeatureIndices(const std::vector<std::string>& names) {
   return out;
 }
 
+nlohmann::json ReportJson(const SigmaFitReport& r) {
+  return {{"samples", r.samples},
+          {"iterations", r.iterations},
+          {"converged", r.converged},
+          {"nll_before", r.nll_before},
+          {"nll_after", r.nll_after}};
+}
+
 // Fit split: the first (1 - holdout) of the problems; the rest are only measured. An excluded
 // feature is zero in every sample, so the ridge keeps its weight at exactly 0.
 SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const FitSigmaArgs& a,
                     nlohmann::json* fit_report) {
   const std::vector<int> excluded = FeatureIndices(a.exclude);
   SigmaCorrection c;
-  for (int k = 0; k < kNumPoseParams; ++k) {
+  if (!a.weights_from.empty()) {
+    std::string err;
+    const std::optional<SigmaCorrection> given = LoadSigmaCorrection(a.weights_from, &err);
+    if (!given) throw CommandError(err);
+    c.weights = given->weights;
+    c.max_log_scale = given->max_log_scale;
+    (*fit_report)["weights_from"] = {{"file", a.weights_from}, {"source", given->source}};
+    // ... with the report of their fit, which this file would otherwise lose.
+    std::ifstream in(a.weights_from);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_object() && j.contains("report") && j["report"].contains("fit"))
+      (*fit_report)["weights_from"]["fit"] = j["report"]["fit"];
+  }
+  for (int k = 0; k < kNumPoseParams && a.weights_from.empty(); ++k) {
     std::vector<SigmaSample> samples = SigmaSamplesOf(fit, k);
     for (SigmaSample& s : samples)
       for (int f : excluded) s.features[f] = 0.0;
     SigmaFitReport rep;
     c.weights.row(k) = FitSigmaWeights(samples, a.fit, &rep).transpose();
-    (*fit_report)[kPoseParamNames[k]] = {{"samples", rep.samples},
-                                         {"iterations", rep.iterations},
-                                         {"converged", rep.converged},
-                                         {"nll_before", rep.nll_before},
-                                         {"nll_after", rep.nll_after}};
+    (*fit_report)[kPoseParamNames[k]] = ReportJson(rep);
+  }
+  // The floor reads each sample's own log sigma, which an excluded feature's zero would hide (its
+  // weight is 0, so the factor is the same with the feature kept).
+  c.translation_floor = a.translation_floor;
+  if (a.translation_floor < 0.0) {
+    SigmaFitReport rep;
+    c.translation_floor = FitTranslationFloor(c, SigmaSamplesOf(fit, kAlpha),
+                                              SigmaSamplesOf(fit, kBeta), a.fit, &rep);
+    (*fit_report)["translation_floor"] = ReportJson(rep);
   }
   return c;
 }
 
 void Dump(const std::vector<SigmaFitProblem>& problems, const std::string& path) {
   std::ofstream out(path);
-  out << "seed,motion,configuration,plane_model,param,error";
+  out << "seed,motion,configuration,plane_model,parallax_snr,param,error";
   for (const std::string& n : SigmaFeatureNames()) out << "," << n;
   out << "\n";
   for (const SigmaFitProblem& p : problems) {
     if (!p.ok) continue;
     for (int k = 0; k < kNumPoseParams; ++k) {
       out << p.seed << "," << ToString(p.motion) << "," << ToString(p.configuration) << ","
-          << (p.plane_model ? 1 : 0) << "," << k << "," << fmt::format("{:.9g}", p.error[k]);
+          << (p.plane_model ? 1 : 0) << "," << fmt::format("{:.9g}", p.parallax_snr) << "," << k
+          << "," << fmt::format("{:.9g}", p.error[k]);
       for (int f = 0; f < kSigmaFeatures; ++f)
         out << "," << fmt::format("{:.9g}", p.features[k][f]);
       out << "\n";
@@ -122,11 +151,16 @@ int Run(FitSigmaArgs& a) {
   c.source = fmt::format("fit-sigma: gencorr seed {}, problems [0, {}) of {}, nu {}, without {}",
                          a.problems.seed, split - all.begin(), all.size(), a.fit.student_nu,
                          fmt::join(a.exclude, ","));
+  if (!a.weights_from.empty())
+    c.source = fit_report["weights_from"]["source"].get<std::string>() +
+               "; translation floor: " + c.source;
   for (const SigmaFitProblem& p : fit) c.fit_samples += p.ok && !p.plane_model ? 1 : 0;
   const nlohmann::json before = SigmaCoverageReport(held, SigmaCorrection());
   const nlohmann::json after = SigmaCoverageReport(held, c);
-  std::cout << fmt::format("fitted on {} solved problems; held out: {} problems (seed {})\n",
-                           c.fit_samples, held.size(), a.problems.seed);
+  std::cout << fmt::format(
+      "fitted on {} solved problems; held out: {} problems (seed {}); translation floor "
+      "{:.4g} / rho^2 rad\n",
+      c.fit_samples, held.size(), a.problems.seed, c.translation_floor);
   for (const char* g : {"all", "general", "planar", "low_parallax", "plane_model"})
     PrintGroup(g, before[g], after[g]);
   const nlohmann::json report = {
@@ -162,6 +196,11 @@ void AddFitSigmaCommand(CLI::App& app, int* exit_code) {
   sub->add_option("--exclude", args->exclude, "Features left out of the fit (none: every feature)")
       ->delimiter(',')
       ->capture_default_str();
+  sub->add_option("--translation-floor", args->translation_floor,
+                  "c of the direction's sigma floor c / rho^2 (rad; < 0: fitted, 0: none)")
+      ->capture_default_str();
+  sub->add_option("--weights-from", args->weights_from,
+                  "Keep this correction file's weights; fit only the translation floor");
   sub->add_option("--dump", args->dump, "Also write every labelled parameter as CSV");
   sub->add_flag("--quiet", args->quiet, "No progress bar");
   AddPipelineFlags(sub, &args->pipeline, &args->flags);

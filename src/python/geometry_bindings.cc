@@ -64,6 +64,7 @@ py::dict ResultDict(const GeometricPoseResult& r) {
   d["inlier_sigma_px"] = r.inlier_sigma_px;
   d["h_ratio"] = r.h_ratio;
   d["median_parallax_deg"] = r.median_parallax_deg;
+  d["parallax_snr"] = r.parallax_snr;
   d["planar_alternative_taken"] = r.planar_alternative_taken;
   d["planar_model_taken"] = r.planar_model_taken;
   // The plane model's likely minima (the planar twin), the reported pose first; [] with one.

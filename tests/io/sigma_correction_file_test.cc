@@ -5,6 +5,8 @@
 #include <fstream>
 
 #include "test_util.h"
+#include "uafusion/data/synthetic_two_view.h"
+#include "uafusion/pipeline/geometric_pose.h"
 
 namespace uafusion {
 namespace {
@@ -16,6 +18,7 @@ SigmaCorrection Example() {
   c.max_log_scale = 7.5;
   c.source = "test";
   c.fit_samples = 42;
+  c.translation_floor = 0.37;
   return c;
 }
 
@@ -30,6 +33,18 @@ TEST(SigmaCorrectionFile, RoundTripsExactly) {
   EXPECT_EQ(back->max_log_scale, 7.5);
   EXPECT_EQ(back->source, "test");
   EXPECT_EQ(back->fit_samples, 42);
+  EXPECT_EQ(back->translation_floor, 0.37);
+}
+
+// A file written before the floor existed has none.
+TEST(SigmaCorrectionFile, AFileWithoutTheFloorHasNone) {
+  nlohmann::json j = SigmaCorrectionToJson(Example(), {});
+  j.erase("translation_floor");
+  j.erase("max_translation_floor");
+  j["sha256"] = SigmaCorrectionDigest(j);
+  const SigmaCorrection c = SigmaCorrectionFromJson(j);
+  EXPECT_EQ(c.translation_floor, 0.0);
+  EXPECT_EQ(c.max_translation_floor, SigmaCorrection().max_translation_floor);
 }
 
 TEST(SigmaCorrectionFile, AnEditedWeightIsRefused) {
@@ -62,6 +77,45 @@ TEST(SigmaCorrectionFile, MalformedFilesGiveOneLine) {
   j["features"][1] = "renamed";
   j["sha256"] = "";  // (a checksum mismatch is found first otherwise)
   EXPECT_THROW(SigmaCorrectionFromJson(j), std::invalid_argument);
+}
+
+// The shipped correction on the point-noise benchmark's near-pure rotations (its `--motion
+// rotation`: baselines of 1/200 to 1/600 of the depth, 25% outliers): the direction is off by tens
+// of degrees and only the floor's sigma says so. NEES mean with and without the floor.
+TEST(SigmaCorrectionFile, TheShippedFloorMakesNearPureRotationsHonest) {
+#ifndef UAFUSION_SHIPPED_SIGMA
+  GTEST_SKIP() << "no models/geometric_sigma.json";
+#else
+  std::string err;
+  const auto shipped = LoadSigmaCorrection(UAFUSION_SHIPPED_SIGMA, &err);
+  ASSERT_TRUE(shipped) << err;
+  ASSERT_GT(shipped->translation_floor, 0.0);
+  SigmaCorrection no_floor = *shipped;
+  no_floor.translation_floor = 0.0;
+  double nees = 0.0, nees_no_floor = 0.0;
+  constexpr int kProblems = 20;
+  for (uint64_t seed = 0; seed < kProblems; ++seed) {
+    SyntheticTwoViewOptions so;
+    so.motion = SyntheticMotion::kRotationOnly;
+    so.outlier_ratio = 0.25;
+    so.seed = seed;
+    const SyntheticTwoView p = MakeSyntheticTwoView(so);
+    const GeometricPoseResult r =  // first order: both corrections' factors apply to it
+        EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+    ASSERT_TRUE(r.ok()) << r.message;
+    const PoseVector e = ThetaDifference(ThetaFromPose(p.cam1_from_cam0), r.theta);
+    const auto nees_of = [&](const SigmaCorrection& c) {
+      const PoseVector inv_s = c.SigmaScale(r).cwiseInverse();
+      return e.dot(inv_s.asDiagonal() * r.uncertainty.information * inv_s.asDiagonal() * e);
+    };
+    nees += nees_of(*shipped) / kProblems;
+    nees_no_floor += nees_of(no_floor) / kProblems;
+  }
+  std::printf("near-pure rotation NEES mean: %.2f with the floor, %.2f without\n", nees,
+              nees_no_floor);
+  EXPECT_LT(nees, 10.0);  // issue 12's band is [2.5, 10] on general motion; 5 is honest
+  EXPECT_GT(nees_no_floor, 2.0 * nees);
+#endif
 }
 
 }  // namespace

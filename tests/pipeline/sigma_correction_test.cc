@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "uafusion/data/synthetic_two_view.h"
@@ -169,6 +171,64 @@ TEST(SigmaCorrection, ScaleIsClamped) {
   const PoseVector s = c.SigmaScale(r);
   for (int k = 0; k < kNumPoseParams; ++k)
     EXPECT_NEAR(s[k], std::exp(0.5 * c.max_log_scale), 1e-9 * s[k]);
+}
+
+// The floor c / rho^2 widens alpha's and beta's sigma in quadrature, the rotation's not at all, and
+// is negligible at a parallax of many noise angles.
+TEST(SigmaCorrection, TranslationFloorWidensTheDirectionOnlyAtLowParallaxSnr) {
+  SigmaCorrection c;
+  c.translation_floor = 1.0;
+  EXPECT_FALSE(c.empty());
+  std::array<SigmaFeatures, kNumPoseParams> f;
+  for (SigmaFeatures& x : f) {
+    x = SigmaFeatures::Zero();
+    x[0] = 1.0;
+    x[kSigmaFeatures - 1] = std::log(0.01);  // a first-order sigma of 0.01 rad
+  }
+  const PoseVector low = c.SigmaScale(f, 1.5), high = c.SigmaScale(f, 50.0);
+  const double floor_low = 1.0 / (1.5 * 1.5), floor_high = 1.0 / 2500.0;
+  EXPECT_NEAR(c.TranslationFloor(1.5), floor_low, 1e-12);
+  for (const int k : {kAlpha, kBeta}) {
+    EXPECT_NEAR(low[k], std::sqrt(1.0 + std::pow(floor_low / 0.01, 2)), 1e-9);
+    EXPECT_NEAR(high[k], std::sqrt(1.0 + std::pow(floor_high / 0.01, 2)), 1e-12);
+    EXPECT_LT(high[k], 1.001);
+  }
+  for (const int k : {kYaw, kPitch, kRoll}) EXPECT_EQ(low[k], 1.0);
+  EXPECT_EQ(c.TranslationFloor(0.0), c.max_translation_floor);                  // capped
+  EXPECT_EQ(c.TranslationFloor(std::numeric_limits<double>::infinity()), 0.0);  // exact data
+  c.translation_floor = -1.0;
+  EXPECT_THROW(c.Check(), std::invalid_argument);
+}
+
+// Errors drawn with sigma^2 = sigma_1^2 + (c / rho^2)^2 over rho in [1, 40]: the fit finds c, and
+// finds none where there is none.
+TEST(SigmaCorrection, FloorFitRecoversAKnownFloor) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> log_rho(0.0, std::log(40.0));
+  const auto samples = [&](double c_true) {
+    std::vector<SigmaSample> out;
+    for (int i = 0; i < 4000; ++i) {
+      SigmaSample s;
+      s.features = SigmaFeatures::Zero();
+      s.features[0] = 1.0;
+      const double sigma = 0.002;
+      s.features[kSigmaFeatures - 1] = std::log(sigma);
+      s.parallax_snr = std::exp(log_rho(rng));
+      const double floor = std::min(1.0, c_true / (s.parallax_snr * s.parallax_snr));
+      const double e = normal(rng) * std::sqrt(sigma * sigma + floor * floor);
+      s.z2 = e * e / (sigma * sigma);
+      out.push_back(s);
+    }
+    return out;
+  };
+  SigmaFitOptions o;
+  o.student_nu = 0.0;
+  SigmaFitReport rep;
+  const double c = FitTranslationFloor(SigmaCorrection(), samples(0.3), samples(0.3), o, &rep);
+  EXPECT_NEAR(c, 0.3, 0.03);
+  EXPECT_LT(rep.nll_after, rep.nll_before);
+  EXPECT_LT(FitTranslationFloor(SigmaCorrection(), samples(0.0), samples(0.0), o, &rep), 1e-3);
 }
 
 TEST(SigmaCorrection, FeaturesAreFiniteAndNamed) {

@@ -121,6 +121,15 @@ def test_a_planes_twin_is_in_the_result_and_one_of_the_minima_is_the_truth():
     assert with_twin >= 4
 
 
+def test_parallax_snr_is_the_parallax_in_noise_angles():
+    # The rho of the direction's sigma floor: median parallax over the noise angle sigma_px / f.
+    s = make_scene(2, n=300, noise_px=0.5)
+    r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+    expected = np.radians(r["median_parallax_deg"]) * 500.0 / r["inlier_sigma_px"]
+    assert r["parallax_snr"] == pytest.approx(expected, rel=1e-9)
+    assert r["parallax_snr"] > 20.0  # a baseline of 1/4 to 1/8 of the depth: the floor is nil
+
+
 def test_no_pose_is_none_and_the_result_says_why():
     s = make_scene(4, n=4)
     assert uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"]) is None

@@ -78,7 +78,8 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     valid), inlier_mask, num_inliers, num_matches, status, configuration (general, planar,
     low_parallax), planar_model_taken (the pose and sigma are the plane model's), uncertainty (valid, ill_conditioned, points_ill_conditioned, rank_deficient,
     condition_number), sigma_scale, sigma_correction (the geometric sigma correction in use: its
-    file, or None for the first-order sigma), h_ratio, median_parallax_deg, log10_nfa (the
+    file, or None for the first-order sigma), h_ratio, median_parallax_deg, parallax_snr (that
+    parallax in noise angles, the rho of sigma's floor on the direction), log10_nfa (the
     a-contrario significance of the consensus: a pose needs it below max_log10_nfa, 0 by default),
     timings_ms.
     """

@@ -32,6 +32,7 @@ SigmaFitProblem SolveOne(const SigmaFitProblemOptions& o, const GeometricPoseOpt
   p.plane_model = r.planar_model_taken;
   p.error = ThetaDifference(ThetaFromPose(s.cam1_from_cam0), r.theta);
   p.information = r.uncertainty.information;
+  p.parallax_snr = r.parallax_snr;
   for (int k = 0; k < kNumPoseParams; ++k) p.features[k] = GeometricSigmaFeatures(r, k);
   return p;
 }
@@ -69,13 +70,13 @@ std::vector<SigmaSample> SigmaSamplesOf(const std::vector<SigmaFitProblem>& prob
     const double e = p.error[k];
     // z^2 with the first-order sigma: sigma_k^2 = 1 / lambda_k (the feature's own log sigma).
     const double log_sigma = p.features[k][kSigmaFeatures - 1];
-    samples.push_back({p.features[k], e * e * std::exp(-2.0 * log_sigma)});
+    samples.push_back({p.features[k], e * e * std::exp(-2.0 * log_sigma), p.parallax_snr});
   }
   return samples;
 }
 
 PoseVector SigmaScaleOf(const SigmaCorrection& c, const SigmaFitProblem& p) {
-  return p.plane_model ? PoseVector::Ones() : c.SigmaScale(p.features);
+  return p.plane_model ? PoseVector::Ones() : c.SigmaScale(p.features, p.parallax_snr);
 }
 
 namespace {

@@ -23,6 +23,7 @@ struct SigmaFitProblem {
   bool plane_model = false;  // the plane model was taken: its sigma is not corrected (below)
   PoseVector error = PoseVector::Zero();               // ThetaDifference(truth, estimate), radians
   PoseMatrix information = PoseMatrix::Zero();         // first-order S
+  double parallax_snr = 0.0;                           // GeometricPoseResult's (the floor's rho)
   std::array<SigmaFeatures, kNumPoseParams> features;  // GeometricSigmaFeatures per parameter
 };
 

@@ -114,6 +114,7 @@ void AddGeometricPose(const GeometricPoseResult& r, nlohmann::json& j) {
   j["configuration"] = ToString(r.configuration);
   j["h_ratio"] = JsonNumber(r.h_ratio);
   j["median_parallax_deg"] = JsonNumber(r.median_parallax_deg);
+  j["parallax_snr"] = JsonNumber(r.parallax_snr);
   j["inlier_sigma_px"] = JsonNumber(r.inlier_sigma_px);
   j["reselect_rounds"] = r.reselect_rounds;
   j["planar_alternative_taken"] = r.planar_alternative_taken;

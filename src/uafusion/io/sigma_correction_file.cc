@@ -36,6 +36,8 @@ nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::j
                       {"weights", weights},
                       {"max_log_scale", c.max_log_scale},
                       {"scale_by_residual_variance", c.scale_by_residual_variance},
+                      {"translation_floor", c.translation_floor},
+                      {"max_translation_floor", c.max_translation_floor},
                       {"source", c.source},
                       {"fit_samples", c.fit_samples},
                       {"report", report}};
@@ -61,6 +63,9 @@ SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
     }
     c.max_log_scale = j.at("max_log_scale").get<double>();
     c.scale_by_residual_variance = j.at("scale_by_residual_variance").get<bool>();
+    // Files from before the floor have none.
+    c.translation_floor = j.value("translation_floor", 0.0);
+    c.max_translation_floor = j.value("max_translation_floor", c.max_translation_floor);
     c.source = j.value("source", "");
     c.fit_samples = JsonInteger<int>(j, "fit_samples", 0);
   } catch (const nlohmann::json::exception& e) {

@@ -372,6 +372,8 @@ GeometricPoseResult EstimateGeometricPose(const Correspondences& matches, const 
     if (res.minima.size() < 2) res.minima.clear();
   }
   res.timings.uncertainty_ms = timer.ElapsedMs();
+  res.parallax_snr =
+      ParallaxSnr(res.median_parallax_deg, res.inlier_sigma_px, MeanFocal(camera0, camera1));
   ApplySigmaCorrection(options.sigma_correction, &res);
   res.status = GeometricStatus::kSuccess;
   return res;

@@ -45,19 +45,40 @@ SigmaFeatures GeometricSigmaFeatures(const GeometricPoseResult& r, int k) {
   return f;
 }
 
+double ParallaxSnr(double median_parallax_deg, double inlier_sigma_px, double focal_px) {
+  const double noise_angle = inlier_sigma_px / focal_px;
+  if (!(noise_angle > 0.0)) return std::numeric_limits<double>::infinity();
+  return median_parallax_deg * M_PI / 180.0 / noise_angle;
+}
+
 void SigmaCorrection::Check() const {
   if (!weights.allFinite()) throw std::invalid_argument("SigmaCorrection: non-finite weight");
+  if (!(translation_floor >= 0.0 && std::isfinite(translation_floor)))
+    throw std::invalid_argument("SigmaCorrection: translation_floor must be finite and >= 0");
+  if (!(max_translation_floor > 0.0 && std::isfinite(max_translation_floor)))
+    throw std::invalid_argument("SigmaCorrection: max_translation_floor must be finite and > 0");
   if (!(max_log_scale > 0.0 && std::isfinite(max_log_scale)))
     throw std::invalid_argument("SigmaCorrection: max_log_scale must be finite and > 0");
 }
 
-PoseVector SigmaCorrection::SigmaScale(
-    const std::array<SigmaFeatures, kNumPoseParams>& features) const {
+double SigmaCorrection::TranslationFloor(double rho) const {
+  if (translation_floor == 0.0 || !(rho < std::numeric_limits<double>::infinity())) return 0.0;
+  return std::min(max_translation_floor, translation_floor / std::max(rho * rho, 1e-12));
+}
+
+PoseVector SigmaCorrection::SigmaScale(const std::array<SigmaFeatures, kNumPoseParams>& features,
+                                       double parallax_snr) const {
   PoseVector s = PoseVector::Ones();
   if (empty()) return s;
   for (int k = 0; k < kNumPoseParams; ++k) {
     const double log_s2 = weights.row(k).dot(features[k]);
     s[k] = std::exp(0.5 * std::clamp(log_s2, -max_log_scale, max_log_scale));
+  }
+  // The floor in quadrature, as a factor on the first-order sigma (the feature's own log sigma).
+  const double floor = TranslationFloor(parallax_snr);
+  for (const int k : {kAlpha, kBeta}) {
+    const double ratio = floor / std::exp(features[k][kSigmaFeatures - 1]);
+    s[k] = std::sqrt(s[k] * s[k] + ratio * ratio);
   }
   return s;
 }
@@ -69,7 +90,7 @@ PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
   if (r.planar_model_taken) return PoseVector::Ones();
   std::array<SigmaFeatures, kNumPoseParams> features;
   for (int k = 0; k < kNumPoseParams; ++k) features[k] = GeometricSigmaFeatures(r, k);
-  return SigmaScale(features);
+  return SigmaScale(features, r.parallax_snr);
 }
 
 void ApplySigmaCorrection(const SigmaCorrection& c, GeometricPoseResult* r) {
@@ -208,6 +229,68 @@ Weights FitSigmaWeights(const std::vector<SigmaSample>& samples, const SigmaFitO
   rep.nll_after = StudentNll(samples, w, o);
   if (report) *report = rep;
   return w;
+}
+
+namespace {
+
+// Mean negative log-likelihood of alpha's and beta's samples under the correction with floor c:
+// each sample's variance, in units of its first-order sigma^2, is s^2 + (floor / sigma)^2.
+double FloorNll(SigmaCorrection c, double floor_c,
+                const std::array<const std::vector<SigmaSample>*, 2>& samples,
+                const SigmaFitOptions& o) {
+  c.translation_floor = floor_c;
+  double sum = 0.0;
+  size_t n = 0;
+  for (int k = 0; k < 2; ++k) {
+    for (const SigmaSample& s : *samples[k]) {
+      std::array<SigmaFeatures, kNumPoseParams> f;
+      f.fill(s.features);
+      const double v = std::pow(c.SigmaScale(f, s.parallax_snr)[k], 2);
+      const double r = std::max(s.z2, o.min_z2) / v;
+      sum += 0.5 * std::log(v) + (o.student_nu == 0.0
+                                      ? 0.5 * r
+                                      : 0.5 * (o.student_nu + 1.0) * std::log1p(r / o.student_nu));
+      ++n;
+    }
+  }
+  return n == 0 ? 0.0 : sum / static_cast<double>(n);
+}
+
+}  // namespace
+
+double FitTranslationFloor(const SigmaCorrection& c, const std::vector<SigmaSample>& alpha,
+                           const std::vector<SigmaSample>& beta, const SigmaFitOptions& o,
+                           SigmaFitReport* report) {
+  o.Check();
+  const std::array<const std::vector<SigmaSample>*, 2> samples = {&alpha, &beta};
+  const auto nll = [&](double log10_c) { return FloorNll(c, std::pow(10.0, log10_c), samples, o); };
+  SigmaFitReport rep;
+  rep.samples = static_cast<int>(alpha.size() + beta.size());
+  rep.nll_before = FloorNll(c, 0.0, samples, o);
+  constexpr double kLow = -4.0, kHigh = 2.0, kStep = 0.05;
+  double best = kLow, best_nll = nll(kLow);
+  for (double x = kLow + kStep; x <= kHigh + 1e-9; x += kStep) {
+    const double f = nll(x);
+    if (f < best_nll) best = x, best_nll = f;
+  }
+  // Golden section in the two grid cells around the best point.
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = best - kStep, b = best + kStep;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = nll(x1), f2 = nll(x2);
+  for (rep.iterations = 0; rep.iterations < o.max_iterations && b - a > 1e-6; ++rep.iterations) {
+    if (f1 < f2) {
+      b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = nll(x1);
+    } else {
+      a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = nll(x2);
+    }
+  }
+  const double refined = 0.5 * (a + b);
+  if (nll(refined) < best_nll) best = refined, best_nll = nll(refined);
+  rep.converged = true;
+  const double floor_c = best_nll < rep.nll_before ? std::pow(10.0, best) : 0.0;
+  rep.nll_after = floor_c == 0.0 ? rep.nll_before : best_nll;
+  if (report) *report = rep;
+  return floor_c;
 }
 
 }  // namespace uafusion

@@ -15,10 +15,26 @@
 // fit, convex in w, by Newton's method), and sigma' is that scale; with nu = 5 a t has 64%
 // within 1.0 scale and 90% within 2. The information S becomes D^-1 S D^-1 with D = diag(s), so
 // correlations are kept.
+//
+// The translation direction (alpha, beta) has, besides, a floor that no factor on the first-order
+// sigma gives: where each point's parallax is within a few noise angles (near-pure rotation), the
+// BA's per-point depths are nuisance parameters that each see too little signal, so the MLE of the
+// direction is off by an error that does not average away over the points (the Neyman-Scott
+// problem); its first-order sigma shrinks as 1 / sqrt(n) all the same. Its order is the second-
+// order bias, (noise / signal)^2, so with rho the parallax SNR (median inlier parallax over the
+// per-coordinate noise angle sigma_px / f):
+//
+//   sigma'_k^2 = (s_k sigma_k)^2 + sigma_floor^2,   sigma_floor = min(max, c / rho^2)  (k = alpha,
+//   beta)
+//
+// with c fitted by the same Student-t likelihood (`fit-sigma`). At a parallax of 20 noise angles
+// (forward motion on the point-noise benchmark) the floor is c / 400 rad; at 1.5 (near-pure
+// rotation) it is c / 2.25 rad.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -42,6 +58,10 @@ const std::vector<std::string>& SigmaFeatureNames();
 // The features of one parameter k of a successful result (first-order uncertainty).
 SigmaFeatures GeometricSigmaFeatures(const GeometricPoseResult& result, int k);
 
+// rho = median inlier parallax / (inlier_sigma_px / f), the parallax in noise angles; +inf for
+// noise-free residuals.
+double ParallaxSnr(double median_parallax_deg, double inlier_sigma_px, double focal_px);
+
 struct SigmaCorrection {
   // Row k: the weights of parameter k's log s_k^2. All zero: no correction (s = 1).
   Eigen::Matrix<double, kNumPoseParams, kSigmaFeatures> weights =
@@ -52,14 +72,21 @@ struct SigmaCorrection {
   std::string file;            // the file it was read from (empty: made in code, or none)
   int fit_samples = 0;         // successful problems in the fit
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
+  double translation_floor = 0.0;          // c of the direction's floor c / rho^2 (radians; 0:
+                                           // none, as in files from before it)
+  double max_translation_floor = 1.0;      // cap on that floor, radians (a direction that is not
+                                           // observed at all is off by about this much)
 
-  bool empty() const { return weights.isZero(0.0); }
+  bool empty() const { return weights.isZero(0.0) && translation_floor == 0.0; }
   // How results name it: its file, else (made in code) its source; empty when empty().
   std::string Name() const { return empty() ? std::string() : file.empty() ? source : file; }
   // s_k per parameter for a successful result (ones when empty, and for the plane model's).
   PoseVector SigmaScale(const GeometricPoseResult& result) const;
-  // ... from the features of each parameter.
-  PoseVector SigmaScale(const std::array<SigmaFeatures, kNumPoseParams>& features) const;
+  // ... from the features of each parameter and the parallax SNR rho (ParallaxSnr).
+  PoseVector SigmaScale(const std::array<SigmaFeatures, kNumPoseParams>& features,
+                        double parallax_snr) const;
+  // The floor on alpha's and beta's sigma at that SNR, radians (0 without one).
+  double TranslationFloor(double parallax_snr) const;
   void Check() const;  // throws std::invalid_argument on a non-finite weight or a bad clamp
 };
 
@@ -73,6 +100,7 @@ void ApplySigmaCorrection(const SigmaCorrection& correction, GeometricPoseResult
 struct SigmaSample {
   SigmaFeatures features;
   double z2 = 0.0;
+  double parallax_snr = std::numeric_limits<double>::infinity();  // rho (for the floor's fit)
 };
 
 struct SigmaFitOptions {
@@ -103,5 +131,12 @@ struct SigmaFitReport {
 Eigen::Matrix<double, kSigmaFeatures, 1> FitSigmaWeights(const std::vector<SigmaSample>& samples,
                                                          const SigmaFitOptions& options,
                                                          SigmaFitReport* report);
+
+// The floor's c by maximum likelihood (the error model of `options`) over alpha's and beta's
+// samples, with the correction's weights held: the best of c = 0 and a grid on log10 c in
+// [-4, 2], refined by golden section. report: nll_before at c = 0, nll_after at the result.
+double FitTranslationFloor(const SigmaCorrection& correction, const std::vector<SigmaSample>& alpha,
+                           const std::vector<SigmaSample>& beta, const SigmaFitOptions& options,
+                           SigmaFitReport* report);
 
 }  // namespace uafusion
