@@ -71,32 +71,55 @@ nlohmann::json ReportJson(const SigmaFitReport& r) {
           {"nll_after", r.nll_after}};
 }
 
-// Fit split: the first (1 - holdout) of the problems; the rest are only measured. An excluded
-// feature is zero in every sample, so the ridge keeps its weight at exactly 0.
-SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const FitSigmaArgs& a,
-                    nlohmann::json* fit_report) {
-  const std::vector<int> excluded = FeatureIndices(a.exclude);
-  SigmaCorrection c;
-  if (!a.weights_from.empty()) {
-    std::string err;
-    const std::optional<SigmaCorrection> given = LoadSigmaCorrection(a.weights_from, &err);
-    if (!given) throw CommandError(err);
-    c.weights = given->weights;
-    c.max_log_scale = given->max_log_scale;
-    (*fit_report)["weights_from"] = {{"file", a.weights_from}, {"source", given->source}};
-    // ... with the report of their fit, which this file would otherwise lose.
-    std::ifstream in(a.weights_from);
-    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    if (j.is_object() && j.contains("report") && j["report"].contains("fit"))
-      (*fit_report)["weights_from"]["fit"] = j["report"]["fit"];
+// The weights of --weights-from, with the report of their own fit (which the new file would
+// otherwise lose; an earlier floor-only file's is carried through, not nested), and their source.
+std::string KeepWeights(const FitSigmaArgs& a, SigmaCorrection* c, nlohmann::json* fit_report) {
+  std::string err;
+  const std::optional<SigmaCorrection> given = LoadSigmaCorrection(a.weights_from, &err);
+  if (!given) throw CommandError(err);
+  if (given->scale_by_residual_variance !=
+      a.pipeline.geometric.uncertainty.scale_by_residual_variance)
+    throw CommandError("--weights-from: " + a.weights_from + " was fitted " +
+                       (given->scale_by_residual_variance
+                            ? "on the scaled sigma; drop --unscaled"
+                            : "on the unscaled sigma; add --unscaled"));
+  c->weights = given->weights;
+  c->max_log_scale = given->max_log_scale;
+  c->max_translation_floor = given->max_translation_floor;
+  const std::string source = given->source.substr(0, given->source.find("; translation floor"));
+  nlohmann::json& from = (*fit_report)["weights_from"];
+  from = {{"file", a.weights_from}, {"source", source}};
+  std::ifstream in(a.weights_from);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_object() && j.contains("report") && j["report"].contains("fit")) {
+    const nlohmann::json& f = j["report"]["fit"];
+    from["fit"] = f.contains("weights_from") && f["weights_from"].contains("fit")
+                      ? f["weights_from"]["fit"]
+                      : f;
   }
-  for (int k = 0; k < kNumPoseParams && a.weights_from.empty(); ++k) {
-    std::vector<SigmaSample> samples = SigmaSamplesOf(fit, k);
-    for (SigmaSample& s : samples)
-      for (int f : excluded) s.features[f] = 0.0;
-    SigmaFitReport rep;
-    c.weights.row(k) = FitSigmaWeights(samples, a.fit, &rep).transpose();
-    (*fit_report)[kPoseParamNames[k]] = ReportJson(rep);
+  return source;
+}
+
+// Fit split: the first (1 - holdout) of the problems; the rest are only measured. An excluded
+// feature is zero in every sample, so the ridge keeps its weight at exactly 0. Returns the
+// correction and sets its source.
+SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const std::string& problems,
+                    const FitSigmaArgs& a, nlohmann::json* fit_report) {
+  SigmaCorrection c;
+  c.scale_by_residual_variance = a.pipeline.geometric.uncertainty.scale_by_residual_variance;
+  if (!a.weights_from.empty()) {
+    c.source = KeepWeights(a, &c, fit_report) + "; translation floor: " + problems;
+  } else {
+    const std::vector<int> excluded = FeatureIndices(a.exclude);
+    c.source = fmt::format("{}, without {}", problems, fmt::join(a.exclude, ","));
+    for (int k = 0; k < kNumPoseParams; ++k) {
+      std::vector<SigmaSample> samples = SigmaSamplesOf(fit, k);
+      for (SigmaSample& s : samples)
+        for (int f : excluded) s.features[f] = 0.0;
+      SigmaFitReport rep;
+      c.weights.row(k) = FitSigmaWeights(samples, a.fit, &rep).transpose();
+      (*fit_report)[kPoseParamNames[k]] = ReportJson(rep);
+    }
   }
   // The floor reads each sample's own log sigma, which an excluded feature's zero would hide (its
   // weight is 0, so the factor is the same with the feature kept).
@@ -112,18 +135,17 @@ SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const FitSigmaArgs&
 
 void Dump(const std::vector<SigmaFitProblem>& problems, const std::string& path) {
   std::ofstream out(path);
-  out << "seed,motion,configuration,plane_model,parallax_snr,param,error";
+  out << "seed,motion,configuration,plane_model,param,error";
   for (const std::string& n : SigmaFeatureNames()) out << "," << n;
-  out << "\n";
+  out << ",parallax_snr\n";
   for (const SigmaFitProblem& p : problems) {
     if (!p.ok) continue;
     for (int k = 0; k < kNumPoseParams; ++k) {
       out << p.seed << "," << ToString(p.motion) << "," << ToString(p.configuration) << ","
-          << (p.plane_model ? 1 : 0) << "," << fmt::format("{:.9g}", p.parallax_snr) << "," << k
-          << "," << fmt::format("{:.9g}", p.error[k]);
+          << (p.plane_model ? 1 : 0) << "," << k << "," << fmt::format("{:.9g}", p.error[k]);
       for (int f = 0; f < kSigmaFeatures; ++f)
         out << "," << fmt::format("{:.9g}", p.features[k][f]);
-      out << "\n";
+      out << "," << fmt::format("{:.9g}", p.parallax_snr) << "\n";
     }
   }
   if (!out) throw CommandError(path + ": cannot write the dump");
@@ -146,14 +168,15 @@ int Run(FitSigmaArgs& a) {
   const auto split = all.begin() + static_cast<long>((1.0 - a.holdout) * all.size());
   const std::vector<SigmaFitProblem> fit(all.begin(), split), held(split, all.end());
   nlohmann::json fit_report = nlohmann::json::object();
-  SigmaCorrection c = Fit(fit, a, &fit_report);
-  c.scale_by_residual_variance = a.pipeline.geometric.uncertainty.scale_by_residual_variance;
-  c.source = fmt::format("fit-sigma: gencorr seed {}, problems [0, {}) of {}, nu {}, without {}",
-                         a.problems.seed, split - all.begin(), all.size(), a.fit.student_nu,
-                         fmt::join(a.exclude, ","));
-  if (!a.weights_from.empty())
-    c.source = fit_report["weights_from"]["source"].get<std::string>() +
-               "; translation floor: " + c.source;
+  const std::string problems =
+      fmt::format("fit-sigma: gencorr seed {}, problems [0, {}) of {}, nu {}", a.problems.seed,
+                  split - all.begin(), all.size(), a.fit.student_nu);
+  SigmaCorrection c = Fit(fit, problems, a, &fit_report);
+  try {
+    c.Check();  // a non-finite --translation-floor, say
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(e.what());
+  }
   for (const SigmaFitProblem& p : fit) c.fit_samples += p.ok && !p.plane_model ? 1 : 0;
   const nlohmann::json before = SigmaCoverageReport(held, SigmaCorrection());
   const nlohmann::json after = SigmaCoverageReport(held, c);

@@ -516,6 +516,40 @@ TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
                      "/nonexistent/a.png");
 }
 
+// --weights-from keeps another file's weights and fits only the direction's floor (or takes the
+// one given); run on its own output, the kept weights' fit report is carried, not nested.
+TEST(Cli, FitSigmaKeepsTheWeightsOfAnotherFile) {
+  const fs::path dir = Tmp("fit_sigma_keep");
+  const std::string a = (dir / "a.json").string(), b = (dir / "b.json").string(),
+                    c = (dir / "c.json").string();
+  ASSERT_EQ(Cli("fit-sigma --out '" + a + "' --count 40 --seed 3 --quiet").rc, 0);
+  const CliRun kept =
+      Cli("fit-sigma --out '" + b + "' --count 40 --seed 4 --weights-from '" + a + "' --quiet");
+  ASSERT_EQ(kept.rc, 0) << kept.err;
+  const CliRun fixed = Cli("fit-sigma --out '" + c + "' --count 40 --seed 4 --weights-from '" + b +
+                           "' --translation-floor 0.5 --quiet");
+  ASSERT_EQ(fixed.rc, 0) << fixed.err;
+  const auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    return nlohmann::json::parse(in);
+  };
+  const nlohmann::json ja = read(a), jb = read(b), jc = read(c);
+  EXPECT_EQ(jb["weights"], ja["weights"]);
+  EXPECT_EQ(jc["weights"], ja["weights"]);
+  EXPECT_GE(jb["translation_floor"].get<double>(), 0.0);
+  EXPECT_EQ(jc["translation_floor"].get<double>(), 0.5);
+  EXPECT_EQ(jb["report"]["fit"]["weights_from"]["fit"], ja["report"]["fit"]);
+  EXPECT_EQ(jc["report"]["fit"]["weights_from"]["fit"], ja["report"]["fit"]);
+  EXPECT_EQ(jc["source"].get<std::string>().find(ja["source"].get<std::string>()), 0u);
+  EXPECT_EQ(jc["source"].get<std::string>().find("; translation floor", 1),
+            jc["source"].get<std::string>().rfind("; translation floor"));  // once
+  ExpectOneLineError(
+      Cli("fit-sigma --out '" + c + "' --count 5 --weights-from '" + a + "' --unscaled --quiet"),
+      "drop --unscaled");
+  ExpectOneLineError(Cli("fit-sigma --out '" + c + "' --count 5 --translation-floor inf --quiet"),
+                     "translation_floor");
+}
+
 TEST(Cli, PoseFallsBackToGeometryAndRejectsBadInput) {
   const fs::path d = Rendered();
   const std::string img0 = "'" + (d / "images/pair00000_0.png").string() + "'";

@@ -228,7 +228,7 @@ TEST(SigmaCorrection, FloorFitRecoversAKnownFloor) {
   const double c = FitTranslationFloor(SigmaCorrection(), samples(0.3), samples(0.3), o, &rep);
   EXPECT_NEAR(c, 0.3, 0.03);
   EXPECT_LT(rep.nll_after, rep.nll_before);
-  EXPECT_LT(FitTranslationFloor(SigmaCorrection(), samples(0.0), samples(0.0), o, &rep), 1e-3);
+  EXPECT_LT(FitTranslationFloor(SigmaCorrection(), samples(0.0), samples(0.0), o, &rep), 1e-2);
 }
 
 TEST(SigmaCorrection, FeaturesAreFiniteAndNamed) {

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -23,7 +24,7 @@ struct SigmaFitProblem {
   bool plane_model = false;  // the plane model was taken: its sigma is not corrected (below)
   PoseVector error = PoseVector::Zero();               // ThetaDifference(truth, estimate), radians
   PoseMatrix information = PoseMatrix::Zero();         // first-order S
-  double parallax_snr = 0.0;                           // GeometricPoseResult's (the floor's rho)
+  double parallax_snr = std::numeric_limits<double>::quiet_NaN();  // the result's (floor's rho)
   std::array<SigmaFeatures, kNumPoseParams> features;  // GeometricSigmaFeatures per parameter
 };
 

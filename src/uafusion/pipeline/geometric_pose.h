@@ -121,8 +121,8 @@ struct GeometricPoseResult {
   double inlier_sigma_px = 0.0;      // per-coordinate noise estimated from the final residuals
   double h_ratio = 0.0;              // homography inliers / final inliers
   double median_parallax_deg = 0.0;  // median triangulation angle of the inliers
-  double parallax_snr = 0.0;         // that parallax in noise angles, inlier_sigma_px / f
-                                     // (ParallaxSnr; the sigma floor's rho)
+  // That parallax in noise angles (ParallaxSnr; the sigma floor's rho). NaN: not computed.
+  double parallax_snr = std::numeric_limits<double>::quiet_NaN();
   // The a-contrario significance (log10 NFA) of the final pose's consensus over every match.
   // NaN: the pair failed before the test; +inf: 5 matches or fewer, or no area to draw from.
   double log10_nfa = std::numeric_limits<double>::quiet_NaN();

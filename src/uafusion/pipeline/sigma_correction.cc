@@ -148,14 +148,18 @@ double Objective(const std::vector<SigmaSample>& samples, const Weights& w,
 
 // Mean Student-t negative log-likelihood, up to a constant: 0.5 a + (nu + 1) / 2 log(1 + z^2 e^-a
 // / nu).
+// One sample's negative log-likelihood (up to a constant) with log variance a in units of its
+// first-order sigma^2: Student-t with options.student_nu, or Gaussian when that is 0.
+double SampleNll(double a, double z2, const SigmaFitOptions& o) {
+  const double r = std::max(z2, o.min_z2) * std::exp(-a);
+  return o.student_nu == 0.0 ? 0.5 * (a + r)
+                             : 0.5 * a + 0.5 * (o.student_nu + 1.0) * std::log1p(r / o.student_nu);
+}
+
 double StudentNll(const std::vector<SigmaSample>& samples, const Weights& w,
                   const SigmaFitOptions& o) {
   double sum = 0.0;
-  for (const SigmaSample& s : samples) {
-    const double a = w.dot(s.features);
-    sum += 0.5 * a + 0.5 * (o.student_nu + 1.0) *
-                         std::log1p(std::max(s.z2, o.min_z2) * std::exp(-a) / o.student_nu);
-  }
+  for (const SigmaSample& s : samples) sum += SampleNll(w.dot(s.features), s.z2, o);
   return sum / static_cast<double>(samples.size());
 }
 
@@ -245,11 +249,7 @@ double FloorNll(SigmaCorrection c, double floor_c,
     for (const SigmaSample& s : *samples[k]) {
       std::array<SigmaFeatures, kNumPoseParams> f;
       f.fill(s.features);
-      const double v = std::pow(c.SigmaScale(f, s.parallax_snr)[k], 2);
-      const double r = std::max(s.z2, o.min_z2) / v;
-      sum += 0.5 * std::log(v) + (o.student_nu == 0.0
-                                      ? 0.5 * r
-                                      : 0.5 * (o.student_nu + 1.0) * std::log1p(r / o.student_nu));
+      sum += SampleNll(2.0 * std::log(c.SigmaScale(f, s.parallax_snr)[k]), s.z2, o);
       ++n;
     }
   }
@@ -277,16 +277,17 @@ double FitTranslationFloor(const SigmaCorrection& c, const std::vector<SigmaSamp
   const double g = 0.5 * (std::sqrt(5.0) - 1.0);
   double a = best - kStep, b = best + kStep;
   double x1 = b - g * (b - a), x2 = a + g * (b - a), f1 = nll(x1), f2 = nll(x2);
-  for (rep.iterations = 0; rep.iterations < o.max_iterations && b - a > 1e-6; ++rep.iterations) {
+  // 0.1 -> 1e-6 takes 24 steps of the golden ratio; the cap is only a guard.
+  for (rep.iterations = 0; rep.iterations < 100 && b - a > 1e-6; ++rep.iterations) {
     if (f1 < f2) {
       b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = nll(x1);
     } else {
       a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = nll(x2);
     }
   }
-  const double refined = 0.5 * (a + b);
-  if (nll(refined) < best_nll) best = refined, best_nll = nll(refined);
-  rep.converged = true;
+  rep.converged = b - a <= 1e-6;
+  const double refined = 0.5 * (a + b), refined_nll = nll(refined);
+  if (refined_nll < best_nll) best = refined, best_nll = refined_nll;
   const double floor_c = best_nll < rep.nll_before ? std::pow(10.0, best) : 0.0;
   rep.nll_after = floor_c == 0.0 ? rep.nll_before : best_nll;
   if (report) *report = rep;

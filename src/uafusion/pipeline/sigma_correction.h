@@ -72,10 +72,10 @@ struct SigmaCorrection {
   std::string file;            // the file it was read from (empty: made in code, or none)
   int fit_samples = 0;         // successful problems in the fit
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
-  double translation_floor = 0.0;          // c of the direction's floor c / rho^2 (radians; 0:
-                                           // none, as in files from before it)
-  double max_translation_floor = 1.0;      // cap on that floor, radians (a direction that is not
-                                           // observed at all is off by about this much)
+  // The direction's floor: c of c / rho^2, radians (0: none, as in files from before it), and its
+  // cap in radians (a direction that is not observed at all is off by about that much).
+  double translation_floor = 0.0;
+  double max_translation_floor = 1.0;
 
   bool empty() const { return weights.isZero(0.0) && translation_floor == 0.0; }
   // How results name it: its file, else (made in code) its source; empty when empty().
@@ -87,7 +87,7 @@ struct SigmaCorrection {
                         double parallax_snr) const;
   // The floor on alpha's and beta's sigma at that SNR, radians (0 without one).
   double TranslationFloor(double parallax_snr) const;
-  void Check() const;  // throws std::invalid_argument on a non-finite weight or a bad clamp
+  void Check() const;  // throws std::invalid_argument on a non-finite weight, a bad clamp or floor
 };
 
 // Scales result->uncertainty (information, covariance, inverse variances) by the correction and
