@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   SyntheticTwoViewOptions so;
   int problems = 200;
   uint64_t seed = 0;
-  std::string ransac = "magsac";
+  std::string ransac = "lo-ransac";
   double threshold = -1;
   int reselect = -1;
   app.add_option("--problems", problems, "Number of seeded problems")->capture_default_str();

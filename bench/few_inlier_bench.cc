@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Few-inlier stress test of the geometric stage"};
   int problems = 500;
   uint64_t seed = 0;
-  std::string ransac = "magsac";
+  std::string ransac = "lo-ransac";
   app.add_option("--problems", problems, "Seeded problems")->capture_default_str();
   app.add_option("--seed", seed, "First seed")->capture_default_str();
   app.add_option("--ransac", ransac, "Our RANSAC method (magsac, lo-ransac, ...)")

@@ -3,8 +3,8 @@
 //   uncertainty (per-point QR Schur complement) vs the normal-equation Schur complement and
 //   ceres::Covariance (SPARSE_QR) on the same problem at the same optimum;
 //   the whole pipeline vs OpenCV findEssentialMat + recoverPose alone;
-//   our LO-RANSAC (estimators/lo_ransac.h) + recoverPose vs OpenCV's RANSAC and MAGSAC++, and the
-//   pipeline with it;
+//   our LO-RANSAC (estimators/lo_ransac.h, the default) + recoverPose vs OpenCV's RANSAC and
+//   MAGSAC++, and the pipeline with MAGSAC++;
 //   our BA solver (refine/two_view_lm.h, the default) vs Ceres' DENSE_SCHUR on the same problem
 //   from the same start, and the pipeline with Ceres' BA;
 //   the minimal 5-point solve (solvers/essential_five_point.h) with the action matrix's real
@@ -50,9 +50,10 @@ const Fixture& Get(int n_inliers) {
   return cache.emplace(n_inliers, std::move(f)).first->second;
 }
 
-void BM_Ransac(benchmark::State& state) {
+void BM_Magsac(benchmark::State& state) {
   const Fixture& f = Get(state.range(0));
-  const EssentialRansacOptions o;
+  EssentialRansacOptions o;
+  o.method = RansacMethod::kUsacMagsac;
   for (auto _ : state)
     benchmark::DoNotOptimize(
         EstimateEssentialRansac(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
@@ -115,9 +116,9 @@ void Pipeline(benchmark::State& state, const GeometricPoseOptions& o) {
         EstimateGeometricPose(f.problem.matches, f.problem.camera0, f.problem.camera1, o));
 }
 void BM_Pipeline(benchmark::State& s) { Pipeline(s, GeometricPoseOptions{}); }
-void BM_PipelineLoRansac(benchmark::State& s) {
+void BM_PipelineMagsac(benchmark::State& s) {
   GeometricPoseOptions o;
-  o.ransac.method = RansacMethod::kLoRansac;
+  o.ransac.method = RansacMethod::kUsacMagsac;
   Pipeline(s, o);
 }
 void BM_PipelineCeresBa(benchmark::State& s) {
@@ -199,7 +200,7 @@ void BM_OpenCvFivePoint(benchmark::State& state) {
 }
 
 #define UAF_SIZES ->Arg(100)->Arg(500)->Arg(2000)->Unit(benchmark::kMillisecond)
-BENCHMARK(BM_Ransac) UAF_SIZES;
+BENCHMARK(BM_Magsac) UAF_SIZES;
 BENCHMARK(BM_BundleAdjustment) UAF_SIZES;
 BENCHMARK(BM_BundleAdjustmentCeres) UAF_SIZES;
 BENCHMARK(BM_UncertaintyQR) UAF_SIZES;
@@ -208,7 +209,7 @@ BENCHMARK(BM_CeresCovariance) UAF_SIZES;
 BENCHMARK(BM_Pipeline) UAF_SIZES;
 BENCHMARK(BM_OpenCvFindEssentialRecoverPose) UAF_SIZES;
 BENCHMARK(BM_LoRansac) UAF_SIZES;
-BENCHMARK(BM_PipelineLoRansac) UAF_SIZES;
+BENCHMARK(BM_PipelineMagsac) UAF_SIZES;
 BENCHMARK(BM_PipelineCeresBa) UAF_SIZES;
 BENCHMARK(BM_FivePoint)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FivePointEigenSolver)->Unit(benchmark::kMicrosecond);
@@ -265,9 +266,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf(
           "n=%4d  lo-ransac (ours) + recoverPose %.2f ms: OpenCV RANSAC / ours %.1fx, MAGSAC++ / "
           "ours "
-          "%.1fx | pipeline with lo-ransac %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose\n",
-          n, at("BM_LoRansac"), cv / at("BM_LoRansac"), at("BM_Ransac") / at("BM_LoRansac"),
-          at("BM_PipelineLoRansac"), at("BM_PipelineLoRansac") / cv);
+          "%.1fx | pipeline with MAGSAC++ %.1f ms = %.2fx OpenCV findEssentialMat+recoverPose\n",
+          n, at("BM_LoRansac"), cv / at("BM_LoRansac"), at("BM_Magsac") / at("BM_LoRansac"),
+          at("BM_PipelineMagsac"), at("BM_PipelineMagsac") / cv);
       const double ba = at("BM_BundleAdjustment");
       std::printf(
           "n=%4d  BA (ours) %.2f ms: Ceres / ours %.1fx | pipeline with Ceres' BA %.1f ms = %.2fx "

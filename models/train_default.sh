@@ -13,10 +13,11 @@ mkdir -p "$WORK" && cd "$WORK"
 "$BIN" synth --out train --pairs 2400 --preset mix --motion mix --seed 1000 --width 320 --height 240 --no-depth --quiet
 "$BIN" synth --out val --pairs 300 --preset mix --motion mix --seed 2000 --width 320 --height 240 --no-depth --quiet
 "$BIN" synth --out test --pairs 400 --preset mix --motion mix --seed 3000 --width 320 --height 240 --no-depth --quiet
-# The shipped model's caches were built with Ceres' BA (the default before 2026-12-18) and when a
-# BA at its iteration cap failed the pair: these flags keep them, and so the model, byte for byte
-# (with today's defaults 7 of the 400 test pairs' geometry differs, all at low parallax).
-OLD_BA="--ba-solver ceres --unconverged-ba-fails"
+# The shipped model's caches were built with Ceres' BA (the default before 2026-12-18), when a
+# BA at its iteration cap failed the pair, with MAGSAC++ (the default before 2026-12-24) and
+# without the a-contrario test of the consensus (2026-12-24): these flags keep them, and so the
+# model, byte for byte (with today's defaults the geometry of some pairs differs).
+OLD_BA="--ba-solver ceres --unconverged-ba-fails --ransac magsac --max-log10-nfa 1e9"
 "$BIN" prepare --pairs train/pairs_with_gt.txt --out train.h5 --width 128 --height 96 $OLD_BA --quiet
 "$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 $OLD_BA --quiet
 "$BIN" prepare --pairs test/pairs_with_gt.txt --out test.h5 --width 128 --height 96 $OLD_BA --quiet  # for ablate

@@ -11,7 +11,7 @@
 namespace uafusion::cli {
 
 struct PipelineFlags {
-  std::string ransac = "magsac";
+  std::string ransac = "lo-ransac";
   std::string loss = "none";
   std::string ba_solver = "schur_lm";
   bool no_reselect = false;

@@ -102,16 +102,17 @@ TEST(Cli, GeometricJsonOnARenderedPair) {
   EXPECT_EQ(j["R"].size(), 3u);
   EXPECT_EQ(j["covariance_g"].size(), 5u);
   EXPECT_FALSE(j.contains("err_R"));  // no ground truth here
-  // The RANSAC stage's report: its configuration, and our LO-RANSAC's counts where it ran.
-  EXPECT_EQ(j["ransac"]["method"], "magsac");
+  // The RANSAC stage's report: its configuration, and our LO-RANSAC's counts where it ran (the
+  // default); OpenCV's MAGSAC++ reports none.
+  EXPECT_EQ(j["ransac"]["method"], "lo-ransac");
   EXPECT_EQ(j["ransac"]["threshold_px"].get<double>(), 1.0);
-  EXPECT_FALSE(j["ransac"].contains("iterations"));  // OpenCV does not report them
-  const CliRun lo =
+  const CliRun magsac =
       Cli("geometric '" + (d / "images/pair00000_0.png").string() + "' '" +
-          (d / "images/pair00000_1.png").string() + "' " + kK + " --ransac lo-ransac --json");
-  ASSERT_EQ(lo.rc, 0) << lo.err;
-  const auto k = nlohmann::json::parse(lo.out)["ransac"];
-  EXPECT_EQ(k["method"], "lo-ransac");
+          (d / "images/pair00000_1.png").string() + "' " + kK + " --ransac magsac --json");
+  ASSERT_EQ(magsac.rc, 0) << magsac.err;
+  EXPECT_EQ(nlohmann::json::parse(magsac.out)["ransac"]["method"], "magsac");
+  EXPECT_FALSE(nlohmann::json::parse(magsac.out)["ransac"].contains("iterations"));
+  const auto k = j["ransac"];
   EXPECT_GE(k["iterations"].get<int>(), 100);
   EXPECT_GE(k["models"].get<int>(), 1);
   EXPECT_GE(k["inliers"].get<int>(), k["inliers_in_front"].get<int>());

@@ -6,7 +6,7 @@ import uafusion
 from conftest import K_DEMO, run_cli_json
 
 K_FLAG = "554.2562584,554.2562584,319.5,239.5"
-VOLATILE = {"timings_ms", "time_ms", "img0", "img1", "note"}
+VOLATILE = {"timings_ms", "time_ms", "ms", "img0", "img1", "note"}  # ms: lo-ransac's own time
 
 
 def assert_same(a, b, path=""):

@@ -31,7 +31,7 @@ def test_recovers_a_known_pose_with_outliers():
     assert r["covariance"].shape == (5, 5)
     np.testing.assert_allclose(1.0 / np.diag(r["covariance"]), r["lambda"], rtol=1e-6)
     assert set(r["timings_ms"]) == {"ransac", "refine", "uncertainty", "total"}
-    assert r["ransac"]["method"] == "magsac" and r["ransac"]["threshold_px"] == 1.0
+    assert r["ransac"]["method"] == "lo-ransac" and r["ransac"]["threshold_px"] == 1.0
     assert r["ransac"]["inliers_in_front"] == r["num_ransac_inliers"]
 
 

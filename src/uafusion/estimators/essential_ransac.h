@@ -36,7 +36,8 @@ std::optional<RansacMethod> RansacMethodFromString(const std::string& name);
 std::string ToString(RansacMethod method);
 
 struct EssentialRansacOptions {
-  RansacMethod method = RansacMethod::kUsacMagsac;  // chosen by bench/accuracy_bench
+  RansacMethod method = RansacMethod::kLoRansac;  // ours since 2026-12-24 (docs/results.md: 3x
+                                                  // faster than MAGSAC++, as accurate)
   double threshold_px = 1.0;   // inlier threshold, pixels (converted with the mean focal length);
                                // the pipeline re-selects from the residuals afterwards. 3 px is
                                // 5x faster but picks the wrong planar twin more often
