@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--planar", so.planar_fraction, "Share of the points on one plane")
       ->capture_default_str();
-  app.add_option("--ransac", ransac, "ransac | lmeds | usac | magsac | usac-accurate")
+  app.add_option("--ransac", ransac, "ransac | lmeds | usac | magsac | usac-accurate | lo-ransac")
       ->capture_default_str();
   app.add_option("--threshold", threshold, "RANSAC threshold px (default: the product's)");
   app.add_option("--reselect", reselect, "Re-selection rounds (default: the product's)");

@@ -31,8 +31,8 @@ for ((r = 0; r < rounds; ++r)); do
   kept+=("$(run kept UAFUSION_DEFAULT_MALLOC=0)")
   default+=("$(run default UAFUSION_DEFAULT_MALLOC=1)")
 done
-# The poses must not depend on the allocator.
-strip() { sed -E 's/"(time_ms|timings_ms)":(\{[^}]*\}|[0-9.e+-]+),?//g' "$1"; }
+# The poses must not depend on the allocator (lo-ransac's own "ms" is a timing too).
+strip() { sed -E 's/"(time_ms|timings_ms|ms)":(\{[^}]*\}|[0-9.e+-]+),?//g' "$1"; }
 if ! cmp -s <(strip "$tmp/kept.jsonl") <(strip "$tmp/default.jsonl"); then
   echo "allocator_bench: the records differ beyond their timings" >&2
   exit 1

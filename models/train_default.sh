@@ -15,8 +15,11 @@ mkdir -p "$WORK" && cd "$WORK"
 "$BIN" synth --out test --pairs 400 --preset mix --motion mix --seed 3000 --width 320 --height 240 --no-depth --quiet
 # The shipped model's caches were built with Ceres' BA (the default before 2026-12-18), when a
 # BA at its iteration cap failed the pair, with MAGSAC++ (the default before 2026-12-24) and
-# without the a-contrario test of the consensus (2026-12-24): these flags keep them, and so the
-# model, byte for byte (with today's defaults the geometry of some pairs differs).
+# without the a-contrario test of the consensus (2026-12-24): these flags keep the geometry the
+# network was trained and calibrated on (theta_g and the first-order lambda_g), and so its
+# parameters and sigma scales. The corrected sigma stored beside them (the caches' covariance_g,
+# the calibration's report) follows the shipped sigma correction; for those bytes too, add
+# --sigma-correction with `git show 3a4e581:models/geometric_sigma.json`.
 OLD_BA="--ba-solver ceres --unconverged-ba-fails --ransac magsac --max-log10-nfa 1e9"
 "$BIN" prepare --pairs train/pairs_with_gt.txt --out train.h5 --width 128 --height 96 $OLD_BA --quiet
 "$BIN" prepare --pairs val/pairs_with_gt.txt --out val.h5 --width 128 --height 96 $OLD_BA --quiet

@@ -90,9 +90,13 @@ TEST(EssentialRansac, DegenerateMatchesAreRejectedNotSolved) {
   Correspondences m;
   for (int i = 0; i < 50; ++i) m.Add({100.0, 100.0}, {120.0, 90.0});
   const Camera c{500, 500, 320, 240};
-  const auto r = EstimateEssentialRansac(m, c, c, EssentialRansacOptions{});
-  EXPECT_FALSE(r.success);
-  EXPECT_FALSE(r.message.empty());
+  for (const RansacMethod method : {RansacMethod::kLoRansac, RansacMethod::kUsacMagsac}) {
+    EssentialRansacOptions o;
+    o.method = method;
+    const auto r = EstimateEssentialRansac(m, c, c, o);
+    EXPECT_FALSE(r.success) << ToString(method);
+    EXPECT_FALSE(r.message.empty()) << ToString(method);
+  }
 }
 
 TEST(EssentialRansac, InvalidOptionsAndCamerasThrow) {

@@ -323,7 +323,7 @@ TEST(GeometricPose, GeneralScenesAndNearPureRotationsKeepTheFreePointModel) {
   }
 }
 
-// Few inliers (12 to 20 of 40 matches, 1 px noise): RANSAC's 1 px keeps about 60% of them.
+// Few inliers (12 to 20 of 40 matches, 1 px noise): RANSAC's 1 px keeps only part of them.
 SyntheticTwoViewOptions FewInliers(uint64_t seed) {
   SyntheticTwoViewOptions o = Standard(seed);
   o.num_points = 30 + static_cast<int>(seed % 11);
@@ -333,7 +333,7 @@ SyntheticTwoViewOptions FewInliers(uint64_t seed) {
 
 TEST(GeometricPose, ReselectionNeverTurnsASucceededRoundIntoAFailure) {
   // Few inliers in general, planar and far (low-parallax) scenes: a later round may end with too
-  // few inliers or a BA at its iteration cap (seeds 53, 130, 164, 194 and 197 here).
+  // few inliers or a BA at its iteration cap (with MAGSAC++, seeds 53, 130, 164, 194 and 197).
   int lost_on = 0, lost_off = 0;
   for (uint64_t seed = 0; seed < 200; ++seed) {
     SyntheticTwoViewOptions o = FewInliers(seed);

@@ -177,10 +177,10 @@ bool OpenCvRansacPose(const NormalizedCorrespondences& n, double threshold,
   pose.t = te.normalized();
   std::vector<bool> in_front(n.size());
   for (size_t i = 0; i < n.size(); ++i) in_front[i] = mask.at<uchar>(static_cast<int>(i)) != 0;
-  // OpenCV's methods keep the first factorization of a tie, as every documented result with the
-  // default (MAGSAC++) was measured: the tie-break moves about 6 near-pure rotations of the 300-400
-  // rendered validation and test pairs there (their t is chance either way; one failure fewer,
-  // AUC 0.1-0.4 lower), so it waits for the re-measurement that a new default needs.
+  // OpenCV's methods keep the first factorization of a tie, as every documented result with
+  // MAGSAC++ (the default until 2026-12-24) was measured: the tie-break moves about 6 near-pure
+  // rotations of the 300-400 rendered validation and test pairs there (their t is chance either
+  // way; one failure fewer, AUC 0.1-0.4 lower).
   TakeCheiralPose(pose, in_front, OpenCvDecompositions(E), n, ransac_mask, threshold,
                   /*in_front_breaks_ties=*/false, result);
   return true;

@@ -37,7 +37,8 @@ std::string ToString(RansacMethod method);
 
 struct EssentialRansacOptions {
   RansacMethod method = RansacMethod::kLoRansac;  // ours since 2026-12-24 (docs/results.md: 3x
-                                                  // faster than MAGSAC++, as accurate)
+                                                  // faster than MAGSAC++, higher AUCs, a few
+                                                  // medians a little worse)
   double threshold_px = 1.0;   // inlier threshold, pixels (converted with the mean focal length);
                                // the pipeline re-selects from the residuals afterwards. 3 px is
                                // 5x faster but picks the wrong planar twin more often
@@ -57,7 +58,7 @@ EssentialRansacOptions OpenCvDefaultRansacOptions();
 
 // The RANSAC stage's configuration and what it did.
 struct EssentialRansacReport {
-  RansacMethod method = RansacMethod::kUsacMagsac;  // which estimator ran
+  RansacMethod method = RansacMethod::kLoRansac;    // which estimator ran
   double threshold_px = 0.0;                        // its inlier threshold, pixels
   double confidence = 0.0;                          // its stopping confidence
   // lo-ransac's own (samples, models, local optimizations, MSAC cost, PROSAC, ms); OpenCV's

@@ -98,7 +98,7 @@ struct GeometricPoseOptions {
 };
 
 struct GeometricPoseTimings {
-  double ransac_ms = 0.0;       // findEssentialMat + recoverPose
+  double ransac_ms = 0.0;       // RANSAC and its cheirality test (recoverPose for OpenCV's)
   double refine_ms = 0.0;       // triangulation, BA and re-selection
   double uncertainty_ms = 0.0;  // Schur complement
   double total_ms() const { return ransac_ms + refine_ms + uncertainty_ms; }
@@ -137,7 +137,7 @@ struct GeometricPoseResult {
                                         // configuration only; lower is better)
   double gric_planar = 0.0;             // ... of the plane model (0: not fitted)
   TwoViewBAReport ba_report;            // of the final BA
-  RelativePose ransac_pose;             // RANSAC + recoverPose alone, before any refinement
+  RelativePose ransac_pose;             // RANSAC + its cheirality test, before any refinement
   EssentialRansacReport ransac_report;  // of the RANSAC stage (also where it failed)
   GeometricPoseTimings timings;
 
