@@ -146,8 +146,6 @@ double Objective(const std::vector<SigmaSample>& samples, const Weights& w,
   return sum / n + 0.5 * o.ridge * penalized.squaredNorm();
 }
 
-// Mean Student-t negative log-likelihood, up to a constant: 0.5 a + (nu + 1) / 2 log(1 + z^2 e^-a
-// / nu).
 // One sample's negative log-likelihood (up to a constant) with log variance a in units of its
 // first-order sigma^2: Student-t with options.student_nu, or Gaussian when that is 0.
 double SampleNll(double a, double z2, const SigmaFitOptions& o) {
@@ -156,6 +154,8 @@ double SampleNll(double a, double z2, const SigmaFitOptions& o) {
                              : 0.5 * a + 0.5 * (o.student_nu + 1.0) * std::log1p(r / o.student_nu);
 }
 
+// Mean Student-t negative log-likelihood, up to a constant: 0.5 a + (nu + 1) / 2 log(1 + z^2 e^-a
+// / nu), with a = w . f.
 double StudentNll(const std::vector<SigmaSample>& samples, const Weights& w,
                   const SigmaFitOptions& o) {
   double sum = 0.0;
