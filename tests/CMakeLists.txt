@@ -130,7 +130,7 @@ set_tests_properties(Layers.OwnLayersCompile PROPERTIES RESOURCE_LOCK build_tree
 add_subdirectory(fuzz)
 
 # The Python module's tests (pytest, Debian's python3-pytest), one ctest each file. The thread
-# test measures throughput, so it runs alone.
+# test measures a thread's share of the machine, so it runs alone.
 if(UAFUSION_PYTHON)
   foreach(f estimate_relative_pose cli_round_trip conventions readme_example examples threads)
     add_test(NAME Python.${f}

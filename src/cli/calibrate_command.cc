@@ -177,7 +177,8 @@ int Run(CalibrateArgs& a) {
   if (!SaveModel(net, a.out, &err)) throw CommandError(err);
   PrintReport(*c);
   std::cout << "wrote " << a.out << "\n";
-  NoteMissingSigmaCorrection(a.flags);  // the geometric scales were fitted on that sigma
+  NoteSigmaCorrection(a.flags,
+                      a.options.geometric);  // the geometric scales were fitted on that sigma
   return 0;
 }
 

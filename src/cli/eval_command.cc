@@ -423,7 +423,7 @@ int Run(EvalArgs& a) {
   ReportGroups(a, s, tally);
   if (!a.summary.empty())
     WriteText(a.summary, EvalSummaryToJson(s.source, summaries).dump(2) + "\n");
-  NoteMissingSigmaCorrection(a.flags);
+  NoteSigmaCorrection(a.flags, a.options.geometric);
   return 0;
 }
 

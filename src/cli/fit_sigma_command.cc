@@ -83,6 +83,9 @@ std::string KeepWeights(const FitSigmaArgs& a, SigmaCorrection* c, nlohmann::jso
                        (given->scale_by_residual_variance
                             ? "on the scaled sigma; drop --unscaled"
                             : "on the unscaled sigma; add --unscaled"));
+  if (!given->ransac.empty() && given->ransac != c->ransac)
+    throw CommandError("--weights-from: " + a.weights_from + " was fitted on " + given->ransac +
+                       "'s poses; give --ransac " + given->ransac);
   c->weights = given->weights;
   c->max_log_scale = given->max_log_scale;
   c->max_translation_floor = given->max_translation_floor;
@@ -107,6 +110,7 @@ SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const std::string& 
                     const FitSigmaArgs& a, nlohmann::json* fit_report) {
   SigmaCorrection c;
   c.scale_by_residual_variance = a.pipeline.geometric.uncertainty.scale_by_residual_variance;
+  c.ransac = ToString(a.pipeline.geometric.ransac.method);
   if (!a.weights_from.empty()) {
     c.source = KeepWeights(a, &c, fit_report) + "; translation floor: " + problems;
   } else {

@@ -63,7 +63,7 @@ int Run(GeometricArgs& a) {
   } else {
     PrintText(r);
   }
-  NoteMissingSigmaCorrection(a.flags);
+  NoteSigmaCorrection(a.flags, a.options.geometric);
   return 0;
 }
 

@@ -121,12 +121,15 @@ void ResolvePipelineFlags(const PipelineFlags& f, ImagePairOptions* o) {
   o->geometric.sigma_correction = *correction;
 }
 
-void NoteMissingSigmaCorrection(const PipelineFlags& f) {
+void NoteSigmaCorrection(const PipelineFlags& f, const GeometricPoseOptions& o) {
   const std::string shipped = DefaultSigmaCorrectionPath();
   if (f.sigma_correction == "auto" && !f.unscaled && !std::filesystem::exists(shipped))
     std::cerr << "note: no geometric sigma correction: " << shipped
               << " was not found, so sigma_g is the first-order one (several times too small on "
                  "real pairs); give --sigma-correction FILE, or none to say so\n";
+  const std::string mismatch =
+      SigmaCorrectionRansacMismatch(o.sigma_correction, ToString(o.ransac.method));
+  if (!mismatch.empty()) std::cerr << "note: " << mismatch << "\n";
 }
 
 std::string DescribeGeometricSigma(const GeometricPoseResult& g) {

@@ -47,10 +47,11 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* options, PipelineFlags* f
 // an unknown name and CommandError on a bad correction file. --unscaled turns the automatic
 // correction off (it was fitted on the scaled sigma); an explicit one with it is an error.
 void ResolvePipelineFlags(const PipelineFlags& flags, ImagePairOptions* options);
-// With the automatic choice and no shipped file, says on stderr that sigma_g is the first-order
-// one (several times too small on real pairs), which must not pass unnoticed. Commands call it
-// once they have a result, so that a failure still prints exactly one line.
-void NoteMissingSigmaCorrection(const PipelineFlags& flags);
+// Says on stderr what about sigma_g must not pass unnoticed: with the automatic choice and no
+// shipped file, that it is the first-order one (several times too small on real pairs); with a
+// correction fitted on another RANSAC's poses than `geometric` runs, that it may be off. Commands
+// call it once they have a result, so that a failure still prints exactly one line.
+void NoteSigmaCorrection(const PipelineFlags& flags, const GeometricPoseOptions& geometric);
 
 // One line for the human-readable outputs: which sigma correction the geometric sigma carries
 // (its file and factors), or that it is the first-order sigma.

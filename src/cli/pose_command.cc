@@ -183,7 +183,7 @@ int Run(PoseArgs& a) {
 #endif
   if (!fallback.empty()) {
     PrintGeometricOnly(a, r, fallback);
-    NoteMissingSigmaCorrection(a.flags);
+    NoteSigmaCorrection(a.flags, a.options.geometric);
     return 0;
   }
 #ifdef UAFUSION_WITH_TORCH
@@ -197,7 +197,7 @@ int Run(PoseArgs& a) {
   } else {
     PrintFused(r, e);
   }
-  NoteMissingSigmaCorrection(a.flags);
+  NoteSigmaCorrection(a.flags, a.options.geometric);
 #endif
   return 0;
 }

@@ -76,7 +76,7 @@ int Run(PrepareArgs& a) {
         fmt::format("{} pairs not cached, their images did not read (first: {}); "
                     "fix them and run again to add them",
                     report->image_errors, report->first_image_error));
-  NoteMissingSigmaCorrection(a.flags);  // the cache stores lambda_g as it is
+  NoteSigmaCorrection(a.flags, a.options.pipeline.geometric);  // the cache stores lambda_g as it is
   return 0;
 }
 

@@ -261,6 +261,10 @@ ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& s
   }
   o.geometric.uncertainty.scale_by_residual_variance = !unscaled;
   o.geometric.sigma_correction = CachedSigmaCorrection(correction, shipped_correction, unscaled);
+  const std::string mismatch = SigmaCorrectionRansacMismatch(o.geometric.sigma_correction,
+                                                             ToString(o.geometric.ransac.method));
+  if (!mismatch.empty() && PyErr_WarnEx(PyExc_UserWarning, mismatch.c_str(), 1) != 0)
+    throw py::error_already_set();  // warnings turned into errors
   o.Check();  // std::invalid_argument: a ValueError with Check()'s message
   return o;
 }

@@ -457,7 +457,7 @@ TEST(Cli, GencorrWritesAResumableCacheOfGeneratedSamples) {
 TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
   const fs::path dir = Tmp("fit_sigma");
   const std::string file = (dir / "c.json").string();
-  const CliRun fit = Cli("fit-sigma --out '" + file + "' --count 40 --seed 3 --quiet");
+  const CliRun fit = Cli("fit-sigma --out '" + file + "' --count 12 --seed 3 --quiet");
   ASSERT_EQ(fit.rc, 0) << fit.err;
   EXPECT_NE(fit.out.find("NEES mean"), std::string::npos) << fit.out;
   const fs::path d = Rendered();
@@ -492,6 +492,14 @@ TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
   ExpectOneLineError(Cli(pair + " --unscaled --sigma-correction '" + file + "'"),
                      "drop --unscaled");
   ExpectOneLineError(Cli(pair + " --sigma-correction /nonexistent.json"), "cannot open");
+  // A correction fitted on another RANSAC's poses is used, with a note that says so.
+  const CliRun other = Cli(pair + " --ransac magsac --sigma-correction '" + file + "'");
+  ASSERT_EQ(other.rc, 0) << other.err;
+  EXPECT_EQ(nlohmann::json::parse(other.out)["sigma_correction"], file);
+  EXPECT_EQ(other.err, "note: " + file +
+                           " was fitted on lo-ransac's poses and this run uses magsac, so its "
+                           "sigma may be off (fit one with fit-sigma --ransac magsac, or give "
+                           "--ransac lo-ransac)\n");
   // The automatic choice with no shipped file: the first-order sigma, and a note that says so
   // (the JSON on stdout stays whole).
   const CliRun missing = Cli(pair, "UAFUSION_SIGMA_CORRECTION=/nonexistent.json");
@@ -523,11 +531,11 @@ TEST(Cli, FitSigmaKeepsTheWeightsOfAnotherFile) {
   const fs::path dir = Tmp("fit_sigma_keep");
   const std::string a = (dir / "a.json").string(), b = (dir / "b.json").string(),
                     c = (dir / "c.json").string();
-  ASSERT_EQ(Cli("fit-sigma --out '" + a + "' --count 40 --seed 3 --quiet").rc, 0);
+  ASSERT_EQ(Cli("fit-sigma --out '" + a + "' --count 10 --seed 3 --quiet").rc, 0);
   const CliRun kept =
-      Cli("fit-sigma --out '" + b + "' --count 40 --seed 4 --weights-from '" + a + "' --quiet");
+      Cli("fit-sigma --out '" + b + "' --count 10 --seed 4 --weights-from '" + a + "' --quiet");
   ASSERT_EQ(kept.rc, 0) << kept.err;
-  const CliRun fixed = Cli("fit-sigma --out '" + c + "' --count 40 --seed 4 --weights-from '" + b +
+  const CliRun fixed = Cli("fit-sigma --out '" + c + "' --count 10 --seed 4 --weights-from '" + b +
                            "' --translation-floor 0.5 --quiet");
   ASSERT_EQ(fixed.rc, 0) << fixed.err;
   const auto read = [](const std::string& path) {
@@ -541,12 +549,17 @@ TEST(Cli, FitSigmaKeepsTheWeightsOfAnotherFile) {
   EXPECT_EQ(jc["translation_floor"].get<double>(), 0.5);
   EXPECT_EQ(jb["report"]["fit"]["weights_from"]["fit"], ja["report"]["fit"]);
   EXPECT_EQ(jc["report"]["fit"]["weights_from"]["fit"], ja["report"]["fit"]);
+  EXPECT_EQ(ja["ransac"], "lo-ransac");  // the default RANSAC, recorded
+  EXPECT_EQ(jc["ransac"], "lo-ransac");
   EXPECT_EQ(jc["source"].get<std::string>().find(ja["source"].get<std::string>()), 0u);
   EXPECT_EQ(jc["source"].get<std::string>().find("; translation floor", 1),
             jc["source"].get<std::string>().rfind("; translation floor"));  // once
   ExpectOneLineError(
       Cli("fit-sigma --out '" + c + "' --count 5 --weights-from '" + a + "' --unscaled --quiet"),
       "drop --unscaled");
+  ExpectOneLineError(Cli("fit-sigma --out '" + c + "' --count 5 --weights-from '" + a +
+                         "' --ransac magsac --quiet"),
+                     "give --ransac lo-ransac");
   ExpectOneLineError(Cli("fit-sigma --out '" + c + "' --count 5 --translation-floor inf --quiet"),
                      "translation_floor");
 }

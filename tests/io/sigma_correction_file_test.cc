@@ -4,6 +4,7 @@
 
 #include <fstream>
 #include <numeric>
+#include <optional>
 #include <vector>
 
 #include "test_util.h"
@@ -21,7 +22,21 @@ SigmaCorrection Example() {
   c.source = "test";
   c.fit_samples = 42;
   c.translation_floor = 0.37;
+  c.ransac = "lo-ransac";
   return c;
+}
+
+// The shipped correction; nullopt where this build has none (the test skips) or it fails to load
+// (the test fails).
+std::optional<SigmaCorrection> Shipped() {
+#ifdef UAFUSION_SHIPPED_SIGMA
+  std::string err;
+  std::optional<SigmaCorrection> c = LoadSigmaCorrection(UAFUSION_SHIPPED_SIGMA, &err);
+  if (!c) ADD_FAILURE() << err;
+  return c;
+#else
+  return std::nullopt;
+#endif
 }
 
 TEST(SigmaCorrectionFile, RoundTripsExactly) {
@@ -36,6 +51,7 @@ TEST(SigmaCorrectionFile, RoundTripsExactly) {
   EXPECT_EQ(back->source, "test");
   EXPECT_EQ(back->fit_samples, 42);
   EXPECT_EQ(back->translation_floor, 0.37);
+  EXPECT_EQ(back->ransac, "lo-ransac");
 }
 
 // A file written before the floor existed has none.
@@ -47,6 +63,23 @@ TEST(SigmaCorrectionFile, AFileWithoutTheFloorHasNone) {
   const SigmaCorrection c = SigmaCorrectionFromJson(j);
   EXPECT_EQ(c.translation_floor, 0.0);
   EXPECT_EQ(c.max_translation_floor, SigmaCorrection().max_translation_floor);
+}
+
+// ... nor does it say which RANSAC it was fitted with, so nothing is said of a mismatch.
+TEST(SigmaCorrectionFile, AFileWithoutItsRansacSaysNothingOfIt) {
+  nlohmann::json j = SigmaCorrectionToJson(Example(), {});
+  j.erase("ransac");
+  j["sha256"] = SigmaCorrectionDigest(j);
+  const SigmaCorrection c = SigmaCorrectionFromJson(j);
+  EXPECT_EQ(c.ransac, "");
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "magsac"), "");
+}
+
+// The shipped file names the RANSAC it was fitted with, and that is the default one.
+TEST(SigmaCorrectionFile, TheShippedFileWasFittedOnTheDefaultRansac) {
+  const std::optional<SigmaCorrection> shipped = Shipped();
+  if (!shipped) GTEST_SKIP() << "no models/geometric_sigma.json";
+  EXPECT_EQ(shipped->ransac, ToString(EssentialRansacOptions().method));
 }
 
 TEST(SigmaCorrectionFile, AnEditedWeightIsRefused) {
@@ -85,12 +118,8 @@ TEST(SigmaCorrectionFile, MalformedFilesGiveOneLine) {
 // rotation`: baselines of 1/200 to 1/600 of the depth, 25% outliers): the direction is off by tens
 // of degrees and only the floor's sigma says so. NEES mean with and without the floor.
 TEST(SigmaCorrectionFile, TheShippedFloorMakesNearPureRotationsHonest) {
-#ifndef UAFUSION_SHIPPED_SIGMA
-  GTEST_SKIP() << "no models/geometric_sigma.json";
-#else
-  std::string err;
-  const auto shipped = LoadSigmaCorrection(UAFUSION_SHIPPED_SIGMA, &err);
-  ASSERT_TRUE(shipped) << err;
+  const std::optional<SigmaCorrection> shipped = Shipped();
+  if (!shipped) GTEST_SKIP() << "no models/geometric_sigma.json";
   ASSERT_GT(shipped->translation_floor, 0.0);
   SigmaCorrection no_floor = *shipped;
   no_floor.translation_floor = 0.0;
@@ -122,7 +151,6 @@ TEST(SigmaCorrectionFile, TheShippedFloorMakesNearPureRotationsHonest) {
   // (5.2 with MAGSAC++ and its file), and 20 of them a mean near 10. Without the floor, about 100.
   EXPECT_LT(mean(nees), 25.0);
   EXPECT_GT(mean(nees_no_floor), 3.0 * mean(nees));
-#endif
 }
 
 }  // namespace

@@ -231,6 +231,24 @@ TEST(SigmaCorrection, FloorFitRecoversAKnownFloor) {
   EXPECT_LT(FitTranslationFloor(SigmaCorrection(), samples(0.0), samples(0.0), o, &rep), 1e-2);
 }
 
+// A correction fitted on one RANSAC's poses says so where another runs; an empty one, one that
+// does not say, and the same RANSAC say nothing.
+TEST(SigmaCorrection, ARansacMismatchIsNamed) {
+  SigmaCorrection c;
+  c.weights(kAlpha, 0) = 0.5;
+  c.file = "c.json";
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "magsac"), "");  // not recorded
+  c.ransac = "lo-ransac";
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "lo-ransac"), "");
+  const std::string m = SigmaCorrectionRansacMismatch(c, "magsac");
+  EXPECT_NE(m.find("c.json was fitted on lo-ransac's poses"), std::string::npos) << m;
+  EXPECT_NE(m.find("fit-sigma --ransac magsac"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos);  // one line
+  SigmaCorrection empty;
+  empty.ransac = "lo-ransac";
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(empty, "magsac"), "");
+}
+
 TEST(SigmaCorrection, FeaturesAreFiniteAndNamed) {
   const GeometricPoseResult r = Solve(4, GeometricPoseOptions{});
   ASSERT_TRUE(r.ok());

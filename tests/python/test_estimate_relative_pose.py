@@ -1,6 +1,7 @@
 """uafusion.estimate_relative_pose: the geometric pose and its uncertainty from numpy arrays."""
 import os
 import tracemalloc
+import warnings
 
 import numpy as np
 import pytest
@@ -256,3 +257,20 @@ def test_a_sigma_correction_file_is_read_again_once_it_changes(tmp_path):
     os.utime(path, (st.st_atime, st.st_mtime + 10))
     with pytest.raises(ValueError, match="sigma_correction"):
         uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, sigma_correction=str(path))
+
+
+def test_a_correction_fitted_on_another_ransac_warns():
+    shipped = uafusion.shipped_file("geometric_sigma.json")
+    if shipped is None:
+        pytest.skip("no shipped sigma correction")
+    s = make_scene(9)
+    with pytest.warns(UserWarning, match="fitted on lo-ransac's poses and this run uses magsac"):
+        r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ransac="magsac")
+    assert r["sigma_correction"] == shipped  # used all the same: the warning says what it means
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the default RANSAC, or no correction: nothing to say
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None)
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ransac="magsac",
+                                        sigma_correction="none")
+        with pytest.raises(UserWarning):  # warnings as errors: the call raises, nothing leaks
+            uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ransac="magsac")

@@ -1,23 +1,76 @@
-"""The GIL is released while C++ computes: two threads solve about twice the pairs of one.
-Run alone (ctest RUN_SERIAL): a throughput ratio means nothing beside other tests. Each
-throughput is the best of three rounds, alternating one and two threads, since a noisy machine
-only ever slows a round down; with the GIL held the best of two threads stays near one's."""
+"""The GIL is released while C++ computes: Python keeps running on another thread while
+estimate_relative_pose solves.
+
+The measure is a Python counter's rate on the main thread while a second thread solves pairs,
+relative to its rate alone. It does not depend on how many pairs a second the machine manages
+(throughput is python_bench.py's job: a ratio of two throughputs is noise on a shared or
+hyper-threaded machine, which is why this test no longer asserts one). With a short switch
+interval, a call that holds the GIL leaves the counter only the moments between calls, so the
+control, a C loop that holds the GIL, shows what failing looks like in the same run."""
 import os
+import sys
+import threading
+import time
 
 import pytest
 
-from conftest import make_scene, pairs_per_second
+import uafusion
+from conftest import make_scene
 
 OPTIONS = {"sigma_correction": "none"}
 
 
+def count_for(seconds):
+    """Counter increments a second on this thread, counting for `seconds`."""
+    n = 0
+    start = time.perf_counter()
+    deadline = start + seconds
+    while time.perf_counter() < deadline:
+        n += 1
+    return n / (time.perf_counter() - start)
+
+
+def counter_share(step):
+    """The counter's rate while another thread repeats `step`, over its rate alone (the same loop
+    both times, so the ratio is of the thread's share of the machine alone)."""
+    alone = count_for(0.3)
+    stop = threading.Event()
+
+    def work():
+        while not stop.is_set():
+            step()
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    time.sleep(0.01)  # the worker is in its first step
+    during = count_for(0.3)
+    stop.set()
+    worker.join()
+    return during / alone
+
+
+@pytest.fixture
+def short_switch_interval():
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)  # s: a thread waiting for the GIL gets it within 0.1 ms
+    yield
+    sys.setswitchinterval(old)
+
+
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="needs 2 cores")
-def test_two_threads_solve_about_twice_the_pairs_of_one():
-    scenes = [make_scene(1000 + i, n=500, outliers=0.3) for i in range(24)]
-    pairs_per_second(scenes[:4], 2, OPTIONS)  # warm up
-    one, two = 0.0, 0.0
-    for _ in range(3):
-        one = max(one, pairs_per_second(scenes, 1, OPTIONS))
-        two = max(two, pairs_per_second(scenes, 2, OPTIONS))
-    print("pairs/s, best of 3: 1 thread %.1f, 2 threads %.1f (x%.2f)" % (one, two, two / one))
-    assert two / one > 1.6, (one, two)
+def test_python_runs_while_a_pose_is_solved(short_switch_interval):
+    scenes = [make_scene(1000 + i, n=500, outliers=0.3) for i in range(16)]
+
+    def solve():
+        for s in scenes:
+            uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"], OPTIONS)
+
+    def hold_the_gil():
+        sum(range(5_000_000))  # a C loop that never releases the GIL (about 50 ms)
+
+    solve()  # warm up
+    released, held = counter_share(solve), counter_share(hold_the_gil)
+    print("counter's share of its own rate: while solving %.2f, under a held GIL %.2f"
+          % (released, held))
+    assert held < 0.25, held  # the control: the measure sees a held GIL
+    assert released > 0.5, released

@@ -36,6 +36,7 @@ nlohmann::json SigmaCorrectionToJson(const SigmaCorrection& c, const nlohmann::j
                       {"weights", weights},
                       {"max_log_scale", c.max_log_scale},
                       {"scale_by_residual_variance", c.scale_by_residual_variance},
+                      {"ransac", c.ransac},
                       {"translation_floor", c.translation_floor},
                       {"max_translation_floor", c.max_translation_floor},
                       {"source", c.source},
@@ -66,6 +67,7 @@ SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
     // Files from before the floor have none.
     c.translation_floor = j.value("translation_floor", 0.0);
     c.max_translation_floor = j.value("max_translation_floor", c.max_translation_floor);
+    c.ransac = j.value("ransac", "");  // files from before the field: not recorded
     c.source = j.value("source", "");
     c.fit_samples = JsonInteger<int>(j, "fit_samples", 0);
   } catch (const nlohmann::json::exception& e) {

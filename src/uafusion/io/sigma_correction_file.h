@@ -4,12 +4,13 @@
 //
 //   {"format": "uafusion_sigma_correction", "version": 1,
 //    "features": ["bias", ...], "weights": {"alpha": [...14], ..., "roll": [...]},
-//    "max_log_scale": 9.2, "scale_by_residual_variance": true,
+//    "max_log_scale": 9.2, "scale_by_residual_variance": true, "ransac": "lo-ransac",
 //    "translation_floor": 2.24, "max_translation_floor": 1.0,
 //    "source": "...", "fit_samples": N, "report": {...}, "sha256": "..."}
 //
 // The two floor fields came later within version 1: a file without them has no floor. A binary
-// from before them ignores them (it gives the factor's sigma alone).
+// from before them ignores them (it gives the factor's sigma alone). So did "ransac", the RANSAC
+// the file was fitted with: a file without it says nothing of its RANSAC.
 #pragma once
 
 #include <nlohmann/json.hpp>

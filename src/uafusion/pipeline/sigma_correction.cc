@@ -93,6 +93,13 @@ PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
   return SigmaScale(features, r.parallax_snr);
 }
 
+std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& c, const std::string& ransac) {
+  if (c.empty() || c.ransac.empty() || c.ransac == ransac) return "";
+  return c.Name() + " was fitted on " + c.ransac + "'s poses and this run uses " + ransac +
+         ", so its sigma may be off (fit one with fit-sigma --ransac " + ransac +
+         ", or give --ransac " + c.ransac + ")";
+}
+
 void ApplySigmaCorrection(const SigmaCorrection& c, GeometricPoseResult* r) {
   r->sigma_scale = PoseVector::Ones();
   r->sigma_correction = c.Name();

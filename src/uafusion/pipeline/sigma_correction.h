@@ -72,6 +72,8 @@ struct SigmaCorrection {
   std::string file;            // the file it was read from (empty: made in code, or none)
   int fit_samples = 0;         // successful problems in the fit
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
+  std::string ransac;  // the RANSAC whose poses it was fitted on (its --ransac name); empty: not
+                       // recorded (files from before the field)
   // The direction's floor: c of c / rho^2, radians (0: none, as in files from before it), and its
   // cap in radians (a direction that is not observed at all is off by about that much).
   double translation_floor = 0.0;
@@ -89,6 +91,12 @@ struct SigmaCorrection {
   double TranslationFloor(double parallax_snr) const;
   void Check() const;  // throws std::invalid_argument on a non-finite weight, a bad clamp or floor
 };
+
+// Empty when `correction` suits a pipeline that runs `ransac` (or says nothing of its RANSAC);
+// else one line that says its sigma may be off there and how to fit one that suits. The factors
+// were fitted on one RANSAC's poses, and another RANSAC leaves other inlier sets and errors.
+std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& correction,
+                                          const std::string& ransac);
 
 // Scales result->uncertainty (information, covariance, inverse variances) by the correction and
 // records the factor in result->sigma_scale, and the correction in use in result->sigma_correction
