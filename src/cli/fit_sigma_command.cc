@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "commands.h"
 #include "pipeline_flags.h"
@@ -71,9 +72,9 @@ nlohmann::json ReportJson(const SigmaFitReport& r) {
           {"nll_after", r.nll_after}};
 }
 
-// The weights of --weights-from, with the report of their own fit (which the new file would
-// otherwise lose; an earlier floor-only file's is carried through, not nested), and their source.
-std::string KeepWeights(const FitSigmaArgs& a, SigmaCorrection* c, nlohmann::json* fit_report) {
+// The correction of --weights-from, checked against this run's sigma and RANSAC before any
+// problem is solved.
+SigmaCorrection LoadKeptWeights(const FitSigmaArgs& a) {
   std::string err;
   const std::optional<SigmaCorrection> given = LoadSigmaCorrection(a.weights_from, &err);
   if (!given) throw CommandError(err);
@@ -83,13 +84,24 @@ std::string KeepWeights(const FitSigmaArgs& a, SigmaCorrection* c, nlohmann::jso
                        (given->scale_by_residual_variance
                             ? "on the scaled sigma; drop --unscaled"
                             : "on the unscaled sigma; add --unscaled"));
-  if (!given->ransac.empty() && given->ransac != c->ransac)
+  const std::string ransac = ToString(a.pipeline.geometric.ransac.method);
+  if (!given->ransac.empty() && given->ransac != ransac)
     throw CommandError("--weights-from: " + a.weights_from + " was fitted on " + given->ransac +
                        "'s poses; give --ransac " + given->ransac);
-  c->weights = given->weights;
-  c->max_log_scale = given->max_log_scale;
-  c->max_translation_floor = given->max_translation_floor;
-  const std::string source = given->source.substr(0, given->source.find("; translation floor"));
+  return *given;
+}
+
+// The weights of `given` (--weights-from), with the report of their own fit (which the new file
+// would otherwise lose; an earlier floor-only file's is carried through, not nested), and their
+// source. A file that does not say which RANSAC it was fitted on leaves the new one not saying
+// either: its weights may be another RANSAC's.
+std::string KeepWeights(const FitSigmaArgs& a, const SigmaCorrection& given, SigmaCorrection* c,
+                        nlohmann::json* fit_report) {
+  c->weights = given.weights;
+  c->max_log_scale = given.max_log_scale;
+  c->max_translation_floor = given.max_translation_floor;
+  c->ransac = given.ransac;
+  const std::string source = given.source.substr(0, given.source.find("; translation floor"));
   nlohmann::json& from = (*fit_report)["weights_from"];
   from = {{"file", a.weights_from}, {"source", source}};
   std::ifstream in(a.weights_from);
@@ -104,15 +116,17 @@ std::string KeepWeights(const FitSigmaArgs& a, SigmaCorrection* c, nlohmann::jso
 }
 
 // Fit split: the first (1 - holdout) of the problems; the rest are only measured. An excluded
-// feature is zero in every sample, so the ridge keeps its weight at exactly 0. Returns the
-// correction and sets its source.
+// feature is zero in every sample, so the ridge keeps its weight at exactly 0. With `kept`
+// (--weights-from) its weights stay and only the floor is fitted. Returns the correction and sets
+// its source.
 SigmaCorrection Fit(const std::vector<SigmaFitProblem>& fit, const std::string& problems,
-                    const FitSigmaArgs& a, nlohmann::json* fit_report) {
+                    const FitSigmaArgs& a, const std::optional<SigmaCorrection>& kept,
+                    nlohmann::json* fit_report) {
   SigmaCorrection c;
   c.scale_by_residual_variance = a.pipeline.geometric.uncertainty.scale_by_residual_variance;
   c.ransac = ToString(a.pipeline.geometric.ransac.method);
-  if (!a.weights_from.empty()) {
-    c.source = KeepWeights(a, &c, fit_report) + "; translation floor: " + problems;
+  if (kept) {
+    c.source = KeepWeights(a, *kept, &c, fit_report) + "; translation floor: " + problems;
   } else {
     const std::vector<int> excluded = FeatureIndices(a.exclude);
     c.source = fmt::format("{}, without {}", problems, fmt::join(a.exclude, ","));
@@ -164,6 +178,8 @@ int Run(FitSigmaArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw CommandError(e.what());
   }
+  std::optional<SigmaCorrection> kept;
+  if (!a.weights_from.empty()) kept = LoadKeptWeights(a);
   ProgressBar bar(static_cast<size_t>(a.problems.count), "fit-sigma", !a.quiet);
   const std::vector<SigmaFitProblem> all =
       SolveSigmaFitProblems(a.problems, [&bar](int64_t, int64_t) { bar.Advance(); });
@@ -175,7 +191,7 @@ int Run(FitSigmaArgs& a) {
   const std::string problems =
       fmt::format("fit-sigma: gencorr seed {}, problems [0, {}) of {}, nu {}", a.problems.seed,
                   split - all.begin(), all.size(), a.fit.student_nu);
-  SigmaCorrection c = Fit(fit, problems, a, &fit_report);
+  SigmaCorrection c = Fit(fit, problems, a, kept, &fit_report);
   try {
     c.Check();  // a non-finite --translation-floor, say
   } catch (const std::invalid_argument& e) {

@@ -238,6 +238,24 @@ SigmaCorrection CachedSigmaCorrection(const std::string& choice, const std::stri
   return *c;
 }
 
+// The stack level of the first frame outside the package's own wrappers (uafusion/__init__.py),
+// so that a warning names the user's line whichever entry point called.
+int CallerStackLevel() {
+  int level = 1;
+  py::object frame = py::reinterpret_borrow<py::object>(
+      reinterpret_cast<PyObject*>(PyEval_GetFrame()));  // null where no Python code runs
+  const std::string wrapper = "uafusion/__init__.py";
+  while (frame && !frame.is_none()) {
+    const std::string file = py::str(frame.attr("f_code").attr("co_filename"));
+    if (file.size() < wrapper.size() ||
+        file.compare(file.size() - wrapper.size(), wrapper.size(), wrapper) != 0)
+      break;
+    ++level;
+    frame = frame.attr("f_back");
+  }
+  return level;
+}
+
 }  // namespace
 
 ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& shipped_correction) {
@@ -261,11 +279,11 @@ ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& s
   }
   o.geometric.uncertainty.scale_by_residual_variance = !unscaled;
   o.geometric.sigma_correction = CachedSigmaCorrection(correction, shipped_correction, unscaled);
+  o.Check();  // std::invalid_argument: a ValueError with Check()'s message
   const std::string mismatch = SigmaCorrectionRansacMismatch(o.geometric.sigma_correction,
                                                              ToString(o.geometric.ransac.method));
-  if (!mismatch.empty() && PyErr_WarnEx(PyExc_UserWarning, mismatch.c_str(), 1) != 0)
+  if (!mismatch.empty() && PyErr_WarnEx(PyExc_UserWarning, mismatch.c_str(), CallerStackLevel()))
     throw py::error_already_set();  // warnings turned into errors
-  o.Check();  // std::invalid_argument: a ValueError with Check()'s message
   return o;
 }
 

@@ -498,8 +498,8 @@ TEST(Cli, FitSigmaWritesACorrectionThatGeometricApplies) {
   EXPECT_EQ(nlohmann::json::parse(other.out)["sigma_correction"], file);
   EXPECT_EQ(other.err, "note: " + file +
                            " was fitted on lo-ransac's poses and this run uses magsac, so its "
-                           "sigma may be off (fit one with fit-sigma --ransac magsac, or give "
-                           "--ransac lo-ransac)\n");
+                           "sigma may be off (fit one with uafusion fit-sigma --ransac magsac, "
+                           "or run lo-ransac)\n");
   // The automatic choice with no shipped file: the first-order sigma, and a note that says so
   // (the JSON on stdout stays whole).
   const CliRun missing = Cli(pair, "UAFUSION_SIGMA_CORRECTION=/nonexistent.json");

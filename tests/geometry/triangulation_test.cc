@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace uafusion {
@@ -37,41 +38,55 @@ Eigen::Matrix4d DltMatrix(const RelativePose& pose, const Eigen::Vector2d& n0,
   return A;
 }
 
-// Noisy matches at every depth from 2 to 10^4 baselines, a tenth of them near the epipole (where
-// the two smallest singular values are close): the homogeneous point is the full SVD's (the
-// textbook DLT) within what the SVD itself can resolve, 1e-12 sigma_1^2 / (sigma_3^2 - sigma_4^2)
-// (the eigenvector's perturbation bound on A^T A).
-TEST(Triangulation, MatchesTheFullSvdOnNoisyPointsAtEveryDepth) {
+// Matches at every depth from 2 to 10^4 baselines, noisy and noise-free, and a tenth of them near
+// the epipole (where the two smallest singular values are close): the homogeneous point is the
+// full SVD's (the textbook DLT) within 100 eps sigma_1 / (sigma_3 - sigma_4), the SVD's own
+// resolution. Away from the epipole the fast path gives nearly every point.
+TEST(Triangulation, DltNullVectorIsTheFullSvdsOnPointsAtEveryDepth) {
   std::mt19937 rng(5);
   std::normal_distribution<double> g;
-  int compared = 0;
-  for (int i = 0; i < 2000; ++i) {
+  int general = 0, general_by_svd = 0;
+  for (int i = 0; i < 4000; ++i) {
     RelativePose pose;
     pose.R = RotationFromEuler(EulerAngles{0.2 * g(rng), 0.2 * g(rng), 0.2 * g(rng)});
     pose.t = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
     const double depth = std::pow(10.0, 0.3 + 3.7 * std::uniform_real_distribution<double>()(rng));
+    const bool near_epipole = i % 10 == 0, noise_free = i % 4 == 1;
     Eigen::Vector3d X(0.3 * g(rng), 0.3 * g(rng), 1.0);
-    if (i % 10 == 0) {  // on the baseline's line, seen from camera 0: near the epipole
-      X = -pose.R.transpose() * pose.t + 1e-3 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+    if (near_epipole) {  // on the baseline's line, seen from camera 0
+      X = -pose.R.transpose() * pose.t + 1e-4 * Eigen::Vector3d(g(rng), g(rng), g(rng));
       if (X.z() < 0.0) X = -X;
     }
     X *= depth / X.z();
     const Eigen::Vector3d Y = pose.R * X + pose.t;
-    const Eigen::Vector2d n0 = X.hnormalized() + 1e-3 * Eigen::Vector2d(g(rng), g(rng));
-    const Eigen::Vector2d n1 = Y.hnormalized() + 1e-3 * Eigen::Vector2d(g(rng), g(rng));
-    const auto T = TriangulatePointAnyDepth(pose, n0, n1);
-    ASSERT_TRUE(T.has_value());
-    if (T->X.norm() >= 1e6) continue;  // the ray beyond kFar, tested above
-    const Eigen::JacobiSVD<Eigen::Matrix4d> svd(DltMatrix(pose, n0, n1), Eigen::ComputeFullV);
-    Eigen::Vector4d ref = svd.matrixV().col(3);
-    if (ref[3] < 0.0) ref = -ref;
-    const Eigen::Vector4d got = T->X.homogeneous().normalized();
-    const Eigen::Vector4d s = svd.singularValues();
-    const double resolvable = 1e-12 * s[0] * s[0] / (s[2] * s[2] - s[3] * s[3]);
-    EXPECT_LT((got - ref).norm(), resolvable + 1e-12) << i << ": depth " << depth;
-    ++compared;
+    const double noise = noise_free ? 0.0 : 1e-3;
+    const Eigen::Vector2d n0 = X.hnormalized() + noise * Eigen::Vector2d(g(rng), g(rng));
+    const Eigen::Vector2d n1 = Y.hnormalized() + noise * Eigen::Vector2d(g(rng), g(rng));
+    const Eigen::Matrix4d A = DltMatrix(pose, n0, n1);
+    bool by_svd = false;
+    const Eigen::Vector4d got = DltNullVector(A, &by_svd);
+    const Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+    const Eigen::Vector4d ref = svd.matrixV().col(3), s = svd.singularValues();
+    const double resolution = std::numeric_limits<double>::epsilon() * s[0] / (s[2] - s[3]);
+    EXPECT_LT(std::min((got - ref).norm(), (got + ref).norm()), 100.0 * resolution + 1e-15)
+        << i << ": depth " << depth << (noise_free ? ", noise-free" : "")
+        << (near_epipole ? ", near the epipole" : "");
+    if (!near_epipole) {
+      ++general;
+      general_by_svd += by_svd;
+    }
   }
-  EXPECT_GT(compared, 1900);
+  EXPECT_LT(general_by_svd, general / 10) << "of " << general;
+}
+
+TEST(Triangulation, ANonFiniteMatchGivesNoPoint) {
+  const Eigen::Matrix4d A =
+      DltMatrix(RelativePose{}, Eigen::Vector2d(NAN, 0.1), Eigen::Vector2d(0.2, 0.1));
+  EXPECT_FALSE(DltNullVector(A).allFinite());
+  RelativePose pose;
+  pose.t = Eigen::Vector3d::UnitX();
+  EXPECT_FALSE(TriangulatePointAnyDepth(pose, Eigen::Vector2d(NAN, 0.1), Eigen::Vector2d(0.2, 0.1))
+                   .has_value());
 }
 
 }  // namespace

@@ -65,14 +65,23 @@ TEST(SigmaCorrectionFile, AFileWithoutTheFloorHasNone) {
   EXPECT_EQ(c.max_translation_floor, SigmaCorrection().max_translation_floor);
 }
 
-// ... nor does it say which RANSAC it was fitted with, so nothing is said of a mismatch.
-TEST(SigmaCorrectionFile, AFileWithoutItsRansacSaysNothingOfIt) {
+// ... nor does it say which RANSAC it was fitted with, so nothing is said of a mismatch; a name
+// that is no RANSAC is refused (a note prints it).
+TEST(SigmaCorrectionFile, AFileWithoutItsRansacSaysNothingOfItAnUnknownOneIsRefused) {
   nlohmann::json j = SigmaCorrectionToJson(Example(), {});
   j.erase("ransac");
   j["sha256"] = SigmaCorrectionDigest(j);
   const SigmaCorrection c = SigmaCorrectionFromJson(j);
   EXPECT_EQ(c.ransac, "");
   EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "magsac"), "");
+  j["ransac"] = "prosac\nsecond line";  // not a method: refused, not printed in a note
+  j["sha256"] = SigmaCorrectionDigest(j);
+  try {
+    SigmaCorrectionFromJson(j);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ransac: unknown method"), std::string::npos) << e.what();
+  }
 }
 
 // The shipped file names the RANSAC it was fitted with, and that is the default one.

@@ -242,7 +242,7 @@ TEST(SigmaCorrection, ARansacMismatchIsNamed) {
   EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "lo-ransac"), "");
   const std::string m = SigmaCorrectionRansacMismatch(c, "magsac");
   EXPECT_NE(m.find("c.json was fitted on lo-ransac's poses"), std::string::npos) << m;
-  EXPECT_NE(m.find("fit-sigma --ransac magsac"), std::string::npos) << m;
+  EXPECT_NE(m.find("uafusion fit-sigma --ransac magsac, or run lo-ransac"), std::string::npos) << m;
   EXPECT_EQ(m.find('\n'), std::string::npos);  // one line
   SigmaCorrection empty;
   empty.ransac = "lo-ransac";

@@ -264,9 +264,18 @@ def test_a_correction_fitted_on_another_ransac_warns():
     if shipped is None:
         pytest.skip("no shipped sigma correction")
     s = make_scene(9)
-    with pytest.warns(UserWarning, match="fitted on lo-ransac's poses and this run uses magsac"):
+    with pytest.warns(UserWarning, match="fitted on lo-ransac's poses and this run uses magsac") as w:
         r = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ransac="magsac")
     assert r["sigma_correction"] == shipped  # used all the same: the warning says what it means
+    assert w[0].filename == __file__  # it names the caller's line, not the package's
+    with pytest.warns(UserWarning) as w:  # another entry point, one wrapper less deep
+        uafusion.estimate_relative_pose_result(s["x0"], s["x1"], s["K"], None, ransac="magsac")
+    assert w[0].filename == __file__
+    with pytest.raises(ValueError, match="threshold"):  # a bad call is an error before a warning
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ransac="magsac",
+                                            threshold_px=-1)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the default RANSAC, or no correction: nothing to say
         uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None)

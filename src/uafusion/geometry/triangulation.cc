@@ -1,43 +1,66 @@
 #include "uafusion/geometry/triangulation.h"
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <Eigen/Jacobi>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace uafusion {
 
 namespace {
 
-// The unit v minimizing |A v| (A's smallest right singular vector, the DLT's homogeneous point).
-// A 4x4 JacobiSVD was the pipeline's largest single cost (11% at n = 500, bench/speed_bench), so
-// this runs inverse iteration on A^T A first, 4x faster where it converges: each step shrinks the
-// other directions by (sigma_4 / sigma_3)^2, so a well-posed point needs two or three. A point near
-// the epipole has its two smallest singular values close (its depth is barely observed) and would
-// need many: it gets the SVD, so the result is the SVD's everywhere (to 1e-9). The shift of 1e-14
-// of the trace keeps A^T A invertible for noise-free matches (sigma_4 = 0).
-Eigen::Vector4d SmallestRightSingularVector(const Eigen::Matrix4d& A) {
-  Eigen::Matrix4d M = A.transpose() * A;
-  M.diagonal().array() += 1e-14 * M.trace();
-  const Eigen::LDLT<Eigen::Matrix4d> ldlt(M);
+// A = Q R by five Givens rotations: camera 0's two rows are in upper triangular form already, so
+// only rows 2 and 3 need eliminating. A QR, unlike A^T A, keeps the SVD's accuracy on
+// a point near the epipole (A^T A squares its condition number).
+Eigen::Matrix4d GivensR(const Eigen::Matrix4d& A) {
+  Eigen::Matrix4d R = A;
+  Eigen::JacobiRotation<double> g;
+  for (int j = 0; j < 3; ++j)
+    for (int row = std::max(j + 1, 2); row < 4; ++row) {
+      if (R(row, j) == 0.0) continue;
+      g.makeGivens(R(j, j), R(row, j));
+      R.applyOnTheLeft(j, row, g.adjoint());
+      R(row, j) = 0.0;
+    }
+  // A zero pivot (noise-free matches: sigma_4 = 0) becomes a tiny one, which the iteration
+  // below turns into its answer in one step.
+  const double tiny = 1e-15 * R.cwiseAbs().maxCoeff();
+  for (int k = 0; k < 4; ++k)
+    if (std::abs(R(k, k)) < tiny) R(k, k) = std::copysign(tiny, R(k, k));
+  return R;
+}
+
+}  // namespace
+
+// A 4x4 JacobiSVD was the pipeline's largest single cost (11% at n = 500, bench/speed_bench).
+// Inverse iteration, v <- (R^T R)^-1 v normalized, shrinks the other directions by
+// (sigma_4 / sigma_3)^2 a step, so a well-posed point needs two or three; a point near the
+// epipole has its two smallest singular values close (its depth is barely observed) and gets the
+// SVD.
+Eigen::Vector4d DltNullVector(const Eigen::Matrix4d& A, bool* by_svd) {
+  if (by_svd) *by_svd = false;
+  if (!A.allFinite()) return Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());
+  const Eigen::Matrix4d R = GivensR(A);
   Eigen::Vector4d v(0.3, 0.2, 1.0, 0.5);  // any start off the other singular vectors
   v.normalize();
   // Converged where a step moved v by under 1e-13 and at most half the step before (so what is
-  // left, a geometric series, is smaller still); else the SVD after kMaxSteps.
+  // left, a geometric series, is smaller still).
   constexpr int kMaxSteps = 8;
   double last = 1.0;
   for (int step = 0; step < kMaxSteps; ++step) {
-    Eigen::Vector4d w = ldlt.solve(v).normalized();
+    const Eigen::Vector4d y = R.triangularView<Eigen::Upper>().transpose().solve(v);
+    Eigen::Vector4d w = R.triangularView<Eigen::Upper>().solve(y).normalized();
     if (w.dot(v) < 0.0) w = -w;
     const double change = (w - v).norm();
     v = w;
     if (change < 1e-13 && change <= 0.5 * last) return v;
     last = change;
   }
+  if (by_svd) *by_svd = true;
   return Eigen::JacobiSVD<Eigen::Matrix4d>(A, Eigen::ComputeFullV).matrixV().col(3);
 }
-
-}  // namespace
 
 double ParallaxDeg(const RelativePose& pose, const Eigen::Vector3d& X) {
   // Rays from camera 0's centre (the origin) and from camera 1's centre c1 = -R^T t.
@@ -60,7 +83,7 @@ std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& po
   A.row(1) = n0.y() * P0.row(2) - P0.row(1);
   A.row(2) = n1.x() * P1.row(2) - P1.row(0);
   A.row(3) = n1.y() * P1.row(2) - P1.row(1);
-  const Eigen::Vector4d Xh = SmallestRightSingularVector(A);
+  const Eigen::Vector4d Xh = DltNullVector(A);
   if (!Xh.allFinite()) return std::nullopt;
   Eigen::Vector3d X;
   constexpr double kFar = 1e6;  // units of |t|: beyond any measurable parallax

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "uafusion/estimators/essential_ransac.h"
 #include "uafusion/util/atomic_file.h"
 #include "uafusion/util/json_number.h"
 #include "uafusion/util/sha256.h"
@@ -68,6 +69,8 @@ SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
     c.translation_floor = j.value("translation_floor", 0.0);
     c.max_translation_floor = j.value("max_translation_floor", c.max_translation_floor);
     c.ransac = j.value("ransac", "");  // files from before the field: not recorded
+    if (!c.ransac.empty() && !RansacMethodFromString(c.ransac))
+      throw std::invalid_argument("ransac: unknown method '" + c.ransac + "'");
     c.source = j.value("source", "");
     c.fit_samples = JsonInteger<int>(j, "fit_samples", 0);
   } catch (const nlohmann::json::exception& e) {

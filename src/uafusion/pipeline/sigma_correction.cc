@@ -96,8 +96,8 @@ PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
 std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& c, const std::string& ransac) {
   if (c.empty() || c.ransac.empty() || c.ransac == ransac) return "";
   return c.Name() + " was fitted on " + c.ransac + "'s poses and this run uses " + ransac +
-         ", so its sigma may be off (fit one with fit-sigma --ransac " + ransac +
-         ", or give --ransac " + c.ransac + ")";
+         ", so its sigma may be off (fit one with uafusion fit-sigma --ransac " + ransac +
+         ", or run " + c.ransac + ")";
 }
 
 void ApplySigmaCorrection(const SigmaCorrection& c, GeometricPoseResult* r) {
