@@ -79,6 +79,24 @@ TEST(Triangulation, DltNullVectorIsTheFullSvdsOnPointsAtEveryDepth) {
   EXPECT_LT(general_by_svd, general / 10) << "of " << general;
 }
 
+// Any 4x4 A, not only the DLT's: random matrices with a known smallest singular direction.
+TEST(Triangulation, DltNullVectorOfAGeneralMatrix) {
+  std::mt19937 rng(9);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Matrix4d U =
+        Eigen::Matrix4d::NullaryExpr([&] { return double(rng()) / rng.max() - 0.5; })
+            .householderQr()
+            .householderQ();
+    const Eigen::Matrix4d V =
+        Eigen::Matrix4d::NullaryExpr([&] { return double(rng()) / rng.max() - 0.5; })
+            .householderQr()
+            .householderQ();
+    const Eigen::Vector4d s(3.0, 2.0, 1.0, i % 2 ? 1e-3 : 0.0);
+    const Eigen::Vector4d got = DltNullVector(U * s.asDiagonal() * V.transpose());
+    EXPECT_LT(std::min((got - V.col(3)).norm(), (got + V.col(3)).norm()), 1e-12) << i;
+  }
+}
+
 TEST(Triangulation, ANonFiniteMatchGivesNoPoint) {
   const Eigen::Matrix4d A =
       DltMatrix(RelativePose{}, Eigen::Vector2d(NAN, 0.1), Eigen::Vector2d(0.2, 0.1));

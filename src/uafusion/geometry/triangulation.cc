@@ -3,7 +3,6 @@
 #include <Eigen/Geometry>
 #include <Eigen/Jacobi>
 #include <Eigen/SVD>
-#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -11,14 +10,15 @@ namespace uafusion {
 
 namespace {
 
-// A = Q R by five Givens rotations: camera 0's two rows are in upper triangular form already, so
-// only rows 2 and 3 need eliminating. A QR, unlike A^T A, keeps the SVD's accuracy on
-// a point near the epipole (A^T A squares its condition number).
+// A = Q R by Givens rotations, skipping the entries that are zero already: for the DLT's A,
+// camera 0's two rows are in triangular form, so five rotations of the six remain. A QR, unlike
+// A^T A, keeps the SVD's accuracy on a point near the epipole (A^T A squares its condition
+// number).
 Eigen::Matrix4d GivensR(const Eigen::Matrix4d& A) {
   Eigen::Matrix4d R = A;
   Eigen::JacobiRotation<double> g;
   for (int j = 0; j < 3; ++j)
-    for (int row = std::max(j + 1, 2); row < 4; ++row) {
+    for (int row = j + 1; row < 4; ++row) {
       if (R(row, j) == 0.0) continue;
       g.makeGivens(R(j, j), R(row, j));
       R.applyOnTheLeft(j, row, g.adjoint());

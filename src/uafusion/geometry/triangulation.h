@@ -34,10 +34,10 @@ std::optional<TriangulatedPoint> TriangulatePointAnyDepth(const RelativePose& ca
                                                           double min_depth = 1e-6);
 
 // The DLT's homogeneous point: the unit v minimizing |A v| (A's smallest right singular vector,
-// up to sign), for the DLT's A, whose first two rows are camera 0's [-1 0 x 0; 0 -1 y 0]. By
-// inverse iteration on a Givens QR of A that uses that structure, with a 4x4 SVD where it does
-// not converge in a few steps (near the epipole); *by_svd (may be null) says which. NaN where A
-// is not finite.
+// up to sign). By inverse iteration on a Givens QR of A (cheapest for the DLT's A, whose first
+// two rows, camera 0's [-1 0 x 0; 0 -1 y 0], are triangular already), with a 4x4 SVD where it
+// does not converge in a few steps (near the epipole); *by_svd (may be null) says which. NaN
+// where A is not finite.
 Eigen::Vector4d DltNullVector(const Eigen::Matrix4d& A, bool* by_svd = nullptr);
 
 }  // namespace uafusion
