@@ -115,6 +115,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     ours.sigma_correction = *c;
+    const std::string mismatch = SigmaCorrectionRansacMismatch(*c, ransac);
+    if (!mismatch.empty()) std::fprintf(stderr, "note: %s\n", mismatch.c_str());
   }
   const EssentialRansacOptions cvopt = OpenCvDefaultRansacOptions();
   PoseUncertaintyOptions unscaled;
