@@ -39,6 +39,16 @@ std::optional<SigmaCorrection> Shipped() {
 #endif
 }
 
+// SigmaCorrectionFromJson refuses j with a message that names `what`.
+void ExpectRefused(const nlohmann::json& j, const std::string& what) {
+  try {
+    SigmaCorrectionFromJson(j);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
 TEST(SigmaCorrectionFile, RoundTripsExactly) {
   const auto dir = testing::FreshTestDir("SigmaCorrectionFile", "RoundTrip");
   const std::string path = (dir / "c.json").string();
@@ -76,12 +86,7 @@ TEST(SigmaCorrectionFile, AFileWithoutItsRansacSaysNothingOfItAnUnknownOneIsRefu
   EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "magsac"), "");
   j["ransac"] = "prosac\nsecond line";  // not a method: refused, not printed in a note
   j["sha256"] = SigmaCorrectionDigest(j);
-  try {
-    SigmaCorrectionFromJson(j);
-    FAIL() << "accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("ransac: unknown method"), std::string::npos) << e.what();
-  }
+  ExpectRefused(j, "ransac: unknown method");
 }
 
 // The shipped file names the RANSAC it was fitted with, and that is the default one.
@@ -95,12 +100,7 @@ TEST(SigmaCorrectionFile, AnEditedWeightIsRefused) {
   nlohmann::json j = SigmaCorrectionToJson(Example(), {});
   EXPECT_NO_THROW(SigmaCorrectionFromJson(j));
   j["weights"]["pitch"][3] = 0.5;
-  try {
-    SigmaCorrectionFromJson(j);
-    FAIL() << "accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
-  }
+  ExpectRefused(j, "checksum");
 }
 
 TEST(SigmaCorrectionFile, MalformedFilesGiveOneLine) {
