@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     ours.sigma_correction = *c;
-    const std::string mismatch = SigmaCorrectionRansacMismatch(*c, ransac);
+    const std::string mismatch = SigmaCorrectionRansacMismatch(*c, ours.ransac.method);
     if (!mismatch.empty()) std::fprintf(stderr, "note: %s\n", mismatch.c_str());
   }
   const EssentialRansacOptions cvopt = OpenCvDefaultRansacOptions();

@@ -78,14 +78,13 @@ SigmaCorrection LoadKeptWeights(const FitSigmaArgs& a) {
   std::string err;
   const std::optional<SigmaCorrection> given = LoadSigmaCorrection(a.weights_from, &err);
   if (!given) throw CommandError(err);
-  if (given->scale_by_residual_variance !=
-      a.pipeline.geometric.uncertainty.scale_by_residual_variance)
-    throw CommandError("--weights-from: " + a.weights_from + " was fitted " +
-                       (given->scale_by_residual_variance
-                            ? "on the scaled sigma; drop --unscaled"
-                            : "on the unscaled sigma; add --unscaled"));
-  const std::string ransac = ToString(a.pipeline.geometric.ransac.method);
-  if (!given->ransac.empty() && given->ransac != ransac)
+  const GeometricPoseOptions& o = a.pipeline.geometric;
+  if (const std::string why =
+          SigmaCorrectionSigmaMismatch(*given, !o.uncertainty.scale_by_residual_variance);
+      !why.empty())
+    throw CommandError("--weights-from: " + a.weights_from + " was " + why);
+  // Refused, not noted as elsewhere: the new file would carry another RANSAC's weights.
+  if (!SigmaCorrectionRansacMismatch(*given, o.ransac.method).empty())
     throw CommandError("--weights-from: " + a.weights_from + " was fitted on " + given->ransac +
                        "'s poses; give --ransac " + given->ransac);
   return *given;

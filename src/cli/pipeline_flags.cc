@@ -127,8 +127,7 @@ void NoteSigmaCorrection(const PipelineFlags& f, const GeometricPoseOptions& o) 
     std::cerr << "note: no geometric sigma correction: " << shipped
               << " was not found, so sigma_g is the first-order one (several times too small on "
                  "real pairs); give --sigma-correction FILE, or none to say so\n";
-  const std::string mismatch =
-      SigmaCorrectionRansacMismatch(o.sigma_correction, ToString(o.ransac.method));
+  const std::string mismatch = SigmaCorrectionRansacMismatch(o.sigma_correction, o.ransac.method);
   if (!mismatch.empty()) std::cerr << "note: " << mismatch << "\n";
 }
 

@@ -280,8 +280,8 @@ ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& s
   o.geometric.uncertainty.scale_by_residual_variance = !unscaled;
   o.geometric.sigma_correction = CachedSigmaCorrection(correction, shipped_correction, unscaled);
   o.Check();  // std::invalid_argument: a ValueError with Check()'s message
-  const std::string mismatch = SigmaCorrectionRansacMismatch(o.geometric.sigma_correction,
-                                                             ToString(o.geometric.ransac.method));
+  const std::string mismatch =
+      SigmaCorrectionRansacMismatch(o.geometric.sigma_correction, o.geometric.ransac.method);
   if (!mismatch.empty() && PyErr_WarnEx(PyExc_UserWarning, mismatch.c_str(), CallerStackLevel()))
     throw py::error_already_set();  // warnings turned into errors
   return o;

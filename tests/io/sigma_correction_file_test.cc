@@ -83,7 +83,7 @@ TEST(SigmaCorrectionFile, AFileWithoutItsRansacSaysNothingOfItAnUnknownOneIsRefu
   j["sha256"] = SigmaCorrectionDigest(j);
   const SigmaCorrection c = SigmaCorrectionFromJson(j);
   EXPECT_EQ(c.ransac, "");
-  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "magsac"), "");
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, RansacMethod::kUsacMagsac), "");
   j["ransac"] = "prosac\nsecond line";  // not a method: refused, not printed in a note
   j["sha256"] = SigmaCorrectionDigest(j);
   ExpectRefused(j, "ransac: unknown method");

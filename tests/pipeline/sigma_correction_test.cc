@@ -237,16 +237,30 @@ TEST(SigmaCorrection, ARansacMismatchIsNamed) {
   SigmaCorrection c;
   c.weights(kAlpha, 0) = 0.5;
   c.file = "c.json";
-  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "magsac"), "");  // not recorded
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, RansacMethod::kUsacMagsac), "");  // not recorded
   c.ransac = "lo-ransac";
-  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, "lo-ransac"), "");
-  const std::string m = SigmaCorrectionRansacMismatch(c, "magsac");
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(c, RansacMethod::kLoRansac), "");
+  const std::string m = SigmaCorrectionRansacMismatch(c, RansacMethod::kUsacMagsac);
   EXPECT_NE(m.find("c.json was fitted on lo-ransac's poses"), std::string::npos) << m;
   EXPECT_NE(m.find("uafusion fit-sigma --ransac magsac, or run lo-ransac"), std::string::npos) << m;
   EXPECT_EQ(m.find('\n'), std::string::npos);  // one line
   SigmaCorrection empty;
   empty.ransac = "lo-ransac";
-  EXPECT_EQ(SigmaCorrectionRansacMismatch(empty, "magsac"), "");
+  EXPECT_EQ(SigmaCorrectionRansacMismatch(empty, RansacMethod::kUsacMagsac), "");
+}
+
+// A correction's factors are ratios to the sigma it was fitted on: the other kind is named, with
+// the flag that gives it.
+TEST(SigmaCorrection, ASigmaMismatchIsNamed) {
+  SigmaCorrection scaled;  // scale_by_residual_variance, the default
+  EXPECT_EQ(SigmaCorrectionSigmaMismatch(scaled, /*unscaled=*/false), "");
+  EXPECT_EQ(SigmaCorrectionSigmaMismatch(scaled, true),
+            "fitted on the scaled sigma; drop --unscaled");
+  SigmaCorrection plain;
+  plain.scale_by_residual_variance = false;
+  EXPECT_EQ(SigmaCorrectionSigmaMismatch(plain, true), "");
+  EXPECT_EQ(SigmaCorrectionSigmaMismatch(plain, false),
+            "fitted on the unscaled sigma; add --unscaled");
 }
 
 TEST(SigmaCorrection, FeaturesAreFiniteAndNamed) {

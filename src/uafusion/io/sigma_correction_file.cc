@@ -105,10 +105,8 @@ std::optional<SigmaCorrection> ResolveSigmaCorrection(const std::string& choice,
   if (automatic && (unscaled || !std::filesystem::exists(path))) return SigmaCorrection{};
   auto c = LoadSigmaCorrection(path, error);
   if (!c) return std::nullopt;
-  if (c->scale_by_residual_variance == unscaled) {
-    *error = path + " was fitted " +
-             (unscaled ? "on the scaled sigma; drop --unscaled"
-                       : "on the unscaled sigma; add --unscaled");
+  if (const std::string why = SigmaCorrectionSigmaMismatch(*c, unscaled); !why.empty()) {
+    *error = path + " was " + why;
     return std::nullopt;
   }
   return c;

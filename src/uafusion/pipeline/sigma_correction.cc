@@ -93,11 +93,18 @@ PoseVector SigmaCorrection::SigmaScale(const GeometricPoseResult& r) const {
   return SigmaScale(features, r.parallax_snr);
 }
 
-std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& c, const std::string& ransac) {
+std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& c, RansacMethod method) {
+  const std::string ransac = ToString(method);
   if (c.empty() || c.ransac.empty() || c.ransac == ransac) return "";
   return c.Name() + " was fitted on " + c.ransac + "'s poses and this run uses " + ransac +
          ", so its sigma may be off (fit one with uafusion fit-sigma --ransac " + ransac +
          ", or run " + c.ransac + ")";
+}
+
+std::string SigmaCorrectionSigmaMismatch(const SigmaCorrection& c, bool unscaled) {
+  if (c.scale_by_residual_variance != unscaled) return "";
+  return unscaled ? "fitted on the scaled sigma; drop --unscaled"
+                  : "fitted on the unscaled sigma; add --unscaled";
 }
 
 void ApplySigmaCorrection(const SigmaCorrection& c, GeometricPoseResult* r) {

@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "uafusion/estimators/essential_ransac.h"
 #include "uafusion/geometry/pose_parameterization.h"
 
 namespace uafusion {
@@ -95,8 +96,12 @@ struct SigmaCorrection {
 // Empty when `correction` suits a pipeline that runs `ransac` (or says nothing of its RANSAC);
 // else one line that says its sigma may be off there and how to fit one that suits. The factors
 // were fitted on one RANSAC's poses, and another RANSAC leaves other inlier sets and errors.
-std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& correction,
-                                          const std::string& ransac);
+std::string SigmaCorrectionRansacMismatch(const SigmaCorrection& correction, RansacMethod ransac);
+
+// Empty when `correction` was fitted on the sigma a run with `unscaled` gives (scaled by the
+// residual variance, or the paper's plain one); else why not, and the flag that mends it
+// ("fitted on the scaled sigma; drop --unscaled"). Its factors are ratios to that sigma.
+std::string SigmaCorrectionSigmaMismatch(const SigmaCorrection& correction, bool unscaled);
 
 // Scales result->uncertainty (information, covariance, inverse variances) by the correction and
 // records the factor in result->sigma_scale, and the correction in use in result->sigma_correction
