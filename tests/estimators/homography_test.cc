@@ -2,16 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <thread>
+
 #include "uafusion/data/synthetic_two_view.h"
 #include "uafusion/eval/pose_metrics.h"
 
 namespace uafusion {
 namespace {
 
-SyntheticTwoView Problem(double planar_fraction, uint64_t seed) {
+SyntheticTwoView Problem(double planar_fraction, uint64_t seed, double outlier_ratio = 0.0) {
   SyntheticTwoViewOptions o;
   o.num_points = 300;
-  o.outlier_ratio = 0.0;
+  o.outlier_ratio = outlier_ratio;
   o.noise_px = 0.5;
   o.planar_fraction = planar_fraction;
   o.seed = seed;
@@ -72,6 +75,41 @@ TEST(Homography, OneDecompositionIsTheTruePose) {
     }
     EXPECT_LT(best, 3.0) << "seed " << seed;
   }
+}
+
+TEST(Homography, OnAPlaneAmongOutliersTheRatioIsThePlanesShare) {
+  // Random matches fall within 2 px of the plane's homography only by chance (well under 1%); the
+  // plane's own transfer errors (0.5 px noise in each image) exceed 2 px in a few percent (5%
+  // seen).
+  for (uint64_t seed = 0; seed < 5; ++seed) {
+    for (const double outliers : {0.3, 0.6}) {
+      const SyntheticTwoView p = Problem(1.0, seed, outliers);
+      const double on_plane =
+          static_cast<double>(std::count(p.is_inlier.begin(), p.is_inlier.end(), true)) /
+          p.matches.size();
+      Eigen::Matrix3d H;
+      const double ratio = HomographyInlierRatio(p.matches, std::vector<bool>(300, true), 2.0, &H);
+      EXPECT_GT(ratio, 0.9 * on_plane) << seed << " " << outliers;
+      EXPECT_LT(ratio, on_plane + 0.02) << seed << " " << outliers;
+    }
+  }
+}
+
+TEST(Homography, TheRatioIsAFunctionOfTheMatches) {
+  // The same matches give the same homography whatever ran before, on whichever thread.
+  const SyntheticTwoView p = Problem(0.4, 11, 0.3), other = Problem(0.0, 12, 0.5);
+  const std::vector<bool> all(300, true);
+  Eigen::Matrix3d H0, H1, H2, Hother;
+  const double r0 = HomographyInlierRatio(p.matches, all, 2.0, &H0);
+  HomographyInlierRatio(other.matches, all, 2.0, &Hother);
+  const double r1 = HomographyInlierRatio(p.matches, all, 2.0, &H1);
+  double r2 = -1.0;
+  std::thread([&] { r2 = HomographyInlierRatio(p.matches, all, 2.0, &H2); }).join();
+  EXPECT_GT(r0, 0.2);  // the scene's plane holds 40% of its inliers
+  EXPECT_EQ(r0, r1);
+  EXPECT_EQ(r0, r2);
+  EXPECT_EQ(H0, H1);
+  EXPECT_EQ(H0, H2);
 }
 
 }  // namespace

@@ -30,12 +30,13 @@ double HomographyInlierRatio(const Correspondences& m, const std::vector<bool>& 
     }
   if (a.size() < 4) return 0.0;
   cv::Mat hmask;
-  const cv::Mat H = cv::findHomography(a, b, cv::RANSAC, threshold_px, hmask, max_iterations, 0.99);
+  const cv::Mat H =
+      cv::findHomography(a, b, cv::USAC_FAST, threshold_px, hmask, max_iterations, 0.99);
   if (H.empty()) return 0.0;
   cv::cv2eigen(H, *H_px);
-  // OpenCV's mask is that of the best minimal sample's homography, which it then refines on
-  // those inliers: count with the refined one (on a plane at 1 px the sample's own count is
-  // 70-96%; the refined one's ~99%).
+  // The mask OpenCV gives may be that of a model before its final refinement (plain RANSAC's is
+  // the best minimal sample's: on a plane at 1 px 70-96% where the refined one fits ~99%): count
+  // with the returned homography too, and keep the larger.
   const std::vector<bool> refined = HomographyInlierMask(m, mask, *H_px, threshold_px);
   const int inliers = static_cast<int>(std::count(refined.begin(), refined.end(), true));
   return static_cast<double>(std::max(inliers, cv::countNonZero(hmask))) / a.size();

@@ -19,11 +19,13 @@ std::vector<bool> HomographyInlierMask(const Correspondences& matches,
                                        const std::vector<bool>& mask, const Eigen::Matrix3d& H_px,
                                        double threshold_px);
 
-// The share of the masked matches that one homography (OpenCV RANSAC, at most max_iterations
-// samples, confidence 0.99) fits within threshold_px of transfer error, with that homography in
-// pixels in *H_px. 0 (and *H_px untouched) with fewer than 4 masked matches or no fit. OpenCV's
-// sampler restarts from one seed on every call, so a lower cap changes nothing where the
-// adaptive stopping rule ends the search first.
+// The share of the masked matches that one homography (OpenCV's USAC, its USAC_FAST preset: at
+// most max_iterations samples, confidence 0.99) fits within threshold_px of transfer error, with
+// that homography in pixels in *H_px. 0 (and *H_px untouched) with fewer than 4 masked matches or
+// no fit. USAC's sampler restarts from one seed on every call, so the ratio is a function of the
+// matches, and a lower cap changes nothing where the adaptive stopping rule ends the search
+// first. USAC rather than OpenCV's plain RANSAC: on a general scene no homography explains most
+// matches, so the search runs to its cap, and USAC's samples cost a fifth (bench/speed_bench).
 double HomographyInlierRatio(const Correspondences& matches, const std::vector<bool>& mask,
                              double threshold_px, Eigen::Matrix3d* H_px, int max_iterations = 500);
 
