@@ -1,13 +1,20 @@
 """The GIL is released while C++ computes: Python keeps running on another thread while
 estimate_relative_pose solves.
 
-The measure is a Python counter's rate on the main thread while a second thread solves pairs,
-relative to its rate alone. It does not depend on how many pairs a second the machine manages
-(throughput is python_bench.py's job: a ratio of two throughputs is noise on a shared or
-hyper-threaded machine, which is why this test no longer asserts one). With a short switch
-interval, a call that holds the GIL leaves the counter only the moments between calls, so the
-control, a C loop that holds the GIL, shows what failing looks like in the same run."""
+The measure: a counter that the main thread keeps incrementing, read by a second thread just
+before and just after each of its calls. A call that holds the GIL stops the counter for as long
+as it runs: it advances only while the GIL changes hands at the call's start, which takes a few
+milliseconds on a loaded machine and does not grow with the call. A call that releases it lets
+the counter run for as long as the OS schedules the main thread. So the test compares the
+counter's advance during a long solve with its advance during a C loop of similar length that
+holds the GIL (the control), in the same run. Measured with a build and other tests beside it
+(load 3-4 on 2 cores): about 2,000,000 a 300 ms solve against 38,000-65,000 for the control.
+An earlier version compared the counter's rate while solving with its rate alone: on such a
+machine that ratio fell to 0.43-0.57, and a solve that held the GIL for 10 ms a call gave
+0.07-0.43, so it could neither pass reliably nor tell the two apart. Throughput is
+python_bench.py's job."""
 import os
+import statistics
 import sys
 import threading
 import time
@@ -20,42 +27,34 @@ from conftest import make_scene
 OPTIONS = {"sigma_correction": "none"}
 
 
-def count_for(seconds):
-    """Counter increments a second on this thread, counting for `seconds`."""
-    n = 0
-    start = time.perf_counter()
-    deadline = start + seconds
-    while time.perf_counter() < deadline:
-        n += 1
-    return n / (time.perf_counter() - start)
-
-
-def counter_share(step):
-    """The counter's rate while another thread repeats `step`, over its rate alone (the same loop
-    both times, so the ratio is of the thread's share of the machine alone), and how many steps
-    the other thread finished meanwhile. An exception in the other thread is raised here."""
-    alone = count_for(0.3)
-    stop, steps, errors = threading.Event(), [0], []
+def advances_during(call, calls=5):
+    """How far the main thread's counter advanced during each of `calls` calls of `call` on a
+    second thread, and the calls' mean duration in seconds. An exception in the second thread is
+    raised here."""
+    count, advances, errors = [0], [], []
+    done = threading.Event()
+    seconds = [0.0]
 
     def work():
         try:
-            while not stop.is_set():
-                step()
-                steps[0] += 1
+            for _ in range(calls):
+                before, start = count[0], time.perf_counter()
+                call()
+                seconds[0] += time.perf_counter() - start
+                advances.append(count[0] - before)
         except BaseException as e:  # handed to the test, which raises it
             errors.append(e)
+        finally:
+            done.set()
 
     worker = threading.Thread(target=work)
     worker.start()
-    time.sleep(0.01)  # the worker is in its first step
-    before = steps[0]
-    during = count_for(0.3)
-    done = steps[0] - before
-    stop.set()
+    while not done.is_set():
+        count[0] += 1
     worker.join()
     if errors:
         raise errors[0]
-    return during / alone, done
+    return advances, seconds[0] / calls
 
 
 @pytest.fixture
@@ -74,22 +73,28 @@ def usable_cores():
 @pytest.mark.skipif(not getattr(sys, "_is_gil_enabled", lambda: True)(),
                     reason="free-threaded Python: no GIL to release")
 def test_python_runs_while_a_pose_is_solved(short_switch_interval):
-    scenes = [make_scene(1000 + i, n=500, outliers=0.3) for i in range(16)]
+    scene = make_scene(1000, n=2000, outliers=0.5)
+    # OpenCV's RANSAC at 1 px runs to its cap here: one call of 100-200 ms, long against the few
+    # milliseconds a loaded machine may take to hand the GIL over at the start of a call.
+    slow = dict(OPTIONS, ransac="ransac")
 
     def solve():
-        for s in scenes:
-            uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"], OPTIONS)
-
-    def hold_the_gil():
-        sum(range(5_000_000))  # a C loop that never releases the GIL (about 50 ms)
+        uafusion.estimate_relative_pose(scene["x0"], scene["x1"], scene["K"], scene["K"], slow)
 
     solve()  # warm up
-    (released, solved), (held, _) = counter_share(solve), counter_share(hold_the_gil)
-    print("counter's share of its own rate: while solving %.2f (%d rounds of 16 pairs), under a "
-          "held GIL %.2f" % (released, solved, held))
-    assert solved > 0  # the other thread did solve while the counter ran
-    assert held < 0.25, held  # the control: the measure sees a held GIL
-    assert released > 0.5, released
+    solved, solve_s = advances_during(solve)
+
+    def hold_the_gil():  # a C loop that never releases the GIL, about as long as one solve
+        sum(range(max(1, int(solve_s / hold_s * 1_000_000))))
+
+    start = time.perf_counter()
+    sum(range(1_000_000))
+    hold_s = time.perf_counter() - start
+    held, held_s = advances_during(hold_the_gil)
+    print("counter's advance a call, median: while solving %d (%.1f ms a call), under a held GIL "
+          "%d (%.1f ms)" % (statistics.median(solved), 1e3 * solve_s, statistics.median(held),
+                            1e3 * held_s))
+    assert statistics.median(solved) > 4 * statistics.median(held) + 1000, (solved, held)
 
 
 def test_two_threads_give_the_poses_of_one():
