@@ -43,6 +43,7 @@ set(UAFUSION_TESTS
   eval/label_spread_fit_test
   io/pairs_file_test
   io/sigma_correction_file_test
+  io/calibration_geometry_test
   io/dataset_readers_test
   io/demon_h5_test
   io/scannet_banet_test

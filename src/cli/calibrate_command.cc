@@ -16,6 +16,7 @@
 #include "network_flags.h"
 #include "pipeline_flags.h"
 #include "progress_bar.h"
+#include "uafusion/io/calibration_geometry.h"
 #include "uafusion/io/dataset_readers.h"
 #include "uafusion/io/pair_images.h"
 #include "uafusion/io/pairs_file.h"
@@ -171,8 +172,9 @@ int Run(CalibrateArgs& a) {
   if (image_errors > 0)
     std::cerr << "calibrate: " << image_errors << " pairs had unreadable images\n";
   std::string err;
-  const auto c = FitSigmaCalibration(samples, a.calibration, source, &err);
+  std::optional<SigmaCalibration> c = FitSigmaCalibration(samples, a.calibration, source, &err);
   if (!c) throw CommandError(err);
+  RecordCalibrationGeometry(a.options.geometric, &*c);  // what its geometric scales are ratios to
   net->set_calibration(*c);
   if (!SaveModel(net, a.out, &err)) throw CommandError(err);
   PrintReport(*c);

@@ -251,6 +251,7 @@ EvalSetup Setup(EvalArgs& a) {
     std::cerr << "eval: the model's sigma is calibrated (uafusion calibrate on "
               << (*s.net)->calibration()->fit_pairs << " pairs of "
               << (*s.net)->calibration()->source << ")\n";
+  if (s.net) NoteCalibrationGeometry((*s.net)->calibration(), a.options.geometric);
 #endif
   return s;
 }

@@ -9,6 +9,7 @@
 #include "shipped_files.h"
 #include "uafusion/features/image_loading.h"
 #include "uafusion/features/match_import.h"
+#include "uafusion/io/calibration_geometry.h"
 #include "uafusion/io/sigma_correction_file.h"
 
 namespace uafusion::cli {
@@ -128,6 +129,13 @@ void NoteSigmaCorrection(const PipelineFlags& f, const GeometricPoseOptions& o) 
               << " was not found, so sigma_g is the first-order one (several times too small on "
                  "real pairs); give --sigma-correction FILE, or none to say so\n";
   const std::string mismatch = SigmaCorrectionRansacMismatch(o.sigma_correction, o.ransac.method);
+  if (!mismatch.empty()) std::cerr << "note: " << mismatch << "\n";
+}
+
+void NoteCalibrationGeometry(const std::optional<SigmaCalibration>& calibration,
+                             const GeometricPoseOptions& o) {
+  if (!calibration) return;
+  const std::string mismatch = CalibrationGeometryMismatch(*calibration, o);
   if (!mismatch.empty()) std::cerr << "note: " << mismatch << "\n";
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "uafusion/eval/sigma_calibration.h"
 #include "uafusion/pipeline/image_pair_solver.h"
 
 namespace uafusion::cli {
@@ -52,6 +53,10 @@ void ResolvePipelineFlags(const PipelineFlags& flags, ImagePairOptions* options)
 // correction fitted on another RANSAC's poses than `geometric` runs, that it may be off. Commands
 // call it once they have a result, so that a failure still prints exactly one line.
 void NoteSigmaCorrection(const PipelineFlags& flags, const GeometricPoseOptions& geometric);
+// A note on stderr where the model's sigma calibration was fitted on another geometric sigma
+// (RANSAC or sigma correction) than this run's (io/calibration_geometry.h).
+void NoteCalibrationGeometry(const std::optional<SigmaCalibration>& calibration,
+                             const GeometricPoseOptions& geometric);
 
 // One line for the human-readable outputs: which sigma correction the geometric sigma carries
 // (its file and factors), or that it is the first-order sigma.

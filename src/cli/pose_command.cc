@@ -198,6 +198,7 @@ int Run(PoseArgs& a) {
     PrintFused(r, e);
   }
   NoteSigmaCorrection(a.flags, a.options.geometric);
+  NoteCalibrationGeometry((*net)->calibration(), a.options.geometric);
 #endif
   return 0;
 }

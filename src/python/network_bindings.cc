@@ -9,6 +9,7 @@
 #include "numpy_output.h"
 #include "uafusion/features/match_import.h"
 #include "uafusion/fusion/bayes_fusion.h"
+#include "uafusion/io/calibration_geometry.h"
 #include "uafusion/io/result_json.h"
 #include "uafusion/net/model_io.h"
 #include "uafusion/pipeline/network_input.h"
@@ -74,6 +75,10 @@ nlohmann::json Pose(const py::handle& image0, const py::handle& image1, const py
   const Camera k1 = K1.is_none() ? k0 : CameraFromObject(K1, "K1");
   const std::optional<Correspondences> imported = MatchesFromObject(matches);
   const ImagePairOptions o = OptionsFromDict(options, shipped_correction);
+  if (model && model->net->calibration())
+    if (const std::string m = CalibrationGeometryMismatch(*model->net->calibration(), o.geometric);
+        !m.empty())
+      WarnAtCaller(m);
   py::gil_scoped_release release;
   const ImagePairResult r = SolveImagePair(a, b, k0, k1, o, imported ? &*imported : nullptr);
   if (!model) {

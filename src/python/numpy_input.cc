@@ -258,6 +258,11 @@ int CallerStackLevel() {
 
 }  // namespace
 
+void WarnAtCaller(const std::string& message) {
+  if (PyErr_WarnEx(PyExc_UserWarning, message.c_str(), CallerStackLevel()))
+    throw py::error_already_set();  // warnings turned into errors
+}
+
 ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& shipped_correction) {
   ImagePairOptions o;
   std::string correction = "auto";
@@ -282,8 +287,7 @@ ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& s
   o.Check();  // std::invalid_argument: a ValueError with Check()'s message
   const std::string mismatch =
       SigmaCorrectionRansacMismatch(o.geometric.sigma_correction, o.geometric.ransac.method);
-  if (!mismatch.empty() && PyErr_WarnEx(PyExc_UserWarning, mismatch.c_str(), CallerStackLevel()))
-    throw py::error_already_set();  // warnings turned into errors
+  if (!mismatch.empty()) WarnAtCaller(mismatch);
   return o;
 }
 

@@ -37,4 +37,8 @@ cv::Mat ImageFromArray(const py::handle& obj, const char* what);
 // `shipped`), min_inliers. An unknown key is a ValueError listing the known ones.
 ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& shipped_correction);
 
+// A UserWarning that names the user's line (past the package's own wrappers); raises where
+// warnings are errors. Holds the GIL.
+void WarnAtCaller(const std::string& message);
+
 }  // namespace uafusion::python

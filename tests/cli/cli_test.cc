@@ -808,10 +808,26 @@ TEST(Cli, CalibrateStoresScalesThatPoseAndEvalUse) {
       Cli("pose '" + img0 + "' '" + img1 + "' " + kK + " --model '" + out.string() + "'");
   EXPECT_NE(text.out.find("sigma calibrated by `uafusion calibrate` on"), std::string::npos)
       << text.out;
+  const std::string kOther = "note: the model's sigma calibration was fitted with";
+  EXPECT_EQ(text.err.find(kOther), std::string::npos) << text.err;  // calibrate's own geometry
+  // Another RANSAC than calibrate's gives another sigma_g than its scales were fitted on.
+  const CliRun magsac = Cli("pose '" + img0 + "' '" + img1 + "' " + kK +
+                            " --ransac magsac --model '" + out.string() + "'");
+  EXPECT_EQ(magsac.rc, 0) << magsac.err;
+  EXPECT_NE(magsac.err.find(kOther + " RANSAC lo-ransac (this run: magsac)"), std::string::npos)
+      << magsac.err;
   const CliRun ev = Cli("eval --quiet --pairs '" + pairs +
                         "' --max-pairs 1 --method fused --model '" + out.string() + "'");
   EXPECT_EQ(ev.rc, 0) << ev.err;
   EXPECT_NE(ev.err.find("the model's sigma is calibrated"), std::string::npos) << ev.err;
+  EXPECT_EQ(ev.err.find(kOther), std::string::npos) << ev.err;
+  const CliRun none =
+      Cli("eval --quiet --pairs '" + pairs +
+          "' --max-pairs 1 --method fused --sigma-correction none --model '" + out.string() + "'");
+  EXPECT_EQ(none.rc, 0) << none.err;
+  EXPECT_NE(none.err.find(kOther + " another geometric sigma correction (this run: none)"),
+            std::string::npos)
+      << none.err;
   // --label-spread: the labels' spread is fitted, printed, and kept out of the stored scales; it
   // is fitted beside geometry's scale, so without that branch it is a one-line error.
   const fs::path spread = Tmp("calibrate") / "spread.pt";

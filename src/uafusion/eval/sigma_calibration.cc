@@ -88,6 +88,9 @@ nlohmann::json ToJson(const SigmaCalibration& c) {
   // A binary older than the key ignores it (and uses network_scale everywhere).
   if (c.network_scale_without_geometry)
     j["network_scale_without_geometry"] = Five(*c.network_scale_without_geometry);
+  if (!c.geometric_ransac.empty()) j["geometric_ransac"] = c.geometric_ransac;
+  if (!c.geometric_sigma_correction.empty())
+    j["geometric_sigma_correction"] = c.geometric_sigma_correction;
   return j;
 }
 
@@ -103,6 +106,8 @@ SigmaCalibration SigmaCalibrationFromJson(const nlohmann::json& j) {
     c.reweight = j.value("reweight", false);
     c.source = j.value("source", "");
     c.fit_pairs = JsonInteger<int>(j, "fit_pairs", 0);
+    c.geometric_ransac = j.value("geometric_ransac", "");
+    c.geometric_sigma_correction = j.value("geometric_sigma_correction", "");
     c.report = j.value("report", nlohmann::json::object());
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("calibration: ") + e.what());

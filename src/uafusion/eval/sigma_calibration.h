@@ -59,6 +59,11 @@ struct SigmaCalibration {
   std::optional<PoseVector> network_scale_without_geometry;
   bool reweight = false;  // the branch scales also change the fusion weights (see above)
   std::string source;     // the pairs or dataset it was fitted on
+  // The geometric sigma its geometric and fused scales were fitted on (io/calibration_geometry.h
+  // writes and compares them): the --ransac name, and the sigma correction ("sha256:" and its
+  // file's checksum, or "none" / "none, unscaled"). Empty: not recorded (files from before them).
+  std::string geometric_ransac;
+  std::string geometric_sigma_correction;
   int fit_pairs = 0;      // pairs in the fitting split
   nlohmann::json report = nlohmann::json::object();  // coverage before/after on the held-out split
 

@@ -73,6 +73,7 @@ SigmaCorrection SigmaCorrectionFromJson(const nlohmann::json& j) {
       throw std::invalid_argument("ransac: unknown method '" + c.ransac + "'");
     c.source = j.value("source", "");
     c.fit_samples = JsonInteger<int>(j, "fit_samples", 0);
+    c.sha256 = j.at("sha256").get<std::string>();  // checked above
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("sigma correction: ") + e.what());
   }

@@ -71,6 +71,7 @@ struct SigmaCorrection {
                                // features of an input unlike the fitting data cannot explode it
   std::string source;          // what it was fitted on (generator seed, count)
   std::string file;            // the file it was read from (empty: made in code, or none)
+  std::string sha256;          // that file's checksum, which names its content (empty: not read)
   int fit_samples = 0;         // successful problems in the fit
   bool scale_by_residual_variance = true;  // the first-order sigma it was fitted on
   std::string ransac;  // the RANSAC whose poses it was fitted on (its --ransac name); empty: not
