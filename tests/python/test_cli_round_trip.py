@@ -1,4 +1,7 @@
 """The Python module gives what the CLI prints, to 1e-9, on the bundled pair."""
+import subprocess
+import warnings
+
 import numpy as np
 import pytest
 
@@ -89,3 +92,27 @@ def test_bad_images_raise_the_clis_message(tmp_path):
     with pytest.raises(ValueError, match="differ in size"):
         uafusion.pose(np.zeros((10, 10), np.uint8), np.zeros((12, 10), np.uint8), K_DEMO,
                       geometric_only=True)
+
+
+def test_a_calibration_fitted_with_another_ransac_warns(cli, tmp_path):
+    """A model that `uafusion calibrate` fitted with lo-ransac (the default): pose() with another
+    RANSAC says its geometric scales were fitted on another sigma; with calibrate's own options
+    it says nothing."""
+    model = uafusion.shipped_file("uafusion_default.pt", "UAFUSION_MODEL")
+    if model is None:
+        pytest.skip("no shipped model")
+    data, out = tmp_path / "set", tmp_path / "calibrated.pt"
+    subprocess.run([cli, "synth", "--out", str(data), "--pairs", "20", "--width", "320", "--height",
+                    "240", "--seed", "41", "--no-depth", "--quiet"], check=True)
+    subprocess.run([cli, "calibrate", "--quiet", "--pairs", str(data / "pairs_with_gt.txt"),
+                    "--fit-share", "0.6", "--model", model, "--out", str(out)], check=True,
+                   capture_output=True)
+    img = [uafusion.read_image(str(data / "images" / ("pair00000_%d.png" % i))) for i in (0, 1)]
+    K = {"fx": 277.128, "fy": 277.128, "cx": 159.5, "cy": 119.5}  # synth's 60 degree view
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning with calibrate's own options
+        uafusion.pose(img[0], img[1], K, model=str(out))
+    with pytest.warns(UserWarning, match=r"calibration was fitted with RANSAC lo-ransac "
+                                         r"\(this run: magsac\)") as w:
+        uafusion.pose(img[0], img[1], K, model=str(out), ransac="magsac")
+    assert any(x.filename == __file__ for x in w)  # at the caller's line
