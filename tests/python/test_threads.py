@@ -84,12 +84,13 @@ def test_python_runs_while_a_pose_is_solved(short_switch_interval):
     solve()  # warm up
     solved, solve_s = advances_during(solve)
 
-    def hold_the_gil():  # a C loop that never releases the GIL, about as long as one solve
-        sum(range(max(1, int(solve_s / hold_s * 1_000_000))))
-
     start = time.perf_counter()
     sum(range(1_000_000))
-    hold_s = time.perf_counter() - start
+    length = max(1, int(solve_s / (time.perf_counter() - start) * 1_000_000))
+
+    def hold_the_gil():  # a C loop that never releases the GIL, about as long as one solve
+        sum(range(length))
+
     held, held_s = advances_during(hold_the_gil)
     print("counter's advance a call, median: while solving %d (%.1f ms a call), under a held GIL "
           "%d (%.1f ms)" % (statistics.median(solved), 1e3 * solve_s, statistics.median(held),
