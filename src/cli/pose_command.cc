@@ -172,15 +172,17 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
 int Run(PoseArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
   const LoadedImagePair in = LoadImagePair(a.input);
-  const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
-                                           in.matches ? &*in.matches : nullptr);
-  if (!a.draw.empty()) Draw(a.draw, r);
+  // The first SIFT's page faults are mapped on the other core while the model loads.
+  if (!in.matches) StartPrefaultForImagePair(in.image0, in.image1, a.options);
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;
   const std::string fallback = ChooseNetwork(a, &net);
 #else
   const std::string fallback = "built without LibTorch: geometric pose only";
 #endif
+  const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
+                                           in.matches ? &*in.matches : nullptr);
+  if (!a.draw.empty()) Draw(a.draw, r);
   if (!fallback.empty()) {
     PrintGeometricOnly(a, r, fallback);
     NoteSigmaCorrection(a.flags, a.options.geometric);

@@ -35,6 +35,7 @@ TEST(AllocatorTuning, PrefaultHeapDoesNothingWhereFreedMemoryIsNotKept) {
   EXPECT_FALSE(KeepFreedMemoryForReuse());
   unsetenv("UAFUSION_DEFAULT_MALLOC");
   EXPECT_EQ(PrefaultHeap(8u << 20), 0u);  // glibc would trim it straight back
+  EXPECT_EQ(StartPrefaultHeap(8u << 20), 0u);
 }
 
 TEST(AllocatorTuning, PrefaultHeapIsOffWhenToldSo) {
@@ -44,16 +45,20 @@ TEST(AllocatorTuning, PrefaultHeapIsOffWhenToldSo) {
   ASSERT_TRUE(KeepFreedMemoryForReuse());
   setenv("UAFUSION_NO_PREFAULT", "1", 1);
   EXPECT_EQ(PrefaultHeap(8u << 20), 0u);
+  EXPECT_EQ(StartPrefaultHeap(8u << 20), 0u);
   unsetenv("UAFUSION_NO_PREFAULT");
 #endif
 }
 
 // Page faults while writing `bytes` of a fresh malloc block in full.
-long FaultsWriting(size_t bytes) {
+[[maybe_unused]] long FaultsWriting(size_t bytes) {  // unused where a sanitizer skips
   const long faults = MinorFaults();
   auto* p = static_cast<unsigned char*>(std::malloc(bytes));
   if (!p) return -1;
   std::memset(p, 7, bytes);
+  // The block escapes and the writes are done here: else the compiler may drop the malloc and the
+  // memset it sees unused (it did: 1 fault for 40 MiB), and the test could not fail.
+  asm volatile("" : : "r"(p) : "memory");
   const long used = MinorFaults() - faults;
   const bool written = p[bytes - 1] == 7;
   std::free(p);
@@ -75,7 +80,8 @@ TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
   EXPECT_EQ(added, bytes);
   EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);  // prefaulted already
   // A 24 MiB block (a pyramid's share) written in full comes from the prefaulted heap; a 40 MiB
-  // one (above the mmap threshold, a fresh mapping) is the control: 10,240 faults of 4 KiB.
+  // one (above the mmap threshold, a fresh mapping) is the control: 10,240 pages of 4 KiB, which
+  // this VM's kernel faults in 4,095 faults (it maps a few pages a fault).
   const long prefaulted = FaultsWriting(24u << 20);
   const long fresh = FaultsWriting(40u << 20);
   ASSERT_GE(prefaulted, 0);
@@ -87,6 +93,34 @@ TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
   // Growing it prefaults the rest; the size is capped at 256 MiB.
   EXPECT_EQ(PrefaultHeap(bytes + (16u << 20)), 16u << 20);
   EXPECT_LE(PrefaultHeap(size_t{8} << 30), (size_t{256} << 20) - bytes - (16u << 20));
+#endif
+}
+
+// The same with the mapping on another thread, as `pose` starts it before loading its model: the
+// blocks still come from this thread's heap, and the next prefault waits for the mapping.
+TEST(AllocatorTuning, PrefaultStartedOnAnotherThreadIsReusedWithoutPageFaults) {
+#if defined(UAFUSION_SANITIZED_ALLOCATOR)
+  GTEST_SKIP() << "a sanitizer's allocator takes no mallopt";
+#elif defined(__GLIBC__) && defined(__linux__)
+  ASSERT_TRUE(KeepFreedMemoryForReuse());
+  const size_t bytes = 64u << 20;
+  const size_t started = StartPrefaultHeap(bytes);
+  if (started == 0) GTEST_SKIP() << "nothing prefaulted: this process prefaulted before";
+  EXPECT_EQ(started, bytes);
+  EXPECT_EQ(StartPrefaultHeap(bytes), 0u);  // started already: nothing more to map
+  EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);   // waits for the mapping, which covers it
+  const long prefaulted = FaultsWriting(24u << 20);
+  const long fresh = FaultsWriting(40u << 20);
+  // Growing it maps the rest, and says whether the kernel took the background mapping: after a
+  // refusal nothing is counted as prefaulted, and nothing is ever added again.
+  if (PrefaultHeap(bytes + (16u << 20)) != 16u << 20)
+    GTEST_SKIP() << "this kernel cannot populate memory (MADV_POPULATE_WRITE)";
+  ASSERT_GE(prefaulted, 0);
+  ASSERT_GE(fresh, 0);
+  EXPECT_LT(prefaulted, 64) << "page faults writing 24 MiB of heap prefaulted on another thread";
+  if (fresh > 640) {
+    EXPECT_LT(prefaulted * 10, fresh) << "against " << fresh << " on fresh memory";
+  }
 #endif
 }
 

@@ -64,6 +64,11 @@ size_t PrefaultHeapForSift(const cv::Mat& image0, const cv::Mat& image1) {
                                SiftWorkingSetBytes(image1.cols, image1.rows)));
 }
 
+size_t StartPrefaultHeapForSift(const cv::Size& size0, const cv::Size& size1) {
+  return StartPrefaultHeap(std::max(SiftWorkingSetBytes(size0.width, size0.height),
+                                    SiftWorkingSetBytes(size1.width, size1.height)));
+}
+
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
                           const SiftMatcherOptions& options) {
   options.Check();

@@ -40,6 +40,10 @@ size_t SiftWorkingSetBytes(int width, int height);
 // one's working set serves both. Returns PrefaultHeap's bytes.
 size_t PrefaultHeapForSift(const cv::Mat& image0, const cv::Mat& image1);
 
+// The same for images of these sizes, with the page mapping on a thread of its own
+// (StartPrefaultHeap): for a caller that has other work to do before the images are prepared.
+size_t StartPrefaultHeapForSift(const cv::Size& size0, const cv::Size& size1);
+
 // Images may be colour or grey, 8-bit.
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
                           const SiftMatcherOptions& options);

@@ -1,5 +1,6 @@
 #include "uafusion/pipeline/image_pair_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -35,7 +36,22 @@ Eigen::Vector2d MapPixel(const Eigen::Vector2d& p, int w, int h, int rot, double
   return {(q.x() + 0.5) * sx - 0.5, (q.y() + 0.5) * sy - 0.5};
 }
 
+// The size PrepareImage gives an image of `size` (a quarter turn swaps its sides, which changes no
+// working set).
+cv::Size PreparedSize(const cv::Size& size, int max_side) {
+  const int side = std::max(size.width, size.height);
+  if (max_side <= 0 || side <= max_side) return size;
+  const double scale = static_cast<double>(max_side) / side;
+  return {cvRound(size.width * scale), cvRound(size.height * scale)};
+}
+
 }  // namespace
+
+void StartPrefaultForImagePair(const cv::Mat& image0, const cv::Mat& image1,
+                               const ImagePairOptions& options) {
+  StartPrefaultHeapForSift(PreparedSize(image0.size(), options.max_side),
+                           PreparedSize(image1.size(), options.max_side));
+}
 
 ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, const Camera& camera0,
                                const Camera& camera1, const ImagePairOptions& options,

@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #if defined(__GLIBC__)
@@ -29,49 +31,101 @@ std::atomic<bool> g_freed_memory_kept{false};
 #define MADV_POPULATE_WRITE 23  // Linux 5.14's value, for older headers
 #endif
 
-// Asks for huge pages on [begin, end) rounded inward to 2 MiB, then maps every page of it in one
-// call (rounded inward to the page size). False where the kernel cannot populate (before 5.14,
-// or a sandbox that refuses the call).
-bool PopulateSpan(uintptr_t begin, uintptr_t end) {
-  constexpr uintptr_t kHuge = (2u << 20) - 1;
+using Span = std::pair<uintptr_t, uintptr_t>;
+
+// Maps every page of [begin, end) (rounded inward to the page size) in one call. No huge pages
+// are asked for: on a VM whose balloon reports free memory to the host (virtio's free page
+// reporting, which works on 2 MiB blocks), a fresh huge page is memory the host must back anew,
+// and populating 80 MiB of them took 157-315 ms in 4 of 5 runs against 30-50 ms in 4 KiB pages
+// (docs/results.md). False where the kernel cannot populate (before 5.14, or a sandbox that
+// refuses the call).
+bool PopulateSpan(const Span& span) {
   const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE)) - 1;
-  const uintptr_t huge_begin = (begin + kHuge) & ~kHuge, huge_end = end & ~kHuge;
-  if (huge_end > huge_begin)  // a hint: refused (THP off) it changes nothing
-    madvise(reinterpret_cast<void*>(huge_begin), huge_end - huge_begin, MADV_HUGEPAGE);
-  const uintptr_t page_begin = (begin + page) & ~page, page_end = end & ~page;
-  return page_end <= page_begin || madvise(reinterpret_cast<void*>(page_begin),
-                                           page_end - page_begin, MADV_POPULATE_WRITE) == 0;
+  const uintptr_t begin = (span.first + page) & ~page, end = span.second & ~page;
+  return end <= begin ||
+         madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE) == 0;
 }
 
-// Allocates `bytes` from the heap in blocks below the mmap threshold, populates the spans they
-// cover (adjacent blocks merged, so their huge pages are not cut at block edges), frees them.
-// Returns the bytes populated: 0 where the kernel refused, less than asked where malloc ran out.
-size_t PopulateHeapBlocks(size_t bytes) {
+bool PopulateSpans(const std::vector<Span>& spans) {
+  for (const Span& span : spans)
+    if (!PopulateSpan(span)) return false;
+  return true;
+}
+
+// Allocates `bytes` from the calling thread's heap in blocks below the mmap threshold, frees them
+// (the trim threshold keeps them in the heap), and returns the spans they covered, adjacent blocks
+// merged. *reserved: the bytes allocated (less than asked where malloc ran out). Populating the
+// spans afterwards is safe while other allocations reuse them: MADV_POPULATE_WRITE maps pages
+// without writing to them.
+std::vector<Span> ReserveHeapSpans(size_t bytes, size_t* reserved) {
   constexpr size_t kBlock = kMmapThreshold / 2;  // from the heap, not a mapping of its own
   const size_t count = (bytes + kBlock - 1) / kBlock;
   // Reserved before the first block, so that no small allocation of theirs falls between two
   // blocks (it would cut the span, and keep the freed blocks from joining into one).
-  std::vector<std::pair<uintptr_t, uintptr_t>> spans;
-  std::vector<void*> blocks;
-  spans.reserve(count);
+  std::vector<Span> blocks, spans;
   blocks.reserve(count);
   for (size_t k = 0; k < count; ++k) {
     void* p = std::malloc(kBlock);
     if (!p) break;
-    blocks.push_back(p);
-    spans.emplace_back(reinterpret_cast<uintptr_t>(p), reinterpret_cast<uintptr_t>(p) + kBlock);
+    blocks.emplace_back(reinterpret_cast<uintptr_t>(p), reinterpret_cast<uintptr_t>(p) + kBlock);
   }
-  std::sort(spans.begin(), spans.end());
-  bool ok = true;
-  for (size_t i = 0; i < spans.size() && ok;) {
-    size_t j = i;
+  *reserved = blocks.size() * kBlock;
+  for (const Span& b : blocks) std::free(reinterpret_cast<void*>(b.first));
+  std::sort(blocks.begin(), blocks.end());
+  for (const Span& b : blocks) {
     // glibc's chunk header lies between adjacent blocks: 64 bytes of slack join them.
-    while (j + 1 < spans.size() && spans[j + 1].first <= spans[j].second + 64) ++j;
-    ok = PopulateSpan(spans[i].first, spans[j].second);
-    i = j + 1;
+    if (!spans.empty() && b.first <= spans.back().second + 64)
+      spans.back().second = b.second;
+    else
+      spans.push_back(b);
   }
-  for (void* p : blocks) std::free(p);
-  return ok ? blocks.size() * kBlock : 0;
+  return spans;
+}
+
+// What PrefaultHeap and StartPrefaultHeap share. `pending` populates on a thread of its own and
+// never takes `mutex`: whoever joins it (under `mutex`) reads `pending_failed`.
+struct PrefaultState {
+  std::mutex mutex;
+  size_t prefaulted = 0;
+  bool refused = false;  // the kernel cannot populate: not asked again
+  std::thread pending;
+  bool pending_failed = false;
+  ~PrefaultState() { JoinPending(); }
+  void JoinPending() {
+    if (!pending.joinable()) return;
+    pending.join();
+    if (pending_failed) {
+      refused = true;
+      prefaulted = 0;
+    }
+  }
+};
+
+PrefaultState& State() {
+  static PrefaultState state;
+  return state;
+}
+
+// With state.mutex held: waits for a pending mapping, then reserves the spans of a prefault of
+// `bytes`, counts them as prefaulted, and returns the bytes that adds (0, *spans empty: nothing to
+// do). The whole size again, not the difference: the heap's free memory is where malloc will look,
+// and pages mapped before are not faulted twice.
+size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* spans) {
+  state.JoinPending();
+  const char* off = std::getenv("UAFUSION_NO_PREFAULT");
+  if (!g_freed_memory_kept || (off && std::strcmp(off, "1") == 0) || state.refused) return 0;
+  // Well under the trim threshold, or freeing it would hand it straight back.
+  bytes = std::min(bytes, static_cast<size_t>(kTrimThreshold) / 4);
+  if (bytes <= state.prefaulted) return 0;
+  size_t reserved = 0;
+  *spans = ReserveHeapSpans(bytes, &reserved);
+  if (reserved <= state.prefaulted) {
+    spans->clear();
+    return 0;
+  }
+  const size_t added = reserved - state.prefaulted;
+  state.prefaulted = reserved;
+  return added;
 }
 #endif
 
@@ -92,22 +146,31 @@ bool KeepFreedMemoryForReuse() {
 
 size_t PrefaultHeap(size_t bytes) {
 #if defined(__GLIBC__) && defined(__linux__)
-  const char* off = std::getenv("UAFUSION_NO_PREFAULT");
-  if (!g_freed_memory_kept || (off && std::strcmp(off, "1") == 0)) return 0;
-  static std::mutex mutex;
-  static size_t prefaulted = 0;
-  static bool refused = false;  // the kernel cannot populate: not asked again
-  const std::lock_guard<std::mutex> lock(mutex);
-  // Well under the trim threshold, or freeing it would hand it straight back.
-  bytes = std::min(bytes, static_cast<size_t>(kTrimThreshold) / 4);
-  if (refused || bytes <= prefaulted) return 0;
-  // The whole size again, not the difference: the heap's free memory is where malloc will look,
-  // and pages mapped before are not faulted twice.
-  const size_t populated = PopulateHeapBlocks(bytes);
-  if (populated == 0) refused = true;
-  if (populated <= prefaulted) return 0;
-  const size_t added = populated - prefaulted;
-  prefaulted = populated;
+  PrefaultState& state = State();
+  const std::lock_guard<std::mutex> lock(state.mutex);
+  std::vector<Span> spans;
+  const size_t added = ReservePrefault(state, bytes, &spans);
+  if (added == 0 || PopulateSpans(spans)) return added;
+  state.refused = true;
+  state.prefaulted = 0;
+  return 0;
+#else
+  (void)bytes;
+  return 0;
+#endif
+}
+
+size_t StartPrefaultHeap(size_t bytes) {
+#if defined(__GLIBC__) && defined(__linux__)
+  PrefaultState& state = State();
+  const std::lock_guard<std::mutex> lock(state.mutex);
+  std::vector<Span> spans;
+  const size_t added = ReservePrefault(state, bytes, &spans);
+  if (added == 0) return 0;
+  // Counted as prefaulted already: JoinPending takes it back if the kernel refuses.
+  state.pending_failed = false;
+  state.pending = std::thread(
+      [&state, spans = std::move(spans)] { state.pending_failed = !PopulateSpans(spans); });
   return added;
 #else
   (void)bytes;
