@@ -61,6 +61,8 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_option("--max-features", o->sift.max_features, "SIFT keypoints per image")
       ->capture_default_str();
   app->add_option("--ratio", o->sift.ratio, "Lowe ratio test threshold")->capture_default_str();
+  app->add_flag("--root-sift", o->sift.root_sift,
+                "Match RootSIFT descriptors (L1-normalized, square-rooted: COLMAP's default)");
   app->add_option("--ransac", f->ransac,
                   "ransac | lmeds | usac | magsac | usac-accurate | lo-ransac (ours)")
       ->capture_default_str();

@@ -162,6 +162,8 @@ const std::map<std::string, Setter>& OptionSetters() {
       {"max_features",
        [](auto v, auto o, auto, auto) { o->sift.max_features = v.template cast<int>(); }},
       {"ratio", [](auto v, auto o, auto, auto) { o->sift.ratio = v.template cast<double>(); }},
+      {"root_sift",
+       [](auto v, auto o, auto, auto) { o->sift.root_sift = v.template cast<bool>(); }},
       {"ransac",
        [](auto v, auto o, auto, auto) {
          const std::string name = py::str(v);

@@ -32,7 +32,7 @@ Camera CameraFromObject(const py::handle& obj, const char* what);
 cv::Mat ImageFromArray(const py::handle& obj, const char* what);
 
 // The pipeline's options from a dict (None: the defaults, the CLI's). Keys, as the CLI's flags:
-// max_side, max_features, ratio, ransac, threshold_px, confidence, ba_loss, ba_solver,
+// max_side, max_features, ratio, root_sift, ransac, threshold_px, confidence, ba_loss, ba_solver,
 // ba_max_iterations, reselect, unscaled, sigma_correction ("auto", "none" or a file; auto finds
 // `shipped`), min_inliers. An unknown key is a ValueError listing the known ones.
 ImagePairOptions OptionsFromDict(const py::handle& options, const std::string& shipped_correction);

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <random>
 #include <vector>
 
 #include "render_util.h"
@@ -77,6 +80,45 @@ TEST(SiftMatcher, RatioAndMutualCheckOnlyRemoveMatches) {
   bad.ratio = 1.5;
   EXPECT_THROW(bad.Check(), std::invalid_argument);
   EXPECT_THROW(MatchSift(cv::Mat(), p.view1.image, SiftMatcherOptions{}), std::invalid_argument);
+}
+
+// RootSIFT's rows are unit vectors whose Euclidean distance is the Hellinger distance of the
+// L1-normalized histograms; a row of zeros stays zeros, and only float descriptors are taken.
+TEST(SiftMatcher, RootSiftRowsAreUnitAndTheirDistanceIsHellingers) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> bin(0.0f, 255.0f);
+  cv::Mat d(3, 128, CV_32F);
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 128; ++j) d.at<float>(i, j) = bin(rng);
+  d.row(2).setTo(0.0f);
+  const cv::Mat original = d.clone();
+  ToRootSift(&d);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(cv::norm(d.row(i), cv::NORM_L2), 1.0, 1e-5);
+  EXPECT_EQ(cv::norm(d.row(2), cv::NORM_L2), 0.0);
+  const double l1a = cv::norm(original.row(0), cv::NORM_L1);
+  const double l1b = cv::norm(original.row(1), cv::NORM_L1);
+  double bhattacharyya = 0.0;
+  for (int j = 0; j < 128; ++j)
+    bhattacharyya += std::sqrt(original.at<float>(0, j) / l1a * original.at<float>(1, j) / l1b);
+  EXPECT_NEAR(cv::norm(d.row(0), d.row(1), cv::NORM_L2), std::sqrt(2.0 - 2.0 * bhattacharyya),
+              1e-5);
+  cv::Mat doubles(1, 128, CV_64F, cv::Scalar(1.0));
+  EXPECT_THROW(ToRootSift(&doubles), std::invalid_argument);
+}
+
+TEST(SiftMatcher, RootSiftMatchesOnARenderedPairAgreeWithTheTruePose) {
+  const auto p = testing::RenderRoomPair(1, 320, 240);
+  SiftMatcherOptions root;
+  root.root_sift = true;
+  const SiftMatchResult r = MatchSift(p.view0.image, p.view1.image, root);
+  const SiftMatchResult plain = MatchSift(p.view0.image, p.view1.image, SiftMatcherOptions{});
+  ASSERT_GT(r.matches.size(), 50u);
+  EXPECT_EQ(r.num_keypoints0, plain.num_keypoints0);  // the same keypoints, other descriptors
+  EXPECT_NE(r.match_of0, plain.match_of0);
+  const auto d = SampsonDistancesPx(r.matches, p.camera, p.camera, p.cam1_from_cam0);
+  int good = 0;
+  for (double e : d) good += e < 2.0;
+  EXPECT_GT(good, 0.8 * d.size());
 }
 
 TEST(SiftMatcher, TexturelessImagesGiveNoMatches) {

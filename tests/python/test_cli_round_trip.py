@@ -49,6 +49,18 @@ def test_pose_matches_the_cli(cli, demo_images):
     np.testing.assert_allclose(fused["R"], np.array(want["R"]), rtol=0, atol=1e-9)
 
 
+def test_root_sift_gives_what_the_cli_gives_with_root_sift(cli, demo_images):
+    want = run_cli_json(cli, "geometric", *demo_images, "--K0", K_FLAG, "--root-sift")
+    plain = run_cli_json(cli, "geometric", *demo_images, "--K0", K_FLAG)
+    img = [uafusion.read_image(p) for p in demo_images]
+    got = uafusion.pose(img[0], img[1], K_DEMO, geometric_only=True, root_sift=True)
+    got.pop("cam1_from_cam0")
+    assert_same(got, want)
+    assert want["theta_g"] != plain["theta_g"]  # the option reached the matcher
+    m = uafusion.match(img[0], img[1], root_sift=True)
+    assert m["points0"].shape[0] == want["matches"]
+
+
 def test_matches_from_arrays_equal_the_cli_on_the_same_matches(cli, demo_images, tmp_path):
     img = [uafusion.read_image(p) for p in demo_images]
     m = uafusion.match(img[0], img[1])

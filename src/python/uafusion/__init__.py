@@ -68,8 +68,8 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
 
     points0, points1: N x 2 float32 or float64 arrays (any strides; read in place), pixels of
     image 0 and image 1. camera0, camera1: pinhole cameras (see the module's help; camera1 None
-    means camera0). options: a dict of the CLI's flags (max_side, max_features, ratio, ransac,
-    threshold_px, confidence, ba_loss, ba_solver, ba_max_iterations, unconverged_ba_fails,
+    means camera0). options: a dict of the CLI's flags (max_side, max_features, ratio, root_sift,
+    ransac, threshold_px, confidence, ba_loss, ba_solver, ba_max_iterations, unconverged_ba_fails,
     reselect, planar_model, unscaled, sigma_correction, min_inliers, max_log10_nfa), or the same
     as keyword arguments. scores: optional length-N match confidences (higher is better).
 
@@ -93,7 +93,8 @@ def match(image0, image1, options=None, **keywords):
     (H x W grey or H x W x 3 BGR, as cv2.imread gives them). A dict: keypoints0, keypoints1
     (every keypoint, N0 x 2 and N1 x 2 pixels), matches (N0: the index in keypoints1 or -1, as
     SuperGlue writes it), points0, points1 (the matched pairs, M x 2), scores, num_keypoints0,
-    num_keypoints1, time_ms. options (or keywords): max_features, ratio."""
+    num_keypoints1, time_ms. options (or keywords): max_features, ratio, root_sift (RootSIFT
+    descriptors: L1-normalized and square-rooted, as COLMAP matches them)."""
     return _uafusion._match(image0, image1, _options(options, keywords))
 
 

@@ -69,6 +69,18 @@ size_t StartPrefaultHeapForSift(const cv::Size& size0, const cv::Size& size1) {
                                     SiftWorkingSetBytes(size1.width, size1.height)));
 }
 
+void ToRootSift(cv::Mat* descriptors) {
+  if (descriptors->empty()) return;
+  if (descriptors->type() != CV_32F)
+    throw std::invalid_argument("ToRootSift: descriptors must be CV_32F");
+  for (int i = 0; i < descriptors->rows; ++i) {
+    cv::Mat row = descriptors->row(i);
+    const double l1 = cv::norm(row, cv::NORM_L1);
+    if (l1 > 0) row *= 1.0 / l1;
+    cv::sqrt(row, row);
+  }
+}
+
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
                           const SiftMatcherOptions& options) {
   options.Check();
@@ -78,6 +90,10 @@ SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
   cv::Mat d0, d1;
   sift->detectAndCompute(ToGray(image0), cv::noArray(), kp0, d0);
   sift->detectAndCompute(ToGray(image1), cv::noArray(), kp1, d1);
+  if (options.root_sift) {
+    ToRootSift(&d0);
+    ToRootSift(&d1);
+  }
   SiftMatchResult result;
   result.num_keypoints0 = static_cast<int>(kp0.size());
   result.num_keypoints1 = static_cast<int>(kp1.size());

@@ -15,6 +15,7 @@ struct SiftMatcherOptions {
   double ratio = 0.8;        // Lowe's ratio: best / second-best descriptor distance below this
   bool mutual_check = true;  // keep a match only if it is the best in both directions
   double contrast_threshold = 0.04;  // OpenCV SIFT contrastThreshold (lower: more keypoints)
+  bool root_sift = false;  // match RootSIFT descriptors (ToRootSift), as COLMAP does by default
 
   void Check() const;
 };
@@ -43,6 +44,13 @@ size_t PrefaultHeapForSift(const cv::Mat& image0, const cv::Mat& image1);
 // The same for images of these sizes, with the page mapping on a thread of its own
 // (StartPrefaultHeap): for a caller that has other work to do before the images are prepared.
 size_t StartPrefaultHeapForSift(const cv::Size& size0, const cv::Size& size1);
+
+// RootSIFT (Arandjelovic and Zisserman, CVPR 2012), in place, row by row: each descriptor divided
+// by its L1 norm, then square-rooted. The Euclidean distance of two such rows is then the
+// Hellinger distance of the histograms, sqrt(2 - 2 sum_i sqrt(a_i b_i)), which weighs a bin's
+// difference by its size instead of letting the largest bins dominate. Each row ends with L2
+// norm 1 (an all-zero row stays 0). CV_32F, one descriptor a row.
+void ToRootSift(cv::Mat* descriptors);
 
 // Images may be colour or grey, 8-bit.
 SiftMatchResult MatchSift(const cv::Mat& image0, const cv::Mat& image1,
