@@ -15,6 +15,7 @@
 #include "uafusion/io/pairs_file.h"
 #include "uafusion/io/result_json.h"
 #include "uafusion/pipeline/geometric_pose.h"
+#include "uafusion/util/allocator_tuning.h"
 #include "uafusion/util/timer.h"
 
 namespace uafusion::python {
@@ -191,6 +192,14 @@ void BindGeometry(py::module_& m) {
   m.def("read_image", &ReadImageFile, py::arg("path"),
         "An image file as an 8-bit numpy array (H x W x 3 BGR, as cv2.imread gives it), checked "
         "as `uafusion pose` checks it; ValueError with the reason when it cannot be read");
+  m.def("keep_freed_memory", &KeepFreedMemoryForReuse,
+        "For a script that owns its process: keeps the memory that each pair frees (SIFT's image "
+        "pyramid, the BA problem) in the heap for the next pair, as the CLI does (glibc's "
+        "mallopt: a 32 MiB mmap threshold and a 1 GiB trim threshold), and maps the first pair's "
+        "SIFT memory in one call. match() and pose() on many pairs then pay far fewer page faults "
+        "(docs/results.md). It retunes the allocator of the whole process, for good, which a "
+        "library must not do unasked, so it is off until called. False where glibc refused or "
+        "another C library is in use (nothing changes then).");
   m.def("read_pairs_file", &ReadPairs, py::arg("path"),
         "The SuperGlue pairs file: a list of dicts line, image0, image1 (resolved against the "
         "file's folder), rot0, rot1, K0, K1 (3x3 or None), cam1_from_cam0 (4x4 T_0to1 or None)");

@@ -1,5 +1,6 @@
 """uafusion.estimate_relative_pose: the geometric pose and its uncertainty from numpy arrays."""
 import os
+import platform
 import tracemalloc
 import warnings
 
@@ -7,7 +8,7 @@ import numpy as np
 import pytest
 
 import uafusion
-from conftest import make_scene
+from conftest import K_DEMO, make_scene
 
 
 def errors(result, s):
@@ -283,3 +284,64 @@ def test_a_correction_fitted_on_another_ransac_warns():
                                         sigma_correction="none")
         with pytest.raises(UserWarning):  # warnings as errors: the call raises, nothing leaks
             uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], None, ransac="magsac")
+
+
+KEEP_FREED_MEMORY = r"""
+import ctypes, json, sys
+import numpy as np
+import uafusion
+
+
+class MallInfo2(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in ("arena", "ordblks", "smblks", "hblks", "hblkhd",
+                                               "usmblks", "fsmblks", "uordblks", "fordblks",
+                                               "keepcost")]
+
+
+libc = ctypes.CDLL("libc.so.6")
+libc.mallinfo2.restype = MallInfo2
+
+
+def mapped_while_holding(nbytes):
+    # glibc's mmapped bytes while an array of nbytes is alive
+    a = np.ones(nbytes, np.uint8)
+    mapped = libc.mallinfo2().hblkhd
+    del a
+    return mapped
+
+
+img = [uafusion.read_image(p) for p in sys.argv[1:3]]
+K = np.array([[554.2562584, 0, 319.5], [0, 554.2562584, 239.5], [0, 0, 1]])
+base = libc.mallinfo2().hblkhd
+mapped_before = mapped_while_holding(24 << 20) - base
+kept = uafusion.keep_freed_memory()
+# Larger than the block before: freeing a mapped block raises glibc's own threshold to its size.
+mapped_after = mapped_while_holding(30 << 20) - libc.mallinfo2().hblkhd
+runs = [uafusion.pose(img[0], img[1], K, geometric_only=True) for _ in range(2)]
+print(json.dumps({"kept": kept, "mapped_before": mapped_before, "mapped_after": mapped_after,
+                  "theta": [r["theta_g"] for r in runs], "inliers": [r["inliers"] for r in runs]}))
+"""
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's allocator only")
+def test_keep_freed_memory_keeps_large_blocks_in_the_heap_and_changes_no_pose(demo_images):
+    """In a process of its own, since it retunes that process's allocator for good: a 24 MiB
+    block is a fresh mapping before, a 30 MiB one comes from the heap after, and the pose is the
+    one the same pair gives in a process that never called it."""
+    import json
+    import subprocess
+    import sys
+    env = dict(os.environ)
+    if os.environ.get("UAFUSION_PYTHON_PATH"):
+        env["PYTHONPATH"] = os.environ["UAFUSION_PYTHON_PATH"]
+    out = subprocess.run([sys.executable, "-c", KEEP_FREED_MEMORY, *demo_images], env=env,
+                         check=True, capture_output=True, text=True).stdout
+    got = json.loads(out.strip().splitlines()[-1])
+    assert got["kept"] is True
+    assert got["mapped_before"] >= 24 << 20  # glibc's default: a block this large is mapped
+    assert got["mapped_after"] == 0           # kept: from the heap, where freeing leaves it
+    img = [uafusion.read_image(p) for p in demo_images]
+    want = uafusion.pose(img[0], img[1], K_DEMO, geometric_only=True)
+    for theta, inliers in zip(got["theta"], got["inliers"]):
+        assert theta == want["theta_g"]
+        assert inliers == want["inliers"]

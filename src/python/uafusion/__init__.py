@@ -19,13 +19,15 @@ computation releases the GIL, so threads solve pairs in parallel.
 import os as _os
 
 from . import _uafusion
-from ._uafusion import (Camera, param_names, pose_auc, pose_errors, pose_from_theta,
-                        read_image, read_pairs_file, theta_from_pose, with_network)
+from ._uafusion import (Camera, keep_freed_memory, param_names, pose_auc, pose_errors,
+                        pose_from_theta, read_image, read_pairs_file, theta_from_pose,
+                        with_network)
 from ._paths import MODEL_DIRS as _MODEL_DIRS
 
 __all__ = ["Camera", "Model", "estimate_relative_pose", "estimate_relative_pose_result", "fuse",
-           "match", "param_names", "pose", "pose_auc", "pose_errors", "pose_from_theta",
-           "read_image", "read_pairs_file", "shipped_file", "theta_from_pose", "with_network"]
+           "keep_freed_memory", "match", "param_names", "pose", "pose_auc", "pose_errors",
+           "pose_from_theta", "read_image", "read_pairs_file", "shipped_file", "theta_from_pose",
+           "with_network"]
 
 
 def shipped_file(name, env_var=None):

@@ -4,7 +4,7 @@
 // faults are most of SIFT's time: on this project's 2-core VM a 640x480 image takes ~30 ms to
 // detect with the memory kept and ~80 ms without (bench/allocator_bench.sh measures eval both
 // ways). For programs that own their process (the CLI): a library should not retune its host's
-// allocator, so the Python module does not call it.
+// allocator, so the Python module calls it only when the script asks (keep_freed_memory()).
 #pragma once
 
 #include <cstddef>
