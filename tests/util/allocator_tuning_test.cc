@@ -65,6 +65,23 @@ TEST(AllocatorTuning, PrefaultHeapIsOffWhenToldSo) {
   return written ? used : -1;
 }
 
+// Faults writing a 24 MiB block (a pyramid's share), which should come from the prefaulted heap,
+// and a 40 MiB one (above the mmap threshold, a fresh mapping), the control: 10,240 pages of 4 KiB,
+// which this VM's kernel faults in 4,095 faults (it maps a few pages a fault).
+struct WriteFaults {
+  long prefaulted = FaultsWriting(24u << 20);
+  long fresh = FaultsWriting(40u << 20);
+};
+
+[[maybe_unused]] void ExpectFewFaults(const WriteFaults& f, const char* what) {
+  ASSERT_GE(f.prefaulted, 0);
+  ASSERT_GE(f.fresh, 0);
+  EXPECT_LT(f.prefaulted, 64) << "page faults writing 24 MiB of " << what;
+  if (f.fresh > 640) {  // huge pages everywhere (THP "always") fault little even unprefaulted
+    EXPECT_LT(f.prefaulted * 10, f.fresh) << "against " << f.fresh << " on fresh memory";
+  }
+}
+
 // Each test runs in a process of its own under ctest; run in one process (the binary alone, or
 // --gtest_repeat) an earlier prefault skips this one.
 TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
@@ -79,17 +96,7 @@ TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
                     "(MADV_POPULATE_WRITE), or this process prefaulted before";
   EXPECT_EQ(added, bytes);
   EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);  // prefaulted already
-  // A 24 MiB block (a pyramid's share) written in full comes from the prefaulted heap; a 40 MiB
-  // one (above the mmap threshold, a fresh mapping) is the control: 10,240 pages of 4 KiB, which
-  // this VM's kernel faults in 4,095 faults (it maps a few pages a fault).
-  const long prefaulted = FaultsWriting(24u << 20);
-  const long fresh = FaultsWriting(40u << 20);
-  ASSERT_GE(prefaulted, 0);
-  ASSERT_GE(fresh, 0);
-  EXPECT_LT(prefaulted, 64) << "page faults writing 24 MiB of prefaulted heap";
-  if (fresh > 640) {  // huge pages everywhere (THP "always") fault little even unprefaulted
-    EXPECT_LT(prefaulted * 10, fresh) << "against " << fresh << " on fresh memory";
-  }
+  ExpectFewFaults(WriteFaults{}, "prefaulted heap");
   // Growing it prefaults the rest; the size is capped at 256 MiB.
   EXPECT_EQ(PrefaultHeap(bytes + (16u << 20)), 16u << 20);
   EXPECT_LE(PrefaultHeap(size_t{8} << 30), (size_t{256} << 20) - bytes - (16u << 20));
@@ -109,18 +116,12 @@ TEST(AllocatorTuning, PrefaultStartedOnAnotherThreadIsReusedWithoutPageFaults) {
   EXPECT_EQ(started, bytes);
   EXPECT_EQ(StartPrefaultHeap(bytes), 0u);  // started already: nothing more to map
   EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);   // waits for the mapping, which covers it
-  const long prefaulted = FaultsWriting(24u << 20);
-  const long fresh = FaultsWriting(40u << 20);
+  const WriteFaults faults;  // measured before the growth below maps everything anyway
   // Growing it maps the rest, and says whether the kernel took the background mapping: after a
   // refusal nothing is counted as prefaulted, and nothing is ever added again.
   if (PrefaultHeap(bytes + (16u << 20)) != 16u << 20)
     GTEST_SKIP() << "this kernel cannot populate memory (MADV_POPULATE_WRITE)";
-  ASSERT_GE(prefaulted, 0);
-  ASSERT_GE(fresh, 0);
-  EXPECT_LT(prefaulted, 64) << "page faults writing 24 MiB of heap prefaulted on another thread";
-  if (fresh > 640) {
-    EXPECT_LT(prefaulted * 10, fresh) << "against " << fresh << " on fresh memory";
-  }
+  ExpectFewFaults(faults, "heap prefaulted on another thread");
 #endif
 }
 

@@ -37,6 +37,11 @@ std::optional<cv::Mat> ReadImage(const std::string& path, std::string* error) {
   return img;
 }
 
+double ResizeScale(const cv::Size& size, int max_side) {
+  const int side = std::max(size.width, size.height);
+  return max_side > 0 && side > max_side ? static_cast<double>(max_side) / side : 1.0;
+}
+
 PreparedImage PrepareImage(const cv::Mat& image, const Camera& camera, int rot, int max_side) {
   camera.Check();
   PreparedImage out;
@@ -60,9 +65,8 @@ PreparedImage PrepareImage(const cv::Mat& image, const Camera& camera, int rot, 
       c = {camera.fy, camera.fx, h - 1 - camera.cy, camera.cx};
       break;
   }
-  const int side = std::max(out.image.cols, out.image.rows);
-  if (max_side > 0 && side > max_side) {
-    out.scale = static_cast<double>(max_side) / side;
+  out.scale = ResizeScale(out.image.size(), max_side);
+  if (out.scale < 1.0) {
     cv::Mat small;
     cv::resize(out.image, small, cv::Size(), out.scale, out.scale, cv::INTER_AREA);
     // The realized scale per axis can differ from the requested one by rounding of the size.

@@ -25,6 +25,10 @@ struct PreparedImage {
 // side is at most max_side (0: never resize). Throws on an invalid camera.
 PreparedImage PrepareImage(const cv::Mat& image, const Camera& camera, int rot, int max_side);
 
+// The factor PrepareImage resizes an image of `size` by (a quarter turn changes nothing): below 1
+// where its longer side exceeds max_side, else 1 (and with max_side 0).
+double ResizeScale(const cv::Size& size, int max_side);
+
 // The ground truth after both images are rotated in-plane (SuperGlue's rotate_pose_inplane).
 RelativePose RotatePoseInplane(const Eigen::Matrix4d& cam1_from_cam0, int rot0, int rot1);
 

@@ -59,14 +59,22 @@ size_t SiftWorkingSetBytes(int width, int height) {
   return scale_space + pixels * (1 + 4 * kFloat);
 }
 
+namespace {
+
+// The two images are detected one after the other, so the larger one's working set serves both.
+size_t PairWorkingSetBytes(const cv::Size& size0, const cv::Size& size1) {
+  return std::max(SiftWorkingSetBytes(size0.width, size0.height),
+                  SiftWorkingSetBytes(size1.width, size1.height));
+}
+
+}  // namespace
+
 size_t PrefaultHeapForSift(const cv::Mat& image0, const cv::Mat& image1) {
-  return PrefaultHeap(std::max(SiftWorkingSetBytes(image0.cols, image0.rows),
-                               SiftWorkingSetBytes(image1.cols, image1.rows)));
+  return PrefaultHeap(PairWorkingSetBytes(image0.size(), image1.size()));
 }
 
 size_t StartPrefaultHeapForSift(const cv::Size& size0, const cv::Size& size1) {
-  return StartPrefaultHeap(std::max(SiftWorkingSetBytes(size0.width, size0.height),
-                                    SiftWorkingSetBytes(size1.width, size1.height)));
+  return StartPrefaultHeap(PairWorkingSetBytes(size0, size1));
 }
 
 void ToRootSift(cv::Mat* descriptors) {

@@ -39,9 +39,7 @@ Eigen::Vector2d MapPixel(const Eigen::Vector2d& p, int w, int h, int rot, double
 // The size PrepareImage gives an image of `size` (a quarter turn swaps its sides, which changes no
 // working set).
 cv::Size PreparedSize(const cv::Size& size, int max_side) {
-  const int side = std::max(size.width, size.height);
-  if (max_side <= 0 || side <= max_side) return size;
-  const double scale = static_cast<double>(max_side) / side;
+  const double scale = ResizeScale(size, max_side);
   return {cvRound(size.width * scale), cvRound(size.height * scale)};
 }
 

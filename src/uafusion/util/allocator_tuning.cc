@@ -129,6 +129,32 @@ size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* sp
 }
 #endif
 
+// PrefaultHeap (mapped here) and StartPrefaultHeap (mapped on a thread of its own).
+size_t Prefault(size_t bytes, bool background) {
+#if defined(__GLIBC__) && defined(__linux__)
+  PrefaultState& state = State();
+  const std::lock_guard<std::mutex> lock(state.mutex);
+  std::vector<Span> spans;
+  const size_t added = ReservePrefault(state, bytes, &spans);
+  if (added == 0) return 0;
+  if (background) {
+    // Counted as prefaulted already: JoinPending takes it back if the kernel refuses.
+    state.pending_failed = false;
+    state.pending = std::thread(
+        [&state, spans = std::move(spans)] { state.pending_failed = !PopulateSpans(spans); });
+    return added;
+  }
+  if (PopulateSpans(spans)) return added;
+  state.refused = true;
+  state.prefaulted = 0;
+  return 0;
+#else
+  (void)bytes;
+  (void)background;
+  return 0;
+#endif
+}
+
 }  // namespace
 
 bool KeepFreedMemoryForReuse() {
@@ -144,38 +170,8 @@ bool KeepFreedMemoryForReuse() {
 #endif
 }
 
-size_t PrefaultHeap(size_t bytes) {
-#if defined(__GLIBC__) && defined(__linux__)
-  PrefaultState& state = State();
-  const std::lock_guard<std::mutex> lock(state.mutex);
-  std::vector<Span> spans;
-  const size_t added = ReservePrefault(state, bytes, &spans);
-  if (added == 0 || PopulateSpans(spans)) return added;
-  state.refused = true;
-  state.prefaulted = 0;
-  return 0;
-#else
-  (void)bytes;
-  return 0;
-#endif
-}
+size_t PrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/false); }
 
-size_t StartPrefaultHeap(size_t bytes) {
-#if defined(__GLIBC__) && defined(__linux__)
-  PrefaultState& state = State();
-  const std::lock_guard<std::mutex> lock(state.mutex);
-  std::vector<Span> spans;
-  const size_t added = ReservePrefault(state, bytes, &spans);
-  if (added == 0) return 0;
-  // Counted as prefaulted already: JoinPending takes it back if the kernel refuses.
-  state.pending_failed = false;
-  state.pending = std::thread(
-      [&state, spans = std::move(spans)] { state.pending_failed = !PopulateSpans(spans); });
-  return added;
-#else
-  (void)bytes;
-  return 0;
-#endif
-}
+size_t StartPrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/true); }
 
 }  // namespace uafusion
