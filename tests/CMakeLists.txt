@@ -133,7 +133,7 @@ add_subdirectory(fuzz)
 # The Python module's tests (pytest, Debian's python3-pytest), one ctest each file. The thread
 # test measures a thread's share of the machine, so it runs alone.
 if(UAFUSION_PYTHON)
-  foreach(f estimate_relative_pose cli_round_trip conventions readme_example examples threads)
+  foreach(f estimate_relative_pose cli_round_trip conventions readme_example examples scripts threads)
     add_test(NAME Python.${f}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                      ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${f}.py)

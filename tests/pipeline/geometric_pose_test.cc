@@ -151,6 +151,42 @@ TEST(GeometricPose, AConsensusThatChanceExplainsIsNotAPose) {
   EXPECT_EQ(chance_failures, poses_without_test);
 }
 
+// A stricter threshold than the textbook NFA < 1 (scripts/nfa_threshold.py fits one on labelled
+// pairs; real wrong matches are not uniform): a few true inliers among many random matches give
+// consensus sets between the two, and it fails exactly those at or above it, saying so, and
+// changes no pose it keeps.
+TEST(GeometricPose, AStricterThresholdFailsAConsensusWhoseNfaIsNotBelowIt) {
+  GeometricPoseOptions strict;
+  strict.max_log10_nfa = -4.0;
+  int between = 0, kept = 0;
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    SyntheticTwoViewOptions so;
+    so.num_points = 40;
+    so.outlier_ratio = 0.6;  // 16 true inliers
+    so.seed = seed;
+    const SyntheticTwoView p = MakeSyntheticTwoView(so);
+    GeometricPoseOptions off;
+    off.max_log10_nfa = GeometricPoseOptions::kNoSignificanceTest;
+    const auto untested = EstimateGeometricPose(p.matches, p.camera0, p.camera1, off);
+    if (!untested.ok()) continue;
+    const auto r = EstimateGeometricPose(p.matches, p.camera0, p.camera1, strict);
+    EXPECT_EQ(r.log10_nfa, untested.log10_nfa) << "seed " << seed;
+    if (untested.log10_nfa < strict.max_log10_nfa) {
+      ++kept;
+      ASSERT_TRUE(r.ok()) << "seed " << seed << ": " << r.message;
+      EXPECT_EQ(r.theta, untested.theta) << "seed " << seed;
+      continue;
+    }
+    between += untested.log10_nfa < 0.0;
+    EXPECT_EQ(r.status, GeometricStatus::kTooFewInliers) << "seed " << seed;
+    EXPECT_NE(r.message.find("need below 10^-4"), std::string::npos) << r.message;
+  }
+  std::printf("16 inliers among 40 matches: %d poses kept, %d failed with 10^-4 <= NFA < 1\n", kept,
+              between);
+  EXPECT_GE(between, 1);  // the case this test is for (seeds 0-11, deterministic)
+  EXPECT_GE(kept, 1);
+}
+
 // A pose the data do fix passes, and its significance is reported.
 TEST(GeometricPose, ASignificantConsensusKeepsItsPose) {
   SyntheticTwoViewOptions so;
