@@ -63,6 +63,7 @@ int Run(GeometricArgs& a) {
   } else {
     PrintText(r);
   }
+  NoteWeakConsensus(r.geometric, a.options.geometric);
   NoteSigmaCorrection(a.flags, a.options.geometric);
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -132,6 +133,17 @@ void NoteSigmaCorrection(const PipelineFlags& f, const GeometricPoseOptions& o) 
                  "real pairs); give --sigma-correction FILE, or none to say so\n";
   const std::string mismatch = SigmaCorrectionRansacMismatch(o.sigma_correction, o.ransac.method);
   if (!mismatch.empty()) std::cerr << "note: " << mismatch << "\n";
+}
+
+void NoteWeakConsensus(const GeometricPoseResult& g, const GeometricPoseOptions& o) {
+  constexpr double strict = GeometricPoseOptions::kStrictLog10Nfa;
+  if (!g.ok() || !std::isfinite(g.log10_nfa) || g.log10_nfa < strict || o.max_log10_nfa <= strict)
+    return;
+  std::cerr << fmt::format(
+      "note: a weak consensus ({} inliers of {} matches, log10 NFA {:.1f}): chance would rarely "
+      "give it if wrong matches were uniform, but on real pairs with repeated texture such poses "
+      "were often wrong; --max-log10-nfa {:g} refuses them (docs/results.md)\n",
+      g.num_inliers, g.inlier_mask.size(), g.log10_nfa, strict);
 }
 
 void NoteCalibrationGeometry(const std::optional<SigmaCalibration>& calibration,

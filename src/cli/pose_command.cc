@@ -185,6 +185,7 @@ int Run(PoseArgs& a) {
   if (!a.draw.empty()) Draw(a.draw, r);
   if (!fallback.empty()) {
     PrintGeometricOnly(a, r, fallback);
+    NoteWeakConsensus(r.geometric, a.options.geometric);
     NoteSigmaCorrection(a.flags, a.options.geometric);
     return 0;
   }
@@ -199,6 +200,7 @@ int Run(PoseArgs& a) {
   } else {
     PrintFused(r, e);
   }
+  NoteWeakConsensus(r.geometric, a.options.geometric);
   NoteSigmaCorrection(a.flags, a.options.geometric);
   NoteCalibrationGeometry((*net)->calibration(), a.options.geometric);
 #endif

@@ -187,6 +187,9 @@ void BindGeometry(py::module_& m) {
         py::arg("camera0"), py::arg("camera1"), py::arg("options"), py::arg("scores"),
         py::arg("shipped_correction"));
   m.def("_match", &Match, py::arg("image0"), py::arg("image1"), py::arg("options"));
+  // A result whose log10_nfa is at or above this passed the a-contrario test only as a weak
+  // consensus; max_log10_nfa=strict_max_log10_nfa refuses such poses (the CLI prints a note).
+  m.attr("strict_max_log10_nfa") = GeometricPoseOptions::kStrictLog10Nfa;
   m.def("_time_estimate_relative_pose", &TimeEstimate, py::arg("points0"), py::arg("points1"),
         py::arg("camera0"), py::arg("options"), py::arg("shipped_correction"), py::arg("repeats"));
   m.def("read_image", &ReadImageFile, py::arg("path"),

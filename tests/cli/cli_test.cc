@@ -20,7 +20,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "uafusion/data/synthetic_two_view.h"
+#include "uafusion/pipeline/geometric_pose.h"
+
 namespace {
+
+using uafusion::GeometricPoseOptions;
+using uafusion::MakeSyntheticTwoView;
+using uafusion::SyntheticTwoView;
+using uafusion::SyntheticTwoViewOptions;
 
 namespace fs = std::filesystem;
 
@@ -305,6 +313,66 @@ TEST(Cli, BadInputGetsOneLineAndNonZeroExit) {
                      "cannot open");
   ExpectOneLineError(Cli("eval --dataset nothing"), "KIND:PATH");
   ExpectOneLineError(Cli("eval"), "exactly one of --pairs and --dataset");
+}
+
+// A pose whose consensus passes the a-contrario test but not its strict threshold (a few true
+// inliers among random matches) is given, with a note on stderr; a strong one gets no note, and
+// --max-log10-nfa -4 refuses the weak one in one line.
+TEST(Cli, AWeakConsensusGivesItsPoseWithANote) {
+  const fs::path d = Rendered();
+  const std::string images = "'" + (d / "images/pair00000_0.png").string() + "' '" +
+                             (d / "images/pair00000_1.png").string() + "' " + kK;
+  // `geometric` on a synthetic problem in the rendered pair's camera (320x240, 60 degrees): its
+  // command, its JSON run and its plain run.
+  struct Run {
+    std::string command;
+    CliRun json, text;
+  };
+  auto solve = [&](int points, double outliers, uint64_t seed) {
+    SyntheticTwoViewOptions so;
+    so.width = 320, so.height = 240, so.focal_px = 277.128;
+    so.num_points = points, so.outlier_ratio = outliers, so.seed = seed;
+    const SyntheticTwoView p = MakeSyntheticTwoView(so);
+    const fs::path file =
+        Tmp("weak") / ("m" + std::to_string(points) + "_" + std::to_string(seed) + ".txt");
+    {
+      std::ofstream m(file);
+      m.precision(17);
+      for (size_t i = 0; i < p.matches.size(); ++i)
+        m << p.matches.x0[i].x() << " " << p.matches.x0[i].y() << " " << p.matches.x1[i].x() << " "
+          << p.matches.x1[i].y() << "\n";
+    }
+    Run r;
+    r.command = "geometric " + images + " --matches '" + file.string() + "'";
+    r.json = Cli(r.command + " --json");
+    if (r.json.rc == 0) r.text = Cli(r.command);
+    return r;
+  };
+  auto nfa = [](const Run& r) {
+    return nlohmann::json::parse(r.json.out).at("log10_nfa").get<double>();
+  };
+  auto noted = [](const Run& r) {
+    return r.text.err.find("note: a weak consensus") != std::string::npos;
+  };
+  constexpr double strict = GeometricPoseOptions::kStrictLog10Nfa;
+  const Run strong = solve(60, 0.3, 0);
+  ASSERT_EQ(strong.json.rc, 0) << strong.json.err;
+  EXPECT_LT(nfa(strong), strict);
+  EXPECT_EQ(strong.text.rc, 0) << strong.text.err;
+  EXPECT_FALSE(noted(strong)) << strong.text.err;
+  bool weak_seen = false;
+  for (uint64_t seed = 0; seed < 12 && !weak_seen; ++seed) {  // 16 true inliers among 40
+    const Run weak = solve(40, 0.6, seed);
+    if (weak.json.rc != 0) continue;  // no pose at all (too few inliers, or chance)
+    ASSERT_EQ(weak.text.rc, 0) << weak.text.err;
+    EXPECT_EQ(noted(weak), nfa(weak) >= strict) << nfa(weak) << ": " << weak.text.err;
+    if (nfa(weak) < strict) continue;
+    weak_seen = true;
+    EXPECT_NE(weak.text.err.find("--max-log10-nfa -4 refuses them"), std::string::npos)
+        << weak.text.err;
+    ExpectOneLineError(Cli(weak.command + " --max-log10-nfa -4"), "to tell from chance");
+  }
+  EXPECT_TRUE(weak_seen) << "no seed gave a weak consensus";
 }
 
 TEST(Cli, EvalRecordsAFailedPairAndContinues) {

@@ -166,6 +166,28 @@ def test_a_consensus_that_chance_explains_is_no_pose():
                                                   none["K"])["log10_nfa"] is None
 
 
+def test_a_weak_consensus_keeps_its_pose_unless_the_strict_threshold_is_asked():
+    # A few true inliers among many random matches: significant under the default, not under
+    # strict_max_log10_nfa; a strong consensus passes both with the same pose.
+    assert uafusion.strict_max_log10_nfa == -4.0
+    weak = 0
+    for seed in range(12):
+        s = make_scene(200 + seed, n=40, outliers=0.6)
+        r = uafusion.estimate_relative_pose_result(s["x0"], s["x1"], s["K"], s["K"])
+        if r["status"] != "success" or r["log10_nfa"] < uafusion.strict_max_log10_nfa:
+            continue
+        weak += 1
+        strict = uafusion.estimate_relative_pose_result(
+            s["x0"], s["x1"], s["K"], s["K"], max_log10_nfa=uafusion.strict_max_log10_nfa)
+        assert strict["status"] == "too_few_inliers" and "to tell from chance" in strict["message"]
+    assert weak >= 1
+    good = make_scene(1, n=400, outliers=0.3)
+    a = uafusion.estimate_relative_pose(good["x0"], good["x1"], good["K"], good["K"])
+    b = uafusion.estimate_relative_pose(good["x0"], good["x1"], good["K"], good["K"],
+                                        max_log10_nfa=uafusion.strict_max_log10_nfa)
+    assert b is not None and (a["theta"] == b["theta"]).all()
+
+
 @pytest.mark.parametrize("change, error, words", [
     (lambda a: (a[0][:, :1], a[1], a[2]), ValueError, "N x 2"),
     (lambda a: (a[0].astype(np.int64), a[1], a[2]), TypeError, "float32 or float64"),

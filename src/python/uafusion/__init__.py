@@ -20,14 +20,14 @@ import os as _os
 
 from . import _uafusion
 from ._uafusion import (Camera, keep_freed_memory, param_names, pose_auc, pose_errors,
-                        pose_from_theta, read_image, read_pairs_file, theta_from_pose,
-                        with_network)
+                        pose_from_theta, read_image, read_pairs_file, strict_max_log10_nfa,
+                        theta_from_pose, with_network)
 from ._paths import MODEL_DIRS as _MODEL_DIRS
 
 __all__ = ["Camera", "Model", "estimate_relative_pose", "estimate_relative_pose_result", "fuse",
            "keep_freed_memory", "match", "param_names", "pose", "pose_auc", "pose_errors",
-           "pose_from_theta", "read_image", "read_pairs_file", "shipped_file", "theta_from_pose",
-           "with_network"]
+           "pose_from_theta", "read_image", "read_pairs_file", "shipped_file",
+           "strict_max_log10_nfa", "theta_from_pose", "with_network"]
 
 
 def shipped_file(name, env_var=None):
@@ -82,7 +82,9 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     condition_number), sigma_scale, sigma_correction (the geometric sigma correction in use: its
     file, or None for the first-order sigma), h_ratio, median_parallax_deg, parallax_snr (that
     parallax in noise angles, the rho of sigma's floor on the direction), log10_nfa (the
-    a-contrario significance of the consensus: a pose needs it below max_log10_nfa, 0 by default),
+    a-contrario significance of the consensus: a pose needs it below max_log10_nfa, 0 by
+    default; at or above strict_max_log10_nfa, -4, it is a weak consensus, often wrong on real
+    pairs with repeated texture, which max_log10_nfa=strict_max_log10_nfa refuses),
     timings_ms.
     """
     r = estimate_relative_pose_result(points0, points1, camera0, camera1, options, scores,

@@ -74,6 +74,10 @@ struct GeometricPoseOptions {
   double max_log10_nfa = 0.0;  // a pose needs its consensus' a-contrario log10 NFA below this
                                // (estimators/consensus_significance.h); >= 1e9: no test
   static constexpr double kNoSignificanceTest = 1e9;  // max_log10_nfa from here on: no test
+  // max_log10_nfa for real images with repeated texture, where wrong matches are not uniform:
+  // fitted on the posed sequences (scripts/nfa_threshold.py; docs/results.md, "A stricter
+  // threshold for real images"). Not the default: it also fails good poses among few matches.
+  static constexpr double kStrictLog10Nfa = -4.0;
   double planar_h_ratio = 0.8;             // configuration: planar at or above this H inlier ratio
                                            // (COLMAP's max_H_inlier_ratio)
   int planar_test_iterations = 100;  // homography samples of the test whether RANSAC's inliers are
