@@ -56,7 +56,6 @@ void NoteSigmaCorrection(const PipelineFlags& flags, const GeometricPoseOptions&
 // A note on stderr where the pose passed the a-contrario test but not its strict threshold
 // (GeometricPoseOptions::kStrictLog10Nfa): on real pairs such poses were often wrong.
 void NoteWeakConsensus(const GeometricPoseResult& g, const GeometricPoseOptions& geometric);
-
 // A note on stderr where the model's sigma calibration was fitted on another geometric sigma
 // (RANSAC or sigma correction) than this run's (io/calibration_geometry.h).
 void NoteCalibrationGeometry(const std::optional<SigmaCalibration>& calibration,
