@@ -157,7 +157,7 @@ TEST(GeometricPose, AConsensusThatChanceExplainsIsNotAPose) {
 // changes no pose it keeps.
 TEST(GeometricPose, AStricterThresholdFailsAConsensusWhoseNfaIsNotBelowIt) {
   GeometricPoseOptions strict;
-  strict.max_log10_nfa = -4.0;
+  strict.max_log10_nfa = GeometricPoseOptions::kStrictLog10Nfa;  // -4, as the message says
   int between = 0, kept = 0;
   for (uint64_t seed = 0; seed < 12; ++seed) {
     SyntheticTwoViewOptions so;

@@ -1,6 +1,9 @@
 """uafusion.estimate_relative_pose: the geometric pose and its uncertainty from numpy arrays."""
+import json
 import os
 import platform
+import subprocess
+import sys
 import tracemalloc
 import warnings
 
@@ -350,9 +353,6 @@ def test_keep_freed_memory_keeps_large_blocks_in_the_heap_and_changes_no_pose(de
     """In a process of its own, since it retunes that process's allocator for good: a 24 MiB
     block is a fresh mapping before, a 30 MiB one comes from the heap after, and the pose is the
     one the same pair gives in a process that never called it."""
-    import json
-    import subprocess
-    import sys
     env = dict(os.environ)
     if os.environ.get("UAFUSION_PYTHON_PATH"):
         env["PYTHONPATH"] = os.environ["UAFUSION_PYTHON_PATH"]
