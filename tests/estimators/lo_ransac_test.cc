@@ -34,27 +34,44 @@ TEST(SampsonError, MatchesThePixelFormulaWithTheFundamentalMatrix) {
   const Eigen::Matrix3d E = Skew(pose.t) * pose.R;
   const SampsonScale s = SampsonScale::Of(p.camera0, p.camera1);
   for (size_t i = 0; i < p.matches.size(); ++i) {
-    const double d = SampsonErrorPx(E, p.camera0.Normalize(p.matches.x0[i]).homogeneous(),
-                                    p.camera1.Normalize(p.matches.x1[i]).homogeneous(), s);
-    EXPECT_NEAR(std::abs(d), reference[i], 1e-9 * (1.0 + reference[i]));
+    const Eigen::Vector3d x0 = p.camera0.Normalize(p.matches.x0[i]).homogeneous();
+    const Eigen::Vector3d x1 = p.camera1.Normalize(p.matches.x1[i]).homogeneous();
+    EXPECT_NEAR(std::abs(SampsonErrorPx(E, x0, x1, s)), reference[i], 1e-9 * (1.0 + reference[i]));
+    const double r2 = reference[i] * reference[i];
+    EXPECT_NEAR(SquaredSampsonErrorPx(E, x0, x1, s), r2, 1e-9 * (1.0 + r2));
   }
 }
 
-TEST(SampsonError, JacobianMatchesFiniteDifferences) {
+TEST(SampsonError, PoseJacobianMatchesFiniteDifferences) {
   const Eigen::Vector3d x0(0.1, -0.2, 1.0), x1(0.15, -0.18, 1.0);
-  const Eigen::Matrix3d E = Skew(Eigen::Vector3d(0.3, 0.1, 0.9).normalized()) *
-                            Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.1, 1.0, -0.3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t = Eigen::Vector3d(0.3, 0.1, 0.9).normalized();
+  Eigen::Matrix<double, 3, 2> B;
+  B.col(0) = t.cross(Eigen::Vector3d::UnitX()).normalized();
+  B.col(1) = t.cross(B.col(0));
   const SampsonScale s{1.0 / (500.0 * 500.0), 1.0 / (510.0 * 510.0), 1.0 / (700.0 * 700.0),
                        1.0 / (690.0 * 690.0)};
-  Eigen::Matrix<double, 1, 9> J;
-  SampsonErrorPx(E, x0, x1, s, &J);
-  const double h = 1e-7;
-  for (int k = 0; k < 9; ++k) {
-    Eigen::Matrix3d Ep = E, Em = E;
-    Ep(k / 3, k % 3) += h;
-    Em(k / 3, k % 3) -= h;
-    const double fd = (SampsonErrorPx(Ep, x0, x1, s) - SampsonErrorPx(Em, x0, x1, s)) / (2 * h);
-    EXPECT_NEAR(J[k], fd, 1e-5 * (1.0 + std::abs(fd))) << "entry " << k;
+  Eigen::Matrix<double, 1, 5> J;
+  const double r = SampsonErrorPx(R, t, B, Skew(t) * R, x0, x1, s, &J);
+  EXPECT_DOUBLE_EQ(r, SampsonErrorPx(Skew(t) * R, x0, x1, s));
+  // The error at the pose moved by h along parameter k: exp([omega]x) R, normalize(t + B delta).
+  auto moved = [&](int k, double h) {
+    Eigen::Matrix<double, 5, 1> d = Eigen::Matrix<double, 5, 1>::Zero();
+    d[k] = h;
+    const Eigen::Vector3d omega = d.head<3>();
+    const Eigen::Matrix3d R_new =
+        (omega.norm() > 0 ? Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix()
+                          : Eigen::Matrix3d::Identity()) *
+        R;
+    const Eigen::Vector3d t_new = (t + B * d.tail<2>()).normalized();
+    return SampsonErrorPx(Skew(t_new) * R_new, x0, x1, s);
+  };
+  const double h = 1e-6;
+  for (int k = 0; k < 5; ++k) {
+    const double fd = (moved(k, h) - moved(k, -h)) / (2 * h);
+    EXPECT_NEAR(J[k], fd, 1e-6 * (1.0 + std::abs(fd))) << "parameter " << k;
+    EXPECT_GT(std::abs(J[k]), 1e-3) << "parameter " << k;  // a zero column would pass vacuously
   }
 }
 

@@ -115,8 +115,7 @@ MsacScore Msac(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p, dou
   const double t2 = threshold * threshold;
   MsacScore s;
   for (size_t i = 0; i < p.x0.size(); ++i) {
-    const double d = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale);
-    const double d2 = d * d;
+    const double d2 = SquaredSampsonErrorPx(E, p.x0[i], p.x1[i], p.scale);
     s.inliers += d2 < t2;
     s.cost += std::min(d2, t2);
     if (s.cost > bound) return s;
@@ -126,17 +125,11 @@ MsacScore Msac(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p, dou
 
 std::vector<int> InlierIndices(const Eigen::Matrix3d& E, const NormalizedCorrespondences& p,
                                double threshold) {
+  const double t2 = threshold * threshold;
   std::vector<int> in;
   for (size_t i = 0; i < p.x0.size(); ++i)
-    if (std::abs(SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale)) < threshold)
-      in.push_back(static_cast<int>(i));
+    if (SquaredSampsonErrorPx(E, p.x0[i], p.x1[i], p.scale) < t2) in.push_back(static_cast<int>(i));
   return in;
-}
-
-// The nine entries of M row by row, as d/dE of the Sampson error orders them.
-Eigen::Matrix<double, 9, 1> RowMajorVec(const Eigen::Matrix3d& M) {
-  const Eigen::Matrix3d Mt = M.transpose();  // column-major storage of M^T is M row by row
-  return Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Mt.data());
 }
 
 // The 2 directions orthogonal to t, on which a unit translation moves.
@@ -149,17 +142,6 @@ Eigen::Matrix<double, 3, 2> TangentBasis(const Eigen::Vector3d& t) {
   return B;
 }
 
-// d(row-major vec E)/d(omega, delta) at E = [t]x R, for a rotation step exp([omega]x) R and a
-// translation step t + B delta on the tangent plane of the unit sphere.
-Eigen::Matrix<double, 9, 5> EssentialJacobian(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                                              const Eigen::Matrix<double, 3, 2>& B) {
-  Eigen::Matrix<double, 9, 5> dE_dp;
-  for (int j = 0; j < 3; ++j)
-    dE_dp.col(j) = RowMajorVec(Skew(t) * Skew(Eigen::Vector3d::Unit(j)) * R);
-  for (int j = 0; j < 2; ++j) dE_dp.col(3 + j) = RowMajorVec(Skew(B.col(j)) * R);
-  return dE_dp;
-}
-
 // The Gauss-Newton system of the Cauchy-weighted Sampson errors of `set` at (R, t), and their
 // Cauchy cost sum of log(1 + (d / scale)^2) there, in one pass.
 struct CauchySystem {
@@ -170,20 +152,27 @@ struct CauchySystem {
 CauchySystem Linearize(const NormalizedCorrespondences& p, const std::vector<int>& set,
                        double scale, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
                        const Eigen::Matrix<double, 3, 2>& B) {
-  const Eigen::Matrix<double, 9, 5> dE_dp = EssentialJacobian(R, t, B);
   const Eigen::Matrix3d E = Skew(t) * R;
   const double inv_scale2 = 1.0 / (scale * scale);
   CauchySystem sys;
-  Eigen::Matrix<double, 1, 9> dr_dE;
+  // The cost as the log of running products of (1 + u): one log for dozens of matches instead
+  // of a log1p each (u is the square of a few thresholds at most within the set; a product is
+  // flushed past 1e200, so it cannot overflow).
+  double product = 1.0;
+  Eigen::Matrix<double, 1, 5> J;
   for (int i : set) {
-    const double r = SampsonErrorPx(E, p.x0[i], p.x1[i], p.scale, &dr_dE);
-    const Eigen::Matrix<double, 1, 5> J = dr_dE * dE_dp;
+    const double r = SampsonErrorPx(R, t, B, E, p.x0[i], p.x1[i], p.scale, &J);
     const double u = r * r * inv_scale2;
     const double w = 1.0 / (1.0 + u);
-    sys.JtJ.noalias() += w * J.transpose() * J;
-    sys.Jtr.noalias() += (w * r) * J.transpose();
-    sys.cost += std::log1p(u);
+    const Eigen::Matrix<double, 1, 5> wJ = w * J;
+    for (int col = 0; col < 5; ++col)  // the lower triangle: JtJ is symmetric
+      for (int row = col; row < 5; ++row) sys.JtJ(row, col) += wJ[row] * J[col];
+    sys.Jtr.noalias() += r * wJ.transpose();
+    product *= 1.0 + u;
+    if (product > 1e200) sys.cost += std::log(product), product = 1.0;
   }
+  sys.cost += std::log(product);
+  sys.JtJ.triangularView<Eigen::StrictlyUpper>() = sys.JtJ.transpose();
   return sys;
 }
 

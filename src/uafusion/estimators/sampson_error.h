@@ -28,24 +28,42 @@ inline double SampsonErrorPx(const Eigen::Matrix3d& E, const Eigen::Vector3d& x0
   return den > 0.0 ? x1n.dot(a) / std::sqrt(den) : 0.0;
 }
 
-// The same, with its derivative with respect to the nine entries of E (row-major).
-inline double SampsonErrorPx(const Eigen::Matrix3d& E, const Eigen::Vector3d& x0n,
-                             const Eigen::Vector3d& x1n, const SampsonScale& s,
-                             Eigen::Matrix<double, 1, 9>* d_dE) {
+// Its square, without the square root: what scoring and inlier tests need.
+inline double SquaredSampsonErrorPx(const Eigen::Matrix3d& E, const Eigen::Vector3d& x0n,
+                                    const Eigen::Vector3d& x1n, const SampsonScale& s) {
+  const Eigen::Vector3d a = E * x0n, b = E.transpose() * x1n;
+  const double den =
+      a.x() * a.x() * s.x1 + a.y() * a.y() * s.y1 + b.x() * b.x() * s.x0 + b.y() * b.y() * s.y0;
+  const double num = x1n.dot(a);
+  return den > 0.0 ? num * num / den : 0.0;
+}
+
+// The same, with its derivative with respect to the pose at E = [t]x R: a rotation step
+// exp([omega]x) R (the first 3) and a translation step t + B delta on the tangent plane of the
+// unit sphere (the last 2; B: two unit vectors orthogonal to t). The derivative with respect to
+// E is rank two, (p x0^T + x1 q^T) / root with p = x1 - c wa and q = -c wb, so each pose
+// direction D of E contributes p^T D x0 + x1^T D q, which the cross products below give without
+// forming D: [t]x [omega]x R and [B delta]x R are the two kinds of D.
+inline double SampsonErrorPx(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                             const Eigen::Matrix<double, 3, 2>& B, const Eigen::Matrix3d& E,
+                             const Eigen::Vector3d& x0n, const Eigen::Vector3d& x1n,
+                             const SampsonScale& s, Eigen::Matrix<double, 1, 5>* d_dpose) {
   const Eigen::Vector3d a = E * x0n, b = E.transpose() * x1n;
   const double den =
       a.x() * a.x() * s.x1 + a.y() * a.y() * s.y1 + b.x() * b.x() * s.x0 + b.y() * b.y() * s.y0;
   if (!(den > 0.0)) {
-    d_dE->setZero();
+    d_dpose->setZero();
     return 0.0;
   }
-  const double num = x1n.dot(a), root = std::sqrt(den);
-  const Eigen::Vector3d wa(a.x() * s.x1, a.y() * s.y1, 0.0), wb(b.x() * s.x0, b.y() * s.y0, 0.0);
-  // d num / dE_kl = x1_k x0_l; d den / dE_kl = 2 (wa_k x0_l + wb_l x1_k).
-  const double c = num / den;
-  for (int k = 0; k < 3; ++k)
-    for (int l = 0; l < 3; ++l)
-      (*d_dE)[3 * k + l] = (x1n[k] * x0n[l] - c * (wa[k] * x0n[l] + wb[l] * x1n[k])) / root;
+  const double num = x1n.dot(a), root = std::sqrt(den), c = num / den;
+  const Eigen::Vector3d p(x1n.x() - c * a.x() * s.x1, x1n.y() - c * a.y() * s.y1, x1n.z());
+  const Eigen::Vector3d Rq =
+      R.leftCols<2>() * Eigen::Vector2d(-c * b.x() * s.x0, -c * b.y() * s.y0);
+  const Eigen::Vector3d y0 = R * x0n;
+  const Eigen::Vector3d rotation = y0.cross(p.cross(t)) + Rq.cross(x1n.cross(t));
+  const Eigen::Vector2d translation = B.transpose() * (y0.cross(p) + Rq.cross(x1n));
+  const double inv_root = 1.0 / root;
+  *d_dpose << rotation.transpose() * inv_root, translation.transpose() * inv_root;
   return num / root;
 }
 
