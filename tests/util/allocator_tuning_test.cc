@@ -104,7 +104,7 @@ TEST(AllocatorTuning, PrefaultedHeapMemoryIsReusedWithoutPageFaults) {
 }
 
 // The same with the mapping on another thread, as `pose` starts it before loading its model: the
-// blocks still come from this thread's heap, and the next prefault waits for the mapping.
+// blocks still come from this thread's heap, and a prefault it covers does not wait for it.
 TEST(AllocatorTuning, PrefaultStartedOnAnotherThreadIsReusedWithoutPageFaults) {
 #if defined(UAFUSION_SANITIZED_ALLOCATOR)
   GTEST_SKIP() << "a sanitizer's allocator takes no mallopt";
@@ -115,7 +115,8 @@ TEST(AllocatorTuning, PrefaultStartedOnAnotherThreadIsReusedWithoutPageFaults) {
   if (started == 0) GTEST_SKIP() << "nothing prefaulted: this process prefaulted before";
   EXPECT_EQ(started, bytes);
   EXPECT_EQ(StartPrefaultHeap(bytes), 0u);  // started already: nothing more to map
-  EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);   // waits for the mapping, which covers it
+  EXPECT_EQ(PrefaultHeap(bytes / 2), 0u);   // the mapping under way covers it: no wait
+  FinishPrefault();
   const WriteFaults faults;  // measured before the growth below maps everything anyway
   // Growing it maps the rest, and says whether the kernel took the background mapping: after a
   // refusal nothing is counted as prefaulted, and nothing is ever added again.

@@ -25,6 +25,7 @@ namespace {
 constexpr int kMmapThreshold = 32 << 20;  // glibc's maximum on 64-bit (HEAP_MAX_SIZE / 2)
 constexpr int kTrimThreshold = 1 << 30;
 std::atomic<bool> g_freed_memory_kept{false};
+std::atomic<unsigned char> g_read_sink{0};  // PopulateSpan's reads end here
 
 #if defined(__GLIBC__) && defined(__linux__)
 #ifndef MADV_POPULATE_WRITE
@@ -33,17 +34,25 @@ std::atomic<bool> g_freed_memory_kept{false};
 
 using Span = std::pair<uintptr_t, uintptr_t>;
 
-// Maps every page of [begin, end) (rounded inward to the page size) in one call. No huge pages
-// are asked for: on a VM whose balloon reports free memory to the host (virtio's free page
-// reporting, which works on 2 MiB blocks), a fresh huge page is memory the host must back anew,
-// and populating 80 MiB of them took 157-315 ms in 4 of 5 runs against 30-50 ms in 4 KiB pages
-// (docs/results.md). False where the kernel cannot populate (before 5.14, or a sandbox that
-// refuses the call).
+// Maps every page of [begin, end) (rounded inward to the page size) in one call, then reads a
+// byte of each page. No huge pages are asked for: on a VM whose balloon reports free memory to the
+// host (virtio's free page reporting, which works on 2 MiB blocks), a fresh huge page is memory the
+// host must back anew, and populating 80 MiB of them took 157-315 ms in 4 of 5 runs against 30-50
+// ms in 4 KiB pages (docs/results.md). The reads are for a hypervisor that keeps page tables of
+// its own (shadow paging) and fills them only on a user-mode access: on such a VM a page written
+// after MADV_POPULATE_WRITE still took 4 us, against 0.03 us after one read. The loads are atomic
+// and their values dropped, so other threads may be writing the same pages meanwhile. False where
+// the kernel cannot populate (before 5.14, or a sandbox that refuses the call).
 bool PopulateSpan(const Span& span) {
-  const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE)) - 1;
-  const uintptr_t begin = (span.first + page) & ~page, end = span.second & ~page;
-  return end <= begin ||
-         madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE) == 0;
+  const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE));
+  const uintptr_t begin = (span.first + page - 1) & ~(page - 1), end = span.second & ~(page - 1);
+  if (end <= begin) return true;
+  if (madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE) != 0) return false;
+  unsigned char any = 0;
+  for (uintptr_t a = begin; a < end; a += page)
+    any |= __atomic_load_n(reinterpret_cast<const unsigned char*>(a), __ATOMIC_RELAXED);
+  g_read_sink.fetch_or(any, std::memory_order_relaxed);  // keeps the loads
+  return true;
 }
 
 bool PopulateSpans(const std::vector<Span>& spans) {
@@ -106,16 +115,21 @@ PrefaultState& State() {
   return state;
 }
 
-// With state.mutex held: waits for a pending mapping, then reserves the spans of a prefault of
+// With state.mutex held: returns 0 where a pending mapping covers `bytes`; else waits for it, then
+// reserves the spans of a prefault of
 // `bytes`, counts them as prefaulted, and returns the bytes that adds (0, *spans empty: nothing to
 // do). The whole size again, not the difference: the heap's free memory is where malloc will look,
 // and pages mapped before are not faulted twice.
 size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* spans) {
+  // Well under the trim threshold, or freeing it would hand it straight back.
+  bytes = std::min(bytes, static_cast<size_t>(kTrimThreshold) / 4);
+  // A mapping under way that covers the request serves it as it goes: malloc hands out the span
+  // from its start, where the mapping began, and a page either thread touches first is mapped
+  // for both.
+  if (state.pending.joinable() && bytes <= state.prefaulted) return 0;
   state.JoinPending();
   const char* off = std::getenv("UAFUSION_NO_PREFAULT");
   if (!g_freed_memory_kept || (off && std::strcmp(off, "1") == 0) || state.refused) return 0;
-  // Well under the trim threshold, or freeing it would hand it straight back.
-  bytes = std::min(bytes, static_cast<size_t>(kTrimThreshold) / 4);
   if (bytes <= state.prefaulted) return 0;
   size_t reserved = 0;
   *spans = ReserveHeapSpans(bytes, &reserved);
@@ -173,5 +187,13 @@ bool KeepFreedMemoryForReuse() {
 size_t PrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/false); }
 
 size_t StartPrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/true); }
+
+void FinishPrefault() {
+#if defined(__GLIBC__) && defined(__linux__)
+  PrefaultState& state = State();
+  const std::lock_guard<std::mutex> lock(state.mutex);
+  state.JoinPending();
+#endif
+}
 
 }  // namespace uafusion

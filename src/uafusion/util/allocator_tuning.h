@@ -21,24 +21,29 @@ bool KeepFreedMemoryForReuse();
 // fault at a time (on this VM ~7 us a 4 KiB page, and more for the hypervisor's own page tables,
 // which the guest counts as user time: the first 640x480 SIFT took 186 ms against 30 ms later).
 // This grows the heap by `bytes` in one step instead: the span is populated in one call
-// (MADV_POPULATE_WRITE, Linux 5.14), in 4 KiB pages (no huge pages: see the .cc), then freed, so
-// the next allocations reuse memory that is mapped already. Only in a process whose freed memory
+// (MADV_POPULATE_WRITE, Linux 5.14), in 4 KiB pages (no huge pages: see the .cc), and a byte of
+// each page is read (for a hypervisor's own page tables: see the .cc), then freed, so the next
+// allocations reuse memory that is mapped already. Only in a process whose freed memory
 // stays in the heap (after KeepFreedMemoryForReuse succeeded: else glibc would trim it straight
 // back), only the part above what earlier calls prefaulted, and at most 256 MiB (a quarter of the
 // trim threshold). It serves the allocations of the calling thread's heap, the main one in the
 // CLI: what other threads allocate (OpenCV's workers build SIFT's difference-of-Gaussian images)
 // still faults as before, and so does a block above the mmap threshold (a doubled image over 2
 // megapixels). Returns the bytes newly prefaulted (a multiple of 16 MiB); 0 where nothing was
-// done, and after a kernel refused once, always. Waits for a StartPrefaultHeap still running.
-// Thread-safe. The environment variable UAFUSION_NO_PREFAULT=1 turns it off (for measuring the
-// difference in one build).
+// done, and after a kernel refused once, always. A request that a StartPrefaultHeap still running
+// covers returns 0 at once: its pages are mapped as the caller goes (it mapped the span's start
+// first, where malloc hands it out from). A larger one waits for it. Thread-safe. The environment
+// variable UAFUSION_NO_PREFAULT=1 turns it off (for measuring the difference in one build).
 size_t PrefaultHeap(size_t bytes);
 
 // PrefaultHeap's work with the page mapping on a thread of its own, so that the caller goes on
 // meanwhile: `pose` loads its model while the 30-50 ms of mapping run on the other core. The
 // blocks come from the calling thread's heap. Returns the bytes it started to prefault (0 as
-// PrefaultHeap); a later PrefaultHeap or StartPrefaultHeap waits for it, and so does the process's
-// exit.
+// PrefaultHeap); a later PrefaultHeap or StartPrefaultHeap that asks for more waits for it, and so
+// does the process's exit.
 size_t StartPrefaultHeap(size_t bytes);
+
+// Waits for a StartPrefaultHeap still running (for a caller that measures what it mapped).
+void FinishPrefault();
 
 }  // namespace uafusion
