@@ -13,6 +13,7 @@ set(UAFUSION_TESTS
   util/child_process_test
   util/allocator_tuning_test
   util/zip_archive_check_test
+  util/parallel_for_test
   geometry/pose_parameterization_test
   geometry/camera_test
   geometry/triangulation_test

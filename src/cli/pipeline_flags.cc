@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <thread>
 
 #include "commands.h"
 #include "shipped_files.h"
@@ -89,6 +91,12 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
   app->add_flag("--unconverged-ba-fails", o->geometric.unconverged_ba_fails,
                 "A BA that hits its iteration cap fails the pair (default: its last iterate is "
                 "the pose, with its sigma, as Ceres' IsSolutionUsable)");
+  o->geometric.num_threads = DefaultSolverThreads();
+  app->add_option("--solver-threads", o->geometric.num_threads,
+                  "Threads for the geometric stage's independent fits (planar scenes); the pose "
+                  "does not depend on it")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app->add_flag("--no-planar-model", f->no_planar_model,
                 "Free-point BA everywhere (default: the plane model where GRIC prefers it)");
   app->add_flag(
@@ -99,6 +107,11 @@ void AddPipelineFlags(CLI::App* app, ImagePairOptions* o, PipelineFlags* f) {
                   "sigma), or auto (" +
                       DefaultSigmaCorrectionPath() + " when it exists)")
       ->capture_default_str();
+}
+
+int DefaultSolverThreads() {
+  // The fits it spreads are a handful: more threads than that only cost their start.
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
 }
 
 std::string DefaultSigmaCorrectionPath() {

@@ -21,6 +21,9 @@ struct PipelineFlags {
   std::string sigma_correction = "auto";  // a file, none, or auto (the shipped one if found)
 };
 
+// --solver-threads' default: the machine's cores, at most 4.
+int DefaultSolverThreads();
+
 // The shipped sigma correction: $UAFUSION_SIGMA_CORRECTION, else models/geometric_sigma.json
 // beside or above the executable's folder.
 std::string DefaultSigmaCorrectionPath();

@@ -41,6 +41,8 @@ int Run(PrepareArgs& a) {
   if (a.merge) return Merge(a);
   if (!a.inputs.empty()) throw CommandError("positional caches are for --merge only");
   ResolvePipelineFlags(a.flags, &a.options.pipeline);
+  // The rows are made side by side already.
+  if (a.options.num_threads > 1) a.options.pipeline.geometric.num_threads = 1;
   ParseShardFlag(a.shard, &a.options);
   if (a.pairs.empty() == a.dataset.empty())
     throw CommandError("give exactly one of --pairs and --dataset");

@@ -307,6 +307,31 @@ TEST(GeometricPose, ThePlaneModelMakesPlanarScenesHonestAndMoreAccurate) {
   EXPECT_LT(plane.rot_median_deg, free_point.rot_median_deg);
 }
 
+TEST(GeometricPose, ThePlaneModelsFitsOnMoreThreadsGiveTheSameResult) {
+  int planar = 0;
+  for (int k = 0; k < 12; ++k) {
+    SyntheticTwoViewOptions o = Standard(700 + k);
+    o.planar_fraction = 1.0;
+    const SyntheticTwoView p = MakeSyntheticTwoView(o);
+    GeometricPoseOptions threaded;
+    threaded.num_threads = 3;
+    const auto a = EstimateGeometricPose(p.matches, p.camera0, p.camera1, GeometricPoseOptions{});
+    const auto b = EstimateGeometricPose(p.matches, p.camera0, p.camera1, threaded);
+    ASSERT_EQ(a.ok(), b.ok()) << "seed " << 700 + k;
+    if (!a.ok()) continue;
+    planar += a.planar_model_taken;
+    EXPECT_EQ(a.planar_model_taken, b.planar_model_taken);
+    EXPECT_EQ(a.theta, b.theta) << "seed " << 700 + k;  // bit for bit
+    EXPECT_EQ(a.uncertainty.inverse_variances, b.uncertainty.inverse_variances);
+    ASSERT_EQ(a.minima.size(), b.minima.size());
+    for (size_t j = 0; j < a.minima.size(); ++j) EXPECT_EQ(a.minima[j].theta, b.minima[j].theta);
+  }
+  EXPECT_GE(planar, 8);  // the plane model ran, so its fits were spread
+  GeometricPoseOptions none;
+  none.num_threads = 0;
+  EXPECT_THROW(none.Check(), std::invalid_argument);
+}
+
 TEST(GeometricPose, APlanesLikelyMinimaAreReportedWithTheirWeightsAndSpanTheTruth) {
   int with_twin = 0, truth_is_a_minimum = 0;
   for (int k = 0; k < 24; ++k) {

@@ -1,11 +1,10 @@
 #include "uafusion/data/sigma_fit_problems.h"
 
-#include <atomic>
 #include <mutex>
 #include <stdexcept>
-#include <thread>
 
 #include "uafusion/eval/sigma_calibration.h"
+#include "uafusion/util/parallel_for.h"
 #include "uafusion/util/statistics.h"
 
 namespace uafusion {
@@ -43,23 +42,17 @@ std::vector<SigmaFitProblem> SolveSigmaFitProblems(
     const SigmaFitProblemOptions& o, const std::function<void(int64_t, int64_t)>& progress) {
   o.Check();
   GeometricPoseOptions first_order = o.geometric;
+  if (o.num_threads > 1) first_order.num_threads = 1;  // the problems run side by side already
   first_order.sigma_correction = SigmaCorrection();
   std::vector<SigmaFitProblem> out(static_cast<size_t>(o.count));
-  std::atomic<int64_t> next{0};
   std::mutex mu;
   int64_t done = 0;
-  const auto work = [&] {
-    for (int64_t i; (i = next.fetch_add(1)) < o.count;) {
-      out[static_cast<size_t>(i)] = SolveOne(o, first_order, i);
-      std::lock_guard<std::mutex> lock(mu);
-      ++done;
-      if (progress) progress(done, o.count);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < o.num_threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  ParallelFor(o.count, o.num_threads, [&](int64_t i) {
+    out[static_cast<size_t>(i)] = SolveOne(o, first_order, i);
+    std::lock_guard<std::mutex> lock(mu);
+    ++done;
+    if (progress) progress(done, o.count);
+  });
   return out;
 }
 

@@ -35,6 +35,7 @@ void GeometricPoseOptions::Check() const {
   if (min_inliers < 6) throw std::invalid_argument("GeometricPoseOptions: min_inliers < 6");
   if (planar_test_iterations < 1)
     throw std::invalid_argument("GeometricPoseOptions: planar_test_iterations < 1");
+  if (num_threads < 1) throw std::invalid_argument("GeometricPoseOptions: num_threads < 1");
   if (std::isnan(max_log10_nfa))
     throw std::invalid_argument("GeometricPoseOptions: max_log10_nfa is NaN");
   sigma_correction.Check();

@@ -94,6 +94,8 @@ struct GeometricPoseOptions {
                              // freedom a point, refine/planar_two_view_ba.h) and keep it where
                              // Torr's GRIC prefers it to the free-point model. Off: the paper's
                              // free-point BA everywhere
+  int num_threads = 1;       // threads for the planar configuration's independent fits (the plane
+                             // model's starts); the pose does not depend on it
   SigmaCorrection sigma_correction;  // scales the first-order sigma by what the solver's
                                      // statistics predict (empty: the first-order sigma, the
                                      // paper's; `uafusion fit-sigma` makes one)

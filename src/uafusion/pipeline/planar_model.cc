@@ -11,6 +11,7 @@
 #include "uafusion/refine/planar_two_view_ba.h"
 #include "uafusion/refine/two_view_ba.h"
 #include "uafusion/uncertainty/planar_pose_uncertainty.h"
+#include "uafusion/util/parallel_for.h"
 #include "uafusion/util/statistics.h"
 
 namespace uafusion {
@@ -47,20 +48,28 @@ double OffPlaneCost(const Correspondences& off_plane, const Camera& c0, const Ca
 
 // The plane model on the plane's points, started from `current` and from each decomposition of
 // H (the two physical ones and their mirror images): every distinct minimum with the plane in
-// front of both cameras, the lowest cost (off-plane points included) first.
+// front of both cameras, the lowest cost (off-plane points included) first. The fits are
+// independent and run on up to num_threads threads; they are taken in the order of their starts,
+// so the minima do not depend on the thread count.
 std::vector<PlaneMinimum> PlanarMinima(const Correspondences& on_plane,
                                        const Correspondences& off_plane, const Camera& c0,
                                        const Camera& c1, const Eigen::Matrix3d& H_px,
                                        const RelativePose& current, double sigma2,
-                                       const TwoViewBAOptions& ba_options) {
+                                       const TwoViewBAOptions& ba_options, int num_threads) {
   std::vector<RelativePose> starts = HomographyDecompositions(H_px, c0, c1);
   starts.insert(starts.begin(), current);
-  std::vector<PlaneMinimum> minima;
-  for (const RelativePose& start : starts) {
+  std::vector<std::optional<PlanarBAResult>> fits(starts.size());
+  ParallelFor(static_cast<int64_t>(starts.size()), num_threads, [&](int64_t k) {
+    const RelativePose& start = starts[static_cast<size_t>(k)];
     const std::optional<Eigen::Vector3d> plane = PlaneFromPose(on_plane, c0, c1, start);
-    if (!plane) continue;
-    PlanarBAResult fit =
-        RefinePlanarTwoView(on_plane, c0, c1, ThetaFromPose(start), *plane, ba_options);
+    if (plane)
+      fits[static_cast<size_t>(k)] =
+          RefinePlanarTwoView(on_plane, c0, c1, ThetaFromPose(start), *plane, ba_options);
+  });
+  std::vector<PlaneMinimum> minima;
+  for (std::optional<PlanarBAResult>& found : fits) {
+    if (!found) continue;
+    PlanarBAResult& fit = *found;
     if (!fit.report.converged || fit.num_behind > kMaxShareBehind * on_plane.size()) continue;
     const bool seen = std::any_of(minima.begin(), minima.end(), [&](const PlaneMinimum& m) {
       return ThetaDifference(m.fit.theta, fit.theta).norm() < kSameMinimumRad;
@@ -126,8 +135,9 @@ std::optional<PlanarSelection> SelectPlanarModel(const Correspondences& matches,
   const Correspondences on_plane = matches.Select(plane_mask);
   if (!(sigma2 > 0.0) || static_cast<int>(on_plane.size()) < options.min_inliers)
     return std::nullopt;
-  const std::vector<PlaneMinimum> minima = PlanarMinima(
-      on_plane, matches.Select(off_mask), camera0, camera1, H_px, res->pose, sigma2, options.ba);
+  const std::vector<PlaneMinimum> minima =
+      PlanarMinima(on_plane, matches.Select(off_mask), camera0, camera1, H_px, res->pose, sigma2,
+                   options.ba, options.num_threads);
   if (minima.empty()) return std::nullopt;
   const PlanarBAResult& best = minima.front().fit;
   // Low parallax with one homography: a near-pure rotation (the plane at infinity), or a plane
