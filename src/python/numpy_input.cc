@@ -201,6 +201,8 @@ const std::map<std::string, Setter>& OptionSetters() {
        }},
       {"planar_model",
        [](auto v, auto o, auto, auto) { o->geometric.planar_model = v.template cast<bool>(); }},
+      {"solver_threads",
+       [](auto v, auto o, auto, auto) { o->geometric.num_threads = v.template cast<int>(); }},
       {"min_inliers",
        [](auto v, auto o, auto, auto) { o->geometric.min_inliers = v.template cast<int>(); }},
       {"max_log10_nfa",

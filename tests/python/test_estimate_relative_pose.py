@@ -104,6 +104,17 @@ def test_a_planar_scene_takes_the_plane_model_unless_told_not_to():
                                                general["K"])["planar_model_taken"]
 
 
+def test_solver_threads_change_no_result_and_must_be_positive():
+    s = make_scene(6, n=300, noise_px=1.0, planar=True)
+    one = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"])
+    two = uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"], solver_threads=2)
+    assert one["planar_model_taken"] and two["planar_model_taken"]
+    assert np.array_equal(one["theta"], two["theta"])
+    assert np.array_equal(one["lambda"], two["lambda"])
+    with pytest.raises(ValueError, match="num_threads"):
+        uafusion.estimate_relative_pose(s["x0"], s["x1"], s["K"], s["K"], solver_threads=0)
+
+
 def test_a_planes_twin_is_in_the_result_and_one_of_the_minima_is_the_truth():
     with_twin = 0
     for seed in range(6, 18):
