@@ -5,6 +5,11 @@ foreach(b accuracy_bench anchor_bench few_inlier_bench sift_memory_bench)
   target_link_libraries(${b} PRIVATE uafusion::core CLI11::CLI11)
 endforeach()
 
+# Linux's page mapping, no library of the project's.
+add_executable(page_touch_bench page_touch_bench.cc)
+target_compile_options(page_touch_bench PRIVATE ${UAFUSION_WARNINGS})
+target_link_libraries(page_touch_bench PRIVATE fmt::fmt)
+
 find_package(benchmark REQUIRED)
 add_executable(speed_bench speed_bench.cc)
 target_compile_options(speed_bench PRIVATE ${UAFUSION_WARNINGS})
