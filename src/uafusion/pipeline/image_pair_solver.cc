@@ -74,8 +74,9 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
                       MapPixel(imported->x1[i], image1.cols, image1.rows, rot1, sx1, sy1),
                       imported->score.empty() ? 1.0 : imported->score[i]);
   } else {
-    // In the CLI the first pair's pyramid then lands on memory mapped in one step.
-    PrefaultHeapForSift(p0.image, p1.image);
+    // In the CLI the first pair's pyramid then lands on memory mapped ahead, on the other thread
+    // as SIFT goes (or by StartPrefaultForImagePair's mapping, which covers it).
+    StartPrefaultHeapForSift(p0.image.size(), p1.image.size());
     const SiftMatchResult sift = MatchSift(p0.image, p1.image, options.sift);
     out.matches = sift.matches;
     out.num_keypoints0 = sift.num_keypoints0;

@@ -34,20 +34,23 @@ std::atomic<unsigned char> g_read_sink{0};  // PopulateSpan's reads end here
 
 using Span = std::pair<uintptr_t, uintptr_t>;
 
-// Maps every page of [begin, end) (rounded inward to the page size) in one call, then reads a
-// byte of each page. No huge pages are asked for: on a VM whose balloon reports free memory to the
-// host (virtio's free page reporting, which works on 2 MiB blocks), a fresh huge page is memory the
-// host must back anew, and populating 80 MiB of them took 157-315 ms in 4 of 5 runs against 30-50
-// ms in 4 KiB pages (docs/results.md). The reads are for a hypervisor that keeps page tables of
-// its own (shadow paging) and fills them only on a user-mode access: on such a VM a page written
-// after MADV_POPULATE_WRITE still took 4 us, against 0.03 us after one read. The loads are atomic
-// and their values dropped, so other threads may be writing the same pages meanwhile. False where
-// the kernel cannot populate (before 5.14, or a sandbox that refuses the call).
-bool PopulateSpan(const Span& span) {
+// Maps every page of [begin, end) (rounded inward to the page size) in one call, and with `read`
+// then reads a byte of each page. No huge pages are asked for: on a VM whose balloon reports free
+// memory to the host (virtio's free page reporting, which works on 2 MiB blocks), a fresh huge
+// page is memory the host must back anew, and populating 80 MiB of them took 157-315 ms in 4 of 5
+// runs against 30-50 ms in 4 KiB pages (docs/results.md). The reads are for a hypervisor that
+// keeps page tables of its own (shadow paging) and fills them only on a user-mode access: on such
+// a VM a page written after MADV_POPULATE_WRITE still took 4.7 us, against 0.02 us after one read
+// (bench/page_touch_bench). They pay off only off the caller's thread: on it, they cost what the
+// caller's own first touches would, and for every page of the span, used or not. The loads are
+// atomic and their values dropped, so other threads may be writing the same pages meanwhile.
+// False where the kernel cannot populate (before 5.14, or a sandbox that refuses the call).
+bool PopulateSpan(const Span& span, bool read) {
   const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE));
   const uintptr_t begin = (span.first + page - 1) & ~(page - 1), end = span.second & ~(page - 1);
   if (end <= begin) return true;
   if (madvise(reinterpret_cast<void*>(begin), end - begin, MADV_POPULATE_WRITE) != 0) return false;
+  if (!read) return true;
   unsigned char any = 0;
   for (uintptr_t a = begin; a < end; a += page)
     any |= __atomic_load_n(reinterpret_cast<const unsigned char*>(a), __ATOMIC_RELAXED);
@@ -55,9 +58,9 @@ bool PopulateSpan(const Span& span) {
   return true;
 }
 
-bool PopulateSpans(const std::vector<Span>& spans) {
+bool PopulateSpans(const std::vector<Span>& spans, bool read) {
   for (const Span& span : spans)
-    if (!PopulateSpan(span)) return false;
+    if (!PopulateSpan(span, read)) return false;
   return true;
 }
 
@@ -155,10 +158,10 @@ size_t Prefault(size_t bytes, bool background) {
     // Counted as prefaulted already: JoinPending takes it back if the kernel refuses.
     state.pending_failed = false;
     state.pending = std::thread(
-        [&state, spans = std::move(spans)] { state.pending_failed = !PopulateSpans(spans); });
+        [&state, spans = std::move(spans)] { state.pending_failed = !PopulateSpans(spans, /*read=*/true); });
     return added;
   }
-  if (PopulateSpans(spans)) return added;
+  if (PopulateSpans(spans, /*read=*/false)) return added;
   state.refused = true;
   state.prefaulted = 0;
   return 0;

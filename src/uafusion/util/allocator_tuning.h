@@ -21,9 +21,8 @@ bool KeepFreedMemoryForReuse();
 // fault at a time (on this VM ~7 us a 4 KiB page, and more for the hypervisor's own page tables,
 // which the guest counts as user time: the first 640x480 SIFT took 186 ms against 30 ms later).
 // This grows the heap by `bytes` in one step instead: the span is populated in one call
-// (MADV_POPULATE_WRITE, Linux 5.14), in 4 KiB pages (no huge pages: see the .cc), and a byte of
-// each page is read (for a hypervisor's own page tables: see the .cc), then freed, so the next
-// allocations reuse memory that is mapped already. Only in a process whose freed memory
+// (MADV_POPULATE_WRITE, Linux 5.14), in 4 KiB pages (no huge pages: see the .cc), then freed, so
+// the next allocations reuse memory that is mapped already. Only in a process whose freed memory
 // stays in the heap (after KeepFreedMemoryForReuse succeeded: else glibc would trim it straight
 // back), only the part above what earlier calls prefaulted, and at most 256 MiB (a quarter of the
 // trim threshold). It serves the allocations of the calling thread's heap, the main one in the
@@ -37,8 +36,10 @@ bool KeepFreedMemoryForReuse();
 size_t PrefaultHeap(size_t bytes);
 
 // PrefaultHeap's work with the page mapping on a thread of its own, so that the caller goes on
-// meanwhile: `pose` loads its model while the 30-50 ms of mapping run on the other core. The
-// blocks come from the calling thread's heap. Returns the bytes it started to prefault (0 as
+// meanwhile, and with a byte of each page read there after the mapping (a hypervisor with page
+// tables of its own fills them only on such an access: see the .cc). `pose` loads its model
+// while the mapping runs on the other core; SolveImagePair starts one just before its SIFT, which
+// then works behind the mapping's front. The blocks come from the calling thread's heap. Returns the bytes it started to prefault (0 as
 // PrefaultHeap); a later PrefaultHeap or StartPrefaultHeap that asks for more waits for it, and so
 // does the process's exit.
 size_t StartPrefaultHeap(size_t bytes);
