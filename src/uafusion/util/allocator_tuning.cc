@@ -157,8 +157,9 @@ size_t Prefault(size_t bytes, bool background) {
   if (background) {
     // Counted as prefaulted already: JoinPending takes it back if the kernel refuses.
     state.pending_failed = false;
-    state.pending = std::thread(
-        [&state, spans = std::move(spans)] { state.pending_failed = !PopulateSpans(spans, /*read=*/true); });
+    state.pending = std::thread([&state, spans = std::move(spans)] {
+      state.pending_failed = !PopulateSpans(spans, /*read=*/true);
+    });
     return added;
   }
   if (PopulateSpans(spans, /*read=*/false)) return added;

@@ -39,9 +39,9 @@ size_t PrefaultHeap(size_t bytes);
 // meanwhile, and with a byte of each page read there after the mapping (a hypervisor with page
 // tables of its own fills them only on such an access: see the .cc). `pose` loads its model
 // while the mapping runs on the other core; SolveImagePair starts one just before its SIFT, which
-// then works behind the mapping's front. The blocks come from the calling thread's heap. Returns the bytes it started to prefault (0 as
-// PrefaultHeap); a later PrefaultHeap or StartPrefaultHeap that asks for more waits for it, and so
-// does the process's exit.
+// then works behind the mapping's front. The blocks come from the calling thread's heap. Returns
+// the bytes it started to prefault (0 as PrefaultHeap); a later PrefaultHeap or StartPrefaultHeap
+// that asks for more waits for it, and so does the process's exit.
 size_t StartPrefaultHeap(size_t bytes);
 
 // Waits for a StartPrefaultHeap still running (for a caller that measures what it mapped).
