@@ -44,8 +44,8 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
 
 // Starts mapping the heap's pages for SolveImagePair's SIFT on these images (as read, before the
 // max_side resize) on a thread of its own, so that a caller with other work before solving hides
-// the first pair's page faults behind it (`pose` loads its model meanwhile: 20 ms off its match
-// time, docs/results.md). SolveImagePair does not wait for a mapping still under way: its SIFT
+// the first pair's page faults behind it (`pose` loads its model meanwhile; docs/results.md has
+// what it saves). SolveImagePair does not wait for a mapping still under way: its SIFT
 // runs on the span's first pages while the rest are mapped. Call it only where SIFT will run (no
 // imported matches); a no-op unless the process keeps its freed memory (util/allocator_tuning.h).
 void StartPrefaultForImagePair(const cv::Mat& image0, const cv::Mat& image1,

@@ -25,7 +25,6 @@ namespace {
 constexpr int kMmapThreshold = 32 << 20;  // glibc's maximum on 64-bit (HEAP_MAX_SIZE / 2)
 constexpr int kTrimThreshold = 1 << 30;
 std::atomic<bool> g_freed_memory_kept{false};
-std::atomic<unsigned char> g_read_sink{0};  // PopulateSpan's reads end here
 
 #if defined(__GLIBC__) && defined(__linux__)
 #ifndef MADV_POPULATE_WRITE
@@ -33,6 +32,7 @@ std::atomic<unsigned char> g_read_sink{0};  // PopulateSpan's reads end here
 #endif
 
 using Span = std::pair<uintptr_t, uintptr_t>;
+std::atomic<unsigned char> g_read_sink{0};  // PopulateSpan's reads end here
 
 // Maps every page of [begin, end) (rounded inward to the page size) in one call, and with `read`
 // then reads a byte of each page. No huge pages are asked for: on a VM whose balloon reports free
@@ -118,11 +118,10 @@ PrefaultState& State() {
   return state;
 }
 
-// With state.mutex held: returns 0 where a pending mapping covers `bytes`; else waits for it, then
-// reserves the spans of a prefault of
-// `bytes`, counts them as prefaulted, and returns the bytes that adds (0, *spans empty: nothing to
-// do). The whole size again, not the difference: the heap's free memory is where malloc will look,
-// and pages mapped before are not faulted twice.
+// With state.mutex held: returns 0 where a pending mapping covers `bytes`; else waits for it,
+// then reserves the spans of a prefault of `bytes`, counts them as prefaulted, and returns the
+// bytes that adds (0, *spans empty: nothing to do). The whole size again, not the difference: the
+// heap's free memory is where malloc will look, and pages mapped before are not faulted twice.
 size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* spans) {
   // Well under the trim threshold, or freeing it would hand it straight back.
   bytes = std::min(bytes, static_cast<size_t>(kTrimThreshold) / 4);
