@@ -53,7 +53,7 @@ void PrintText(const ImagePairResult& r) {
 
 int Run(GeometricArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
-  const LoadedImagePair in = LoadImagePair(a.input);
+  const LoadedImagePair in = LoadImagePair(a.input, a.options);
   const ImagePairResult r = SolveImagePair(in.image0, in.image1, in.camera0, in.camera1, a.options,
                                            in.matches ? &*in.matches : nullptr);
   if (!r.geometric.ok()) throw CommandError("no pose: " + r.geometric.message);

@@ -36,10 +36,18 @@ void AddImagePairArgs(CLI::App* app, ImagePairInput* in) {
                   "Import matches (.txt 'x0 y0 x1 y1 [score]' or SuperGlue .npz)");
 }
 
-LoadedImagePair LoadImagePair(const ImagePairInput& in) {
+LoadedImagePair LoadImagePair(const ImagePairInput& in, const ImagePairOptions& options) {
   LoadedImagePair p;
   p.camera0 = ParseCameraFlag(in.k0, "--K0");
   p.camera1 = in.k1.empty() ? p.camera0 : ParseCameraFlag(in.k1, "--K1");
+  // SIFT will run: its first pair's heap is mapped on the other core while the images decode
+  // (16 ms off `pose` on the bundled pair, docs/results.md).
+  if (in.matches.empty()) {
+    const std::optional<cv::Size> size0 = ReadImageSize(in.image0);
+    const std::optional<cv::Size> size1 = ReadImageSize(in.image1);
+    if (size0 && size1) StartPrefaultForImageSizes(*size0, *size1, options);
+    p.prefault_started = size0 && size1;
+  }
   std::string err;
   std::optional<cv::Mat> img = ReadImage(in.image0, &err);
   if (!img) throw CommandError(err);

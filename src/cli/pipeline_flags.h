@@ -41,10 +41,11 @@ struct LoadedImagePair {
   cv::Mat image0, image1;
   Camera camera0, camera1;                 // camera1 is camera0 when --K1 is not given
   std::optional<Correspondences> matches;  // when --matches is given
+  bool prefault_started = false;           // SIFT's heap mapped from the headers' sizes
 };
 // Throws CommandError on an unreadable image or match file, a bad K, or images of different
 // sizes with only --K0 (one K cannot fit both).
-LoadedImagePair LoadImagePair(const ImagePairInput& input);
+LoadedImagePair LoadImagePair(const ImagePairInput& input, const ImagePairOptions& options);
 
 void AddPipelineFlags(CLI::App* app, ImagePairOptions* options, PipelineFlags* flags);
 // Turns the string flags into enums and loads the sigma correction; throws CLI::ValidationError on

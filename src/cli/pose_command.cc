@@ -171,9 +171,11 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
 
 int Run(PoseArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
-  const LoadedImagePair in = LoadImagePair(a.input);
-  // The first SIFT's page faults are mapped on the other core while the model loads.
-  if (!in.matches) StartPrefaultForImagePair(in.image0, in.image1, a.options);
+  const LoadedImagePair in = LoadImagePair(a.input, a.options);
+  // The first SIFT's page faults are mapped on the other core while the model loads (and, from
+  // the headers' sizes, while the images decoded).
+  if (!in.matches && !in.prefault_started)
+    StartPrefaultForImagePair(in.image0, in.image1, a.options);
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;
   const std::string fallback = ChooseNetwork(a, &net);

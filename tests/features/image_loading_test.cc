@@ -98,5 +98,30 @@ TEST(ImageFileCheck, TruncatedAndDamagedFilesAreNamed) {
   EXPECT_NE(err.find("truncated PNG"), std::string::npos) << err;
 }
 
+// The size from the header alone: a PNG's IHDR, a JPEG's frame header (also cut just after its
+// start-of-scan header, before the image data), and nothing for another format or a header cut
+// short.
+TEST(ImageFileCheck, DimensionsComeFromTheHeaderAlone) {
+  cv::Mat img(48, 64, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const std::string png = Encode(".png", img), jpg = Encode(".jpg", img);
+  for (const std::string& head :
+       {png, png.substr(0, 24), jpg, jpg.substr(0, jpg.find("\xFF\xDA") + 16)}) {
+    const std::optional<ImageDimensions> d = ImageDimensionsFromHeader(head);
+    ASSERT_TRUE(d.has_value()) << head.size() << " bytes";
+    EXPECT_EQ(d->width, 64);
+    EXPECT_EQ(d->height, 48);
+  }
+  EXPECT_FALSE(ImageDimensionsFromHeader(png.substr(0, 20)).has_value());
+  EXPECT_FALSE(ImageDimensionsFromHeader(jpg.substr(0, 40)).has_value());
+  EXPECT_FALSE(ImageDimensionsFromHeader("BM a bitmap").has_value());
+  EXPECT_FALSE(ImageDimensionsFromHeader("").has_value());
+  const auto path = std::filesystem::temp_directory_path() / "uafusion_size.jpg";
+  std::ofstream(path, std::ios::binary) << jpg;
+  EXPECT_EQ(ReadImageSize(path.string()), std::optional<cv::Size>(cv::Size(64, 48)));
+  EXPECT_FALSE(ReadImageSize((path.parent_path() / "uafusion_no_such.png").string()).has_value());
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace uafusion

@@ -82,6 +82,26 @@ std::string JpegDataProblem(const std::string& b) {
 
 }  // namespace
 
+std::optional<ImageDimensions> ImageDimensionsFromHeader(const std::string& head) {
+  // PNG: the signature, then IHDR first (PNG spec, 5.6), width and height big-endian.
+  if (head.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) {
+    if (head.size() < 24 || head.compare(12, 4, "IHDR") != 0) return std::nullopt;
+    const uint32_t w = BigEndian32(head, 16), h = BigEndian32(head, 20);
+    if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu) return std::nullopt;
+    return ImageDimensions{int(w), int(h)};
+  }
+  if (head.size() < 3 || head.compare(0, 3, "\xFF\xD8\xFF") != 0) return std::nullopt;
+  const std::unique_ptr<void, int (*)(tjhandle)> tj(tjInitDecompress(), tjDestroy);
+  if (!tj) return std::nullopt;
+  int width = 0, height = 0, subsampling = 0, colorspace = 0;
+  auto* data = reinterpret_cast<unsigned char*>(const_cast<char*>(head.data()));
+  if (tjDecompressHeader3(tj.get(), data, static_cast<unsigned long>(head.size()), &width, &height,
+                          &subsampling, &colorspace) != 0 ||
+      width <= 0 || height <= 0)
+    return std::nullopt;
+  return ImageDimensions{width, height};
+}
+
 std::string ImageBytesProblem(const std::string& bytes) {
   if (bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0) return PngProblem(bytes);
   if (bytes.size() >= 3 && bytes.compare(0, 3, "\xFF\xD8\xFF") == 0) {

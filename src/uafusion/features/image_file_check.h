@@ -7,6 +7,7 @@
 // end of data segment", which OpenCV's decoder prints and decodes through). Other formats pass.
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace uafusion {
@@ -14,5 +15,14 @@ namespace uafusion {
 // Empty when the bytes are a whole PNG or JPEG (or another format), else why not, e.g.
 // "truncated PNG (no IEND chunk)".
 std::string ImageBytesProblem(const std::string& bytes);
+
+struct ImageDimensions {
+  int width = 0, height = 0;  // pixels, as stored (before any EXIF orientation)
+};
+
+// The size a PNG's IHDR chunk or a JPEG's frame header gives, from the file's first bytes alone
+// (no pixel is decoded: for sizing memory before the decode); nullopt for another format, or where
+// `head` ends before the header.
+std::optional<ImageDimensions> ImageDimensionsFromHeader(const std::string& head);
 
 }  // namespace uafusion

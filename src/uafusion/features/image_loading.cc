@@ -11,6 +11,18 @@
 
 namespace uafusion {
 
+std::optional<cv::Size> ReadImageSize(const std::string& path) {
+  constexpr size_t kHeadBytes = 256 << 10;
+  std::string head(kHeadBytes, '\0');
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  const std::optional<ImageDimensions> d = ImageDimensionsFromHeader(head);
+  if (!d) return std::nullopt;
+  return cv::Size(d->width, d->height);
+}
+
 std::optional<cv::Mat> ReadImage(const std::string& path, std::string* error) {
   if (!std::filesystem::is_regular_file(path)) {
     if (error) *error = "image not found: " + path;

@@ -15,6 +15,12 @@ namespace uafusion {
 // nullopt with *error when the file is missing or not a decodable image.
 std::optional<cv::Mat> ReadImage(const std::string& path, std::string* error);
 
+// A PNG's or JPEG's size from its header (the file's first 256 KiB, where EXIF and other segments
+// before a JPEG's frame header fit), without decoding it; nullopt for a missing file, another
+// format, or a header past that. As stored: an EXIF orientation that ReadImage applies may swap
+// the two, which leaves the pixel count as it is.
+std::optional<cv::Size> ReadImageSize(const std::string& path);
+
 struct PreparedImage {
   cv::Mat image;
   Camera camera;

@@ -47,8 +47,13 @@ cv::Size PreparedSize(const cv::Size& size, int max_side) {
 
 void StartPrefaultForImagePair(const cv::Mat& image0, const cv::Mat& image1,
                                const ImagePairOptions& options) {
-  StartPrefaultHeapForSift(PreparedSize(image0.size(), options.max_side),
-                           PreparedSize(image1.size(), options.max_side));
+  StartPrefaultForImageSizes(image0.size(), image1.size(), options);
+}
+
+void StartPrefaultForImageSizes(const cv::Size& size0, const cv::Size& size1,
+                                const ImagePairOptions& options) {
+  StartPrefaultHeapForSift(PreparedSize(size0, options.max_side),
+                           PreparedSize(size1, options.max_side));
 }
 
 ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, const Camera& camera0,

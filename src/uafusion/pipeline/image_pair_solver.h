@@ -50,5 +50,9 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
 // imported matches); a no-op unless the process keeps its freed memory (util/allocator_tuning.h).
 void StartPrefaultForImagePair(const cv::Mat& image0, const cv::Mat& image1,
                                const ImagePairOptions& options);
+// The same from the images' sizes alone (ReadImageSize's, from their headers), so that the mapping
+// runs while they decode too.
+void StartPrefaultForImageSizes(const cv::Size& size0, const cv::Size& size1,
+                                const ImagePairOptions& options);
 
 }  // namespace uafusion
