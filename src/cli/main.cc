@@ -1,13 +1,67 @@
 #include <glog/logging.h>
 
 #include <cstdio>
+#include <string>
 
 #include "commands.h"
+#include "uafusion/features/sift_matcher.h"
 #include "uafusion/util/allocator_tuning.h"
+
+namespace {
+
+// The commands whose first image pair pays its memory's first touches (util/allocator_tuning.h).
+bool SolvesImagePairs(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "pose" || arg == "geometric" || arg == "eval") return true;
+    if (arg.empty() || arg[0] != '-') return false;  // another subcommand
+  }
+  return false;
+}
+
+// `name=1` in envp. Before the C library's own initializer has run, getenv does not see the
+// environment yet, so the switches that turn the mapping off are read here.
+bool Switched(char** envp, const std::string& name) {
+  for (char** e = envp; e && *e; ++e)
+    if (*e == name + "=1") return true;
+  return false;
+}
+
+// Runs before the shared libraries' initializers (.preinit_array): LibTorch's registrations take
+// ~0.45 s on one core, and the first pair's heap is mapped and read on the other core meanwhile:
+// SIFT's working set for 640x480 (the common case; a larger pair maps the rest when its size is
+// known) and 16 MiB for what the command allocates before it (the model, the decoded images),
+// which takes the span's first pages. Its blocks stay allocated until main starts, so that the
+// libraries' own allocations do not take pieces of the span. docs/results.md has what it saves.
+void MapTheFirstPairsHeapEarly(int argc, char** argv, char** envp) {
+  if (!SolvesImagePairs(argc, argv) || Switched(envp, "UAFUSION_NO_PREFAULT") ||
+      Switched(envp, "UAFUSION_DEFAULT_MALLOC") || !uafusion::KeepFreedMemoryForReuse())
+    return;
+  constexpr size_t kBeforeSift = 16u << 20;
+  uafusion::StartHeldPrefaultHeap(uafusion::SiftWorkingSetBytes(640, 480) + kBeforeSift);
+}
+
+// Not under a sanitizer, whose allocator takes no mallopt (and starts in .preinit_array itself).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define UAFUSION_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define UAFUSION_SANITIZED 1
+#endif
+#endif
+#if defined(__linux__) && defined(__GLIBC__) && !defined(UAFUSION_SANITIZED)
+using PreinitFunction = void (*)(int, char**, char**);
+[[gnu::section(".preinit_array"), gnu::used]] PreinitFunction g_preinit =
+    &MapTheFirstPairsHeapEarly;
+#endif
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Freed pyramids and BA problems stay in the heap for the next pair (util/allocator_tuning.h).
   uafusion::KeepFreedMemoryForReuse();
+  uafusion::ReleaseHeldPrefault();  // MapTheFirstPairsHeapEarly's span, for the command to use
   // Ceres logs recoverable solver events (a damped step that failed) through glog; a user of the
   // CLI gets the result's report instead.
   google::InitGoogleLogging(argv[0]);

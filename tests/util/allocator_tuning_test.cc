@@ -126,6 +126,45 @@ TEST(AllocatorTuning, PrefaultStartedOnAnotherThreadIsReusedWithoutPageFaults) {
 #endif
 }
 
+// A held span stays out of malloc's reach until ReleaseHeldPrefault: a 24 MiB block written
+// meanwhile is fresh memory, and one written after the release is the prefaulted span.
+TEST(AllocatorTuning, HeldPrefaultKeepsItsSpanUntilReleased) {
+#if defined(UAFUSION_SANITIZED_ALLOCATOR)
+  GTEST_SKIP() << "a sanitizer's allocator takes no mallopt";
+#elif defined(__GLIBC__) && defined(__linux__)
+  ASSERT_TRUE(KeepFreedMemoryForReuse());
+  const size_t bytes = 48u << 20, block = 24u << 20;
+  const size_t started = StartHeldPrefaultHeap(bytes);
+  if (started == 0) GTEST_SKIP() << "nothing prefaulted: this process prefaulted before";
+  EXPECT_EQ(started, bytes);
+  FinishPrefault();
+  const auto write = [](unsigned char* p, size_t n) {
+    const long faults = MinorFaults();
+    std::memset(p, 7, n);
+    asm volatile("" : : "r"(p) : "memory");
+    return MinorFaults() - faults;
+  };
+  auto* while_held = static_cast<unsigned char*>(std::malloc(block));
+  ASSERT_NE(while_held, nullptr);
+  const long held_faults = write(while_held, block);  // kept allocated: not reused below
+  EXPECT_EQ(StartPrefaultHeap(bytes), 0u);            // covered already: nothing more to map
+  ReleaseHeldPrefault();
+  auto* after = static_cast<unsigned char*>(std::malloc(block));
+  ASSERT_NE(after, nullptr);
+  const long after_faults = write(after, block);
+  std::free(after);
+  std::free(while_held);
+  if (PrefaultHeap(bytes + (16u << 20)) != 16u << 20)
+    GTEST_SKIP() << "this kernel cannot populate memory (MADV_POPULATE_WRITE)";
+  EXPECT_LT(after_faults, 64) << "page faults writing 24 MiB of the released span";
+  if (held_faults > 640) {  // huge pages everywhere (THP "always") fault little even unprefaulted
+    EXPECT_LT(after_faults * 10, held_faults) << "against " << held_faults << " while held";
+  }
+  RecordProperty("faults_while_held", static_cast<int>(held_faults));
+  RecordProperty("faults_after", static_cast<int>(after_faults));
+#endif
+}
+
 TEST(AllocatorTuning, LargeBlocksComeFromTheHeapUnlessToldNotTo) {
   setenv("UAFUSION_DEFAULT_MALLOC", "1", 1);
   EXPECT_FALSE(KeepFreedMemoryForReuse());

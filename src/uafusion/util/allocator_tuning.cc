@@ -69,7 +69,7 @@ bool PopulateSpans(const std::vector<Span>& spans, bool read) {
 // merged. *reserved: the bytes allocated (less than asked where malloc ran out). Populating the
 // spans afterwards is safe while other allocations reuse them: MADV_POPULATE_WRITE maps pages
 // without writing to them.
-std::vector<Span> ReserveHeapSpans(size_t bytes, size_t* reserved) {
+std::vector<Span> ReserveHeapSpans(size_t bytes, size_t* reserved, std::vector<void*>* held) {
   constexpr size_t kBlock = kMmapThreshold / 2;  // from the heap, not a mapping of its own
   const size_t count = (bytes + kBlock - 1) / kBlock;
   // Reserved before the first block, so that no small allocation of theirs falls between two
@@ -82,7 +82,12 @@ std::vector<Span> ReserveHeapSpans(size_t bytes, size_t* reserved) {
     blocks.emplace_back(reinterpret_cast<uintptr_t>(p), reinterpret_cast<uintptr_t>(p) + kBlock);
   }
   *reserved = blocks.size() * kBlock;
-  for (const Span& b : blocks) std::free(reinterpret_cast<void*>(b.first));
+  for (const Span& b : blocks) {
+    if (held)
+      held->push_back(reinterpret_cast<void*>(b.first));
+    else
+      std::free(reinterpret_cast<void*>(b.first));
+  }
   std::sort(blocks.begin(), blocks.end());
   for (const Span& b : blocks) {
     // glibc's chunk header lies between adjacent blocks: 64 bytes of slack join them.
@@ -102,7 +107,12 @@ struct PrefaultState {
   bool refused = false;  // the kernel cannot populate: not asked again
   std::thread pending;
   bool pending_failed = false;
+  std::vector<void*> held;  // StartHeldPrefaultHeap's blocks, until ReleaseHeldPrefault
   ~PrefaultState() { JoinPending(); }
+  void ReleaseHeld() {
+    for (void* p : held) std::free(p);
+    held.clear();
+  }
   void JoinPending() {
     if (!pending.joinable()) return;
     pending.join();
@@ -122,7 +132,7 @@ PrefaultState& State() {
 // then reserves the spans of a prefault of `bytes`, counts them as prefaulted, and returns the
 // bytes that adds (0, *spans empty: nothing to do). The whole size again, not the difference: the
 // heap's free memory is where malloc will look, and pages mapped before are not faulted twice.
-size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* spans) {
+size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* spans, bool hold) {
   // Well under the trim threshold, or freeing it would hand it straight back.
   bytes = std::min(bytes, static_cast<size_t>(kTrimThreshold) / 4);
   // A mapping under way that covers the request serves it as it goes: malloc hands out the span
@@ -134,7 +144,7 @@ size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* sp
   if (!g_freed_memory_kept || (off && std::strcmp(off, "1") == 0) || state.refused) return 0;
   if (bytes <= state.prefaulted) return 0;
   size_t reserved = 0;
-  *spans = ReserveHeapSpans(bytes, &reserved);
+  *spans = ReserveHeapSpans(bytes, &reserved, hold ? &state.held : nullptr);
   if (reserved <= state.prefaulted) {
     spans->clear();
     return 0;
@@ -146,12 +156,12 @@ size_t ReservePrefault(PrefaultState& state, size_t bytes, std::vector<Span>* sp
 #endif
 
 // PrefaultHeap (mapped here) and StartPrefaultHeap (mapped on a thread of its own).
-size_t Prefault(size_t bytes, bool background) {
+size_t Prefault(size_t bytes, bool background, bool hold) {
 #if defined(__GLIBC__) && defined(__linux__)
   PrefaultState& state = State();
   const std::lock_guard<std::mutex> lock(state.mutex);
   std::vector<Span> spans;
-  const size_t added = ReservePrefault(state, bytes, &spans);
+  const size_t added = ReservePrefault(state, bytes, &spans, hold);
   if (added == 0) return 0;
   if (background) {
     // Counted as prefaulted already: JoinPending takes it back if the kernel refuses.
@@ -168,6 +178,7 @@ size_t Prefault(size_t bytes, bool background) {
 #else
   (void)bytes;
   (void)background;
+  (void)hold;
   return 0;
 #endif
 }
@@ -187,9 +198,23 @@ bool KeepFreedMemoryForReuse() {
 #endif
 }
 
-size_t PrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/false); }
+size_t PrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/false, /*hold=*/false); }
 
-size_t StartPrefaultHeap(size_t bytes) { return Prefault(bytes, /*background=*/true); }
+size_t StartPrefaultHeap(size_t bytes) {
+  return Prefault(bytes, /*background=*/true, /*hold=*/false);
+}
+
+size_t StartHeldPrefaultHeap(size_t bytes) {
+  return Prefault(bytes, /*background=*/true, /*hold=*/true);
+}
+
+void ReleaseHeldPrefault() {
+#if defined(__GLIBC__) && defined(__linux__)
+  PrefaultState& state = State();
+  const std::lock_guard<std::mutex> lock(state.mutex);
+  state.ReleaseHeld();
+#endif
+}
 
 void FinishPrefault() {
 #if defined(__GLIBC__) && defined(__linux__)

@@ -44,6 +44,14 @@ size_t PrefaultHeap(size_t bytes);
 // that asks for more waits for it, and so does the process's exit.
 size_t StartPrefaultHeap(size_t bytes);
 
+// StartPrefaultHeap over blocks it keeps allocated until ReleaseHeldPrefault frees them: for a
+// process that maps its first pair's memory while its shared libraries initialize, whose own
+// allocations would otherwise take pieces of the span (cli/main.cc calls it from .preinit_array,
+// before LibTorch's registrations, and releases it first thing in main). Call
+// KeepFreedMemoryForReuse first. Returns the bytes it started to prefault.
+size_t StartHeldPrefaultHeap(size_t bytes);
+void ReleaseHeldPrefault();  // the span's pages stay mapped: malloc reuses them from here on
+
 // Waits for a StartPrefaultHeap still running (for a caller that measures what it mapped).
 void FinishPrefault();
 
