@@ -9,14 +9,21 @@
 
 namespace {
 
-// The commands whose first image pair pays its memory's first touches (util/allocator_tuning.h).
+// The commands whose first image pair pays its memory's first touches (util/allocator_tuning.h):
+// `pose`, `geometric` and `eval`, unless given matches (no SIFT runs then).
 bool SolvesImagePairs(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
+  int command = 0;
+  for (int i = 1; i < argc && command == 0; ++i) {
     const std::string arg = argv[i];
-    if (arg == "pose" || arg == "geometric" || arg == "eval") return true;
-    if (arg.empty() || arg[0] != '-') return false;  // another subcommand
+    if (arg == "pose" || arg == "geometric" || arg == "eval")
+      command = i;
+    else if (arg.empty() || arg[0] != '-')
+      return false;  // another subcommand
   }
-  return false;
+  if (command == 0) return false;
+  for (int i = command + 1; i < argc; ++i)
+    if (std::string(argv[i]).rfind("--matches", 0) == 0) return false;
+  return true;
 }
 
 // `name=1` in envp. Before the C library's own initializer has run, getenv does not see the

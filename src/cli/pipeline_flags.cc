@@ -40,8 +40,9 @@ LoadedImagePair LoadImagePair(const ImagePairInput& in, const ImagePairOptions& 
   LoadedImagePair p;
   p.camera0 = ParseCameraFlag(in.k0, "--K0");
   p.camera1 = in.k1.empty() ? p.camera0 : ParseCameraFlag(in.k1, "--K1");
-  // SIFT will run: its first pair's heap is mapped on the other core while the images decode
-  // (16 ms off `pose` on the bundled pair, docs/results.md).
+  // SIFT will run: its heap is mapped on the other core while the images decode, as far as the
+  // mapping main.cc starts before the libraries initialize does not cover it already (a pair
+  // larger than 640x480, or a build without that mapping; docs/results.md).
   if (in.matches.empty()) {
     const std::optional<cv::Size> size0 = ReadImageSize(in.image0);
     const std::optional<cv::Size> size1 = ReadImageSize(in.image1);
