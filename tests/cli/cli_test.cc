@@ -127,6 +127,24 @@ TEST(Cli, GeometricJsonOnARenderedPair) {
   EXPECT_GT(k["inliers_in_front"].get<int>(), 50);
 }
 
+// The first pair's heap mapped before main (cli/main.cc) and from the headers' sizes, or not at
+// all, or with glibc's own allocator settings: the same pose, sigma and inliers to the bit.
+TEST(Cli, TheHeapMappingChangesNoResult) {
+  const fs::path d = Rendered();
+  const std::string args = "geometric '" + (d / "images/pair00000_0.png").string() + "' '" +
+                           (d / "images/pair00000_1.png").string() + "' " + kK + " --json";
+  const CliRun mapped = Cli(args);
+  ASSERT_EQ(mapped.rc, 0) << mapped.err;
+  const auto a = nlohmann::json::parse(mapped.out);
+  for (const char* env : {"UAFUSION_NO_PREFAULT=1", "UAFUSION_DEFAULT_MALLOC=1"}) {
+    const CliRun other = Cli(args, env);
+    ASSERT_EQ(other.rc, 0) << env << ": " << other.err;
+    const auto b = nlohmann::json::parse(other.out);
+    for (const char* key : {"matches", "inliers", "theta_g", "lambda_g", "R", "t", "covariance_g"})
+      EXPECT_EQ(a[key], b[key]) << key << " with " << env;
+  }
+}
+
 TEST(Cli, EvalWritesJsonlAndSummary) {
   const fs::path d = Rendered();
   const fs::path out = Tmp("eval") / "r.jsonl", sum = Tmp("eval") / "s.json";
