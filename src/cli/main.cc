@@ -9,6 +9,16 @@
 
 namespace {
 
+// Not under a sanitizer, whose allocator takes no mallopt (and starts in .preinit_array itself).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define UAFUSION_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
+    __has_feature(memory_sanitizer)
+#define UAFUSION_SANITIZED 1
+#endif
+#endif
+#if defined(__linux__) && defined(__GLIBC__) && !defined(UAFUSION_SANITIZED)
 // The commands whose first image pair pays its memory's first touches (util/allocator_tuning.h):
 // `pose`, `geometric` and `eval`, unless given matches (no SIFT runs then).
 bool SolvesImagePairs(int argc, char** argv) {
@@ -48,16 +58,7 @@ void MapTheFirstPairsHeapEarly(int argc, char** argv, char** envp) {
   uafusion::StartHeldPrefaultHeap(uafusion::SiftWorkingSetBytes(640, 480) + kBeforeSift);
 }
 
-// Not under a sanitizer, whose allocator takes no mallopt (and starts in .preinit_array itself).
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UAFUSION_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
-#define UAFUSION_SANITIZED 1
-#endif
-#endif
-#if defined(__linux__) && defined(__GLIBC__) && !defined(UAFUSION_SANITIZED)
+// The dynamic loader calls the executable's .preinit_array before any library's initializer.
 using PreinitFunction = void (*)(int, char**, char**);
 [[gnu::section(".preinit_array"), gnu::used]] PreinitFunction g_preinit =
     &MapTheFirstPairsHeapEarly;
