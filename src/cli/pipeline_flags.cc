@@ -47,7 +47,6 @@ LoadedImagePair LoadImagePair(const ImagePairInput& in, const ImagePairOptions& 
     const std::optional<cv::Size> size0 = ReadImageSize(in.image0);
     const std::optional<cv::Size> size1 = ReadImageSize(in.image1);
     if (size0 && size1) StartPrefaultForImageSizes(*size0, *size1, options);
-    p.prefault_started = size0 && size1;
   }
   std::string err;
   std::optional<cv::Mat> img = ReadImage(in.image0, &err);

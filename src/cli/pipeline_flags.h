@@ -41,7 +41,6 @@ struct LoadedImagePair {
   cv::Mat image0, image1;
   Camera camera0, camera1;                 // camera1 is camera0 when --K1 is not given
   std::optional<Correspondences> matches;  // when --matches is given
-  bool prefault_started = false;           // SIFT's heap mapped from the headers' sizes
 };
 // Throws CommandError on an unreadable image or match file, a bad K, or images of different
 // sizes with only --K0 (one K cannot fit both).

@@ -172,10 +172,9 @@ void PrintFused(const ImagePairResult& r, const NetworkEstimate& e) {
 int Run(PoseArgs& a) {
   ResolvePipelineFlags(a.flags, &a.options);
   const LoadedImagePair in = LoadImagePair(a.input, a.options);
-  // The first SIFT's page faults are mapped on the other core while the model loads (and, from
-  // the headers' sizes, while the images decoded).
-  if (!in.matches && !in.prefault_started)
-    StartPrefaultForImagePair(in.image0, in.image1, a.options);
+  // The first SIFT's page faults are mapped on the other core while the model loads: a no-op
+  // where LoadImagePair's mapping from the headers' sizes covers the pair already.
+  if (!in.matches) StartPrefaultForImageSizes(in.image0.size(), in.image1.size(), a.options);
 #ifdef UAFUSION_WITH_TORCH
   std::optional<PoseNet> net;
   const std::string fallback = ChooseNetwork(a, &net);

@@ -74,7 +74,8 @@ def estimate_relative_pose(points0, points1, camera0, camera1, options=None, sco
     ransac, threshold_px, confidence, ba_loss, ba_solver, ba_max_iterations, unconverged_ba_fails,
     reselect, planar_model, solver_threads, unscaled, sigma_correction, min_inliers,
     max_log10_nfa), or the same as keyword arguments. solver_threads (default 1): threads for
-    the plane model's independent fits; the result does not depend on it. scores: optional length-N match confidences (higher is better).
+    the plane model's independent fits; the result does not depend on it. scores: optional
+    length-N match confidences (higher is better).
 
     Returns None when there is no pose (estimate_relative_pose_result says why), else a dict:
     cam1_from_cam0 {'R', 't'}, theta, lambda (1/rad^2), covariance (5x5, or None when not

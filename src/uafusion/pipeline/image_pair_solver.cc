@@ -45,11 +45,6 @@ cv::Size PreparedSize(const cv::Size& size, int max_side) {
 
 }  // namespace
 
-void StartPrefaultForImagePair(const cv::Mat& image0, const cv::Mat& image1,
-                               const ImagePairOptions& options) {
-  StartPrefaultForImageSizes(image0.size(), image1.size(), options);
-}
-
 void StartPrefaultForImageSizes(const cv::Size& size0, const cv::Size& size1,
                                 const ImagePairOptions& options) {
   StartPrefaultHeapForSift(PreparedSize(size0, options.max_side),
@@ -80,7 +75,7 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
                       imported->score.empty() ? 1.0 : imported->score[i]);
   } else {
     // In the CLI the first pair's pyramid then lands on memory mapped ahead, on the other thread
-    // as SIFT goes (or by StartPrefaultForImagePair's mapping, which covers it).
+    // as SIFT goes (or by StartPrefaultForImageSizes' mapping, which covers it).
     StartPrefaultHeapForSift(p0.image.size(), p1.image.size());
     const SiftMatchResult sift = MatchSift(p0.image, p1.image, options.sift);
     out.matches = sift.matches;

@@ -42,16 +42,14 @@ ImagePairResult SolveImagePair(const cv::Mat& image0, const cv::Mat& image1, con
                                const Correspondences* imported = nullptr, int rot0 = 0,
                                int rot1 = 0);
 
-// Starts mapping the heap's pages for SolveImagePair's SIFT on these images (as read, before the
-// max_side resize) on a thread of its own, so that a caller with other work before solving hides
-// the first pair's page faults behind it (`pose` loads its model meanwhile; docs/results.md has
-// what it saves). SolveImagePair does not wait for a mapping still under way: its SIFT
-// runs on the span's first pages while the rest are mapped. Call it only where SIFT will run (no
-// imported matches); a no-op unless the process keeps its freed memory (util/allocator_tuning.h).
-void StartPrefaultForImagePair(const cv::Mat& image0, const cv::Mat& image1,
-                               const ImagePairOptions& options);
-// The same from the images' sizes alone (ReadImageSize's, from their headers), so that the mapping
-// runs while they decode too.
+// Starts mapping the heap's pages for SolveImagePair's SIFT on images of these sizes (as read,
+// before the max_side resize; ReadImageSize gives them from the headers, before the decode) on a
+// thread of its own, so that a caller with other work before solving hides the first pair's page
+// faults behind it (`pose` decodes its images and loads its model meanwhile; docs/results.md has
+// what it saves). SolveImagePair does not wait for a mapping still under way: its SIFT runs on the
+// span's first pages while the rest are mapped. A request that a mapping already covers returns at
+// once. Call it only where SIFT will run (no imported matches); a no-op unless the process keeps
+// its freed memory (util/allocator_tuning.h).
 void StartPrefaultForImageSizes(const cv::Size& size0, const cv::Size& size1,
                                 const ImagePairOptions& options);
 
